@@ -1,12 +1,14 @@
 """End-to-end throughput and memory of ``camrange measure`` on 640x480 video.
 
-    python benchmarks/measure_pipeline.py [--frames 200] [--memory-frames 1000]
+    python benchmarks/measure_pipeline.py [--frames 200] [--memory-frames 1000] [--rounds 3]
 
 1. Throughput: the default YOLOv3-tiny at 416 on a 640x480 video (a KITTI
    frame resized and panned, so every frame differs), through the whole
    pipeline (decode -> detect -> distance -> track -> JSONL rows), compared
-   with onnxruntime alone on the same frames. Prints medians and the ratio:
-   the issue's target is >= 25 fps end to end and < 10 % added to onnxruntime.
+   with onnxruntime alone on the same frames (same session, same input blobs) and
+   with the pipeline's own onnxruntime calls, in alternating rounds. Prints
+   medians and the ratios: the issue's target is >= 25 fps end to end and
+   < 10 % added to onnxruntime; the figure without video decoding is printed too.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -61,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=200)
     parser.add_argument("--memory-frames", type=int, default=1000)
+    parser.add_argument("--rounds", type=int, default=3, help="alternations of the three timings")
     args = parser.parse_args(argv)
     try:
         detector = make_detector(None)
@@ -74,15 +77,21 @@ def main(argv: list[str] | None = None) -> int:
         frames = [f.image for f in open_source(video).frames()]
         for image in frames[:10]:  # warm-up
             detector(image)
-        # onnxruntime alone (the detector's own session), per frame
-        session, runs = detector.session, []  # type: ignore[attr-defined]
+        session = detector.session  # type: ignore[attr-defined]
         input_name = session.get_inputs()[0].name
-        for image in frames:
-            blob, _ = detector.preprocess(image)  # type: ignore[attr-defined]
+        # the detector's own onnxruntime call, timed inside the pipeline (instrumentation only)
+        infer, in_pipeline = detector.infer, []  # type: ignore[attr-defined]
+
+        def timed_infer(blob: np.ndarray) -> list[np.ndarray]:
             t0 = time.perf_counter()
-            session.run(None, {input_name: blob})
-            runs.append(time.perf_counter() - t0)
+            out = infer(blob)
+            in_pipeline.append(time.perf_counter() - t0)
+            return out
+
+        detector.infer = timed_infer  # type: ignore[attr-defined]
+        alone: list[float] = []
         per_frame: list[float] = []
+        decode: list[float] = []
         last = [time.perf_counter()]
 
         def tick(_result: object) -> None:
@@ -90,20 +99,47 @@ def main(argv: list[str] | None = None) -> int:
             per_frame.append(now - last[0])
             last[0] = now
 
-        writer = open_writer(Path(tmp) / "rows.jsonl")
-        last[0] = time.perf_counter()
-        summary = measure_source(
-            open_source(video), camera, detector, writer, MeasureOptions(), on_frame=tick
-        )
-        writer.close()
-        ort = statistics.median(runs)
-        e2e = statistics.median(per_frame[5:])
+        # rounds alternate onnxruntime alone / the pipeline / decoding alone, so that all
+        # three see the same machine load (this VM's speed drifts by 20-30 % over minutes)
+        for _ in range(args.rounds):
+            for image in frames:
+                blob, _ = detector.preprocess(image)  # type: ignore[attr-defined]
+                t0 = time.perf_counter()
+                session.run(None, {input_name: blob})
+                alone.append(time.perf_counter() - t0)
+            writer = open_writer(Path(tmp) / "rows.jsonl")
+            n_before = len(per_frame)
+            last[0] = time.perf_counter()
+            summary = measure_source(
+                open_source(video), camera, detector, writer, MeasureOptions(), on_frame=tick
+            )
+            writer.close()
+            del per_frame[n_before : n_before + 5]  # the first frames of a run open the video
+            cap = cv2.VideoCapture(str(video))
+            while True:
+                t0 = time.perf_counter()
+                ok, _ = cap.read()
+                if not ok:
+                    break
+                decode.append(time.perf_counter() - t0)
+            cap.release()
+        detector.infer = infer  # type: ignore[attr-defined]
+        med = statistics.median
+        ort, e2e, ort_in, dec = med(alone), med(per_frame), med(in_pipeline), med(decode)
         load = os.getloadavg()[0]
-        print(f"frames: {summary.n_frames} x 640x480, objects: {summary.n_objects}, load avg {load:.1f}")
-        print(f"onnxruntime alone   median {1000 * ort:6.1f} ms/frame  ({1 / ort:5.1f} fps)")
-        print(f"measure end to end  median {1000 * e2e:6.1f} ms/frame  ({1 / e2e:5.1f} fps)")
-        overhead = 100 * (e2e / ort - 1)
-        print(f"pipeline overhead   {overhead:+.1f} % over onnxruntime (target < 10 %)")
+        print(
+            f"frames: {summary.n_frames} x 640x480 MJPG, objects: {summary.n_objects}/run, "
+            f"{args.rounds} rounds, load avg {load:.1f}"
+        )
+        print(f"onnxruntime alone          median {1000 * ort:6.1f} ms/frame  ({1 / ort:5.1f} fps)")
+        print(f"onnxruntime in the pipeline median {1000 * ort_in:6.1f} ms/frame")
+        print(f"measure end to end         median {1000 * e2e:6.1f} ms/frame  ({1 / e2e:5.1f} fps)")
+        print(f"  of which video decoding  median {1000 * dec:6.2f} ms/frame (timed alone)")
+        print(
+            f"pipeline overhead          {100 * (e2e / ort - 1):+.1f} % over onnxruntime alone, "
+            f"{100 * (e2e / ort_in - 1):+.1f} % over its own onnxruntime calls (target < 10 %); "
+            f"without decoding {100 * ((e2e - dec) / ort_in - 1):+.1f} %"
+        )
 
         video_long = Path(tmp) / "long.avi"
         write_video(video_long, args.memory_frames)

@@ -1,3 +1,4 @@
+import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -93,3 +94,34 @@ def test_letterbox_grey_and_bgra_and_bad_input():
     with pytest.raises(ValueError, match="image_bgr"):
         letterbox(np.zeros((0, 30, 3), np.uint8), (32, 32))
     assert isinstance(Letterbox((1.0, 1.0), (0, 0), (1, 1), (1, 1)), Letterbox)
+
+
+def _blob_reference(image: np.ndarray, size_wh: tuple[int, int], pad: int) -> np.ndarray:
+    """The usual recipe: resize, paste on a grey canvas, ``cv2.dnn.blobFromImage``."""
+    h, w = image.shape[:2]
+    scale = min(size_wh[0] / w, size_wh[1] / h)
+    nw, nh = max(1, round(w * scale)), max(1, round(h * scale))
+    left, top = (size_wh[0] - nw) // 2, (size_wh[1] - nh) // 2
+    canvas = np.full((size_wh[1], size_wh[0], 3), pad, np.uint8)
+    canvas[top : top + nh, left : left + nw] = cv2.resize(image, (nw, nh), interpolation=cv2.INTER_LINEAR)
+    return cv2.dnn.blobFromImage(canvas, 1.0 / 255.0, swapRB=True)
+
+
+@given(st.integers(1, 700), st.integers(1, 700), st.sampled_from([(416, 416), (320, 256), (64, 96)]))
+@settings(max_examples=25, deadline=None)
+def test_letterbox_matches_blob_from_image(w, h, size_wh):
+    image = np.random.default_rng(w * 1000 + h).integers(0, 256, (h, w, 3), dtype=np.uint8)
+    blob, _ = letterbox(image, size_wh, 114)
+    np.testing.assert_allclose(blob, _blob_reference(image, size_wh, 114), rtol=0, atol=1e-7)
+
+
+def test_letterbox_writes_into_a_given_buffer_and_refills_its_border():
+    image = np.random.default_rng(1).integers(0, 256, (480, 640, 3), dtype=np.uint8)
+    out = np.full((1, 3, 416, 416), 7.0, np.float32)  # stale content everywhere
+    blob, _ = letterbox(image, (416, 416), out=out)
+    assert blob is out
+    np.testing.assert_allclose(out, _blob_reference(image, (416, 416), 114), rtol=0, atol=1e-7)
+    same = np.zeros((416, 416, 3), np.uint8)  # already the input size: no resize, no border
+    assert letterbox(same, (416, 416), out=out)[0].max() == 0.0
+    with pytest.raises(ValueError, match="out: expected"):
+        letterbox(image, (416, 416), out=np.zeros((1, 3, 320, 320), np.float32))

@@ -12,6 +12,7 @@ radians in every computation:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -92,14 +93,25 @@ class Pose:
 
 
 def rotation_ground_from_camera(pitch: float, roll: float, yaw: float = 0.0) -> np.ndarray:
-    """Rotation matrix camera -> ground frame from pitch, roll, yaw (rad); see module docs."""
+    """Rotation matrix camera -> ground frame from pitch, roll, yaw (rad); see module docs.
+
+    The result is cached per angle triple and read-only (the distance engine asks
+    for the same few poses for every frame); copy it to modify it.
+    """
+    return _rotation(float(pitch), float(roll), float(yaw))
+
+
+@functools.lru_cache(maxsize=256)
+def _rotation(pitch: float, roll: float, yaw: float) -> np.ndarray:
     cp, sp = math.cos(pitch), math.sin(pitch)
     cr, sr = math.cos(roll), math.sin(roll)
     cy, sy = math.cos(yaw), math.sin(yaw)
     r_pitch = np.array([[1.0, 0.0, 0.0], [0.0, cp, sp], [0.0, -sp, cp]])
     r_roll = np.array([[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]])
     r_yaw = np.array([[cy, sy, 0.0], [-sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    return r_yaw @ _LEVEL @ r_pitch @ r_roll
+    out = r_yaw @ _LEVEL @ r_pitch @ r_roll
+    out.flags.writeable = False
+    return out
 
 
 #: Default one-sigma angle (deg) between the ground under an object and the plane of

@@ -240,6 +240,7 @@ class OnnxYoloDetector:
         self._keep_ids = None if classes is None else class_ids_for(classes, self.class_names)
         self.anchors_wh = anchors_wh if anchors_wh is not None else _json_meta(meta, "anchors", path)
         self.scale_x_y = scale_x_y if scale_x_y is not None else _json_meta(meta, "scale_x_y", path)
+        self._blob: np.ndarray | None = None
 
     def __repr__(self) -> str:
         w, h = self.input_size_wh
@@ -300,8 +301,16 @@ class OnnxYoloDetector:
         )
 
     def __call__(self, image_bgr: np.ndarray, source_path: str | Path | None = None) -> Detections:
-        """Detect objects in a BGR ``uint8`` image (``(H, W, 3)``); *source_path* is unused."""
-        blob, transform = self.preprocess(image_bgr)
+        """Detect objects in a BGR ``uint8`` image (``(H, W, 3)``); *source_path* is unused.
+
+        The input blob is written into a buffer the detector keeps between calls
+        (no 2 MB allocation per video frame), so one detector must not be called
+        from two threads at once; give each thread its own.
+        """
+        w, h = self.input_size_wh
+        if self._blob is None:
+            self._blob = np.empty((1, 3, h, w), np.float32)
+        blob, transform = letterbox(image_bgr, self.input_size_wh, self.pad_value, out=self._blob)
         return self.postprocess(self.infer(blob), transform)
 
 

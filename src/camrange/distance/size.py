@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from camrange.camera import Camera
+from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance.position import camera_rays
 
 __all__ = ["size_distances"]
@@ -114,7 +115,7 @@ def _columns_are_vertical(camera: Camera, rot: np.ndarray) -> bool:
     """Whether image columns are vertical lines (level camera without distortion)."""
     from camrange.camera import FovLinear, Pinhole
 
-    level = bool(np.allclose(rot, camera.pose.__class__(1.0).rotation, atol=1e-15))
+    level = bool(np.abs(rot - rotation_ground_from_camera(0.0, 0.0)).max() <= 1e-15)
     model = camera.model
     straight = isinstance(model, FovLinear) or (isinstance(model, Pinhole) and not model.has_distortion)
     return level and straight
