@@ -27,7 +27,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from camrange.camera import Pinhole
+from camrange.camera import Equirectangular, Pinhole
 from camrange.errors import require
 from camrange.omni import cube, project
 
@@ -62,6 +62,41 @@ def interleaved(theirs, ours, repeats: int, before=None) -> tuple[float, float, 
             cpu[i].append(time.process_time() - c0)
     med = statistics.median
     return med(wall[0]), med(wall[1]), med(cpu[0]), med(cpu[1])
+
+
+def remap_floor(pano: np.ndarray, face_w: int, face_fov: float, repeats: int) -> float:
+    """Median seconds of only the resampling of an e2c: six cv2.remap calls, two threads.
+
+    The maps are camrange's cached fixed-point maps and the outputs are allocated
+    once, so nothing but OpenCV's bilinear gather is timed: no map building, no
+    output allocation, no dice assembly. Each face is split into two halves so
+    both threads stay busy.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    h, w = pano.shape[:2]
+    src = Equirectangular(w, h)
+    camera = cube.cube_face_camera(face_w, face_fov)
+    rotations = [np.rint(project.view_rotation(y, p)) for y, p in cube.CUBE_FACE_ANGLES_DEG.values()]
+    maps = [project.sampling_maps(src, camera, r) for r in rotations]
+    faces = [np.empty((face_w, face_w, pano.shape[2]), pano.dtype) for _ in maps]
+    half = face_w // 2
+    tasks = [(k, r0, r1) for k in range(len(maps)) for r0, r1 in ((0, half), (half, face_w))]
+
+    def run(task: tuple[int, int, int]) -> None:
+        k, r0, r1 = task
+        m = maps[k]
+        assert m.map2 is not None
+        cv2.remap(pano, m.map1[r0:r1], m.map2[r0:r1], cv2.INTER_LINEAR, dst=faces[k][r0:r1],
+                  borderMode=m.border_mode)
+
+    times = []
+    with ThreadPoolExecutor(2) as pool:
+        for _ in range(repeats + 1):
+            t0 = time.perf_counter()
+            list(pool.map(run, tasks))
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times[1:])
 
 
 def main() -> None:
@@ -117,6 +152,10 @@ def main() -> None:
         print(f"{name:22s} speed ratio cached {cached_p3 / cached_cr:5.1f}x (target >= 5; CPU time "
               f"{cpu_p3 / cpu_cr:.1f}x), first call {first_p3 / first_cr:4.1f}x; "
               f"mean |diff| {mad:.4f} grey levels (target <= 1)")
+    floor_s = remap_floor(pano, face_w, face_fov, args.repeats)
+    print(f"e2c floor: the six cv2.remap calls alone (cached maps, preallocated faces, 2 threads) "
+          f"{floor_s * 1e3:.1f} ms = {cached_p3 / floor_s:.1f}x py360convert's cached e2c: "
+          "the most any cv2.remap-based e2c can reach on this machine")
     exact = cube.equirect_to_cube(pano, face_w, "dice")  # camrange's own faces: 90 deg between edges
     ref = p3.e2c(pano, face_w, mode="bilinear", cube_format="dice")
     mad_exact = float(np.abs(exact.astype(np.float64) - ref).mean())
