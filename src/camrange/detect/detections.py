@@ -83,7 +83,7 @@ class Detections:
             raise ValueError("xyxy: boxes must be finite or NaN, got inf")
         if not np.isfinite(confidence).all():
             raise ValueError("confidence: expected finite values")
-        names = tuple(str(c) for c in self.class_names)
+        names = tuple(map(str, self.class_names))
         if n and (class_id.min() < 0 or class_id.max() >= len(names)):
             raise ValueError(
                 f"class_id: expected values in [0, {len(names)}) for {len(names)} class names, "

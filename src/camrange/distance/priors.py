@@ -36,6 +36,7 @@ Sources (cited per entry in :data:`CLASS_HEIGHTS_M`):
 
 from __future__ import annotations
 
+import functools
 import operator
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -135,6 +136,16 @@ def class_priors(user: Mapping[str, tuple[float, float]] | None = None) -> dict[
     return table
 
 
+def _user_key(user: Mapping[str, tuple[float, float]] | None) -> tuple[tuple[str, float, float], ...]:
+    return tuple((str(k), float(m), float(sd)) for k, (m, sd) in (user or {}).items())
+
+
+@functools.lru_cache(maxsize=32)
+def _priors_table(user: tuple[tuple[str, float, float], ...]) -> Mapping[str, ClassPrior]:
+    """:func:`class_priors` for a hashable form of the user table, cached, read-only."""
+    return MappingProxyType(class_priors({k: (m, sd) for k, m, sd in user}))
+
+
 def lookup_priors(
     class_names: Sequence[str], user: Mapping[str, tuple[float, float]] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -151,7 +162,7 @@ def lookup_priors(
     (numpy.ndarray, numpy.ndarray), shape (N,)
         Means and standard deviations (m).
     """
-    table = class_priors(user)
+    table = _priors_table(_user_key(user))
     unique = list(dict.fromkeys(class_names))
     index = {name: i for i, name in enumerate(unique)}
     values = np.full((len(unique) + 1, 2), np.nan)
