@@ -87,3 +87,18 @@ def test_canopy_openness(chestnut):
     # R's JPEG reader) add up to -0.02 percentage points
     assert r.openness == pytest.approx(REFERENCE_DIFN, abs=0.001)
     assert 0.0 <= r.svf <= r.openness + 0.01
+
+
+def test_outer_ring_of_the_published_circle_is_black_so_find_circle_cannot_see_it():
+    """The README's claim about find_circle on this photo: hemispheR's circle (R 754 px)
+    ends in a ring the photo leaves pure black, so the search stops at the lit region."""
+    from camrange.omni.classify import find_circle
+
+    image = cv2.imread(str(data_path("fisheye", "chestnut_coolpix4500_fc-e8.jpg")))
+    circle = ImageCircle.from_hemispher(1136, 852, 754, image_height=image.shape[0])
+    y, x = np.ogrid[: image.shape[0], : image.shape[1]]
+    r = np.hypot(x - circle.x_px, y - circle.y_px)
+    ring = image.max(axis=2)[(r > 700) & (r <= circle.radius_px)]
+    assert np.percentile(ring, 99) <= 3 and np.median(ring) == 0
+    found = find_circle(image)
+    assert 650 < found.radius_px < 700  # the lit region, not the lens circle
