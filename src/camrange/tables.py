@@ -1,20 +1,24 @@
 """Read numeric columns of a CSV file by name, with one-line errors for the user.
 
-A small helper for the commands that take measurement tables (the calibration
-readings of :mod:`camrange.calibrate`): columns are looked up by header name,
-extra columns are ignored, blank lines and lines starting with ``#`` are
-skipped. Every problem is a :class:`~camrange.errors.CamrangeError` naming
-the file, and where it applies the line and column:
+The one reader of the commands that take tables (the calibration readings of
+:mod:`camrange.calibrate`, the results tables of ``camrange eval``): columns
+are looked up by header name, extra columns are ignored, blank lines and
+lines starting with ``#`` are skipped, and the separator is a comma, a
+semicolon or a tab (whichever the header has most of). Every problem is a
+:class:`~camrange.errors.CamrangeError` naming the file, and where it applies
+the line and column:
 
 * the file cannot be read, or holds no header / no data rows;
 * a requested column is missing (the message lists the columns found);
-* a cell is empty, not a number, or not finite (``path:line: column 'x' ...``).
+* a row has another number of cells than the header (with ``ragged=False``);
+* a cell is empty, not a number, or not finite (``path:line: column 'x' ...``);
+  with ``missing=`` the listed tokens (e.g. :data:`MISSING_CELLS`) read as NaN.
 """
 
 from __future__ import annotations
 
 import csv
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +26,11 @@ import numpy as np
 
 from camrange.errors import CamrangeError
 
-__all__ = ["Columns", "read_columns"]
+__all__ = ["MISSING_CELLS", "Columns", "read_columns"]
+
+#: Cells that mean "no value" in a results table (compared stripped and lower-case);
+#: the nfd paper's tables write "N" for an object the detector missed.
+MISSING_CELLS: frozenset[str] = frozenset({"", "nan", "na", "n/a", "n", "none", "null", "-"})
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,7 +42,8 @@ class Columns:
     path : Path
         The file they came from (for messages).
     columns : mapping of str to numpy.ndarray
-        Each requested column, shape ``(N,)``, float64, all finite.
+        Each requested column, shape ``(N,)``, float64, finite (NaN only for the
+        cells read as missing).
     lines : numpy.ndarray, shape (N,)
         The file line (1-based, the header is line 1) of each row.
     """
@@ -56,8 +65,10 @@ class Columns:
         return f"{self.path}:{int(self.lines[row])}"
 
 
-def _parse(text: str | None, where: str, column: str) -> float:
+def _parse(text: str | None, where: str, column: str, missing: Collection[str]) -> float:
     cell = (text or "").strip()
+    if cell.lower() in missing:
+        return float("nan")
     if not cell:
         raise CamrangeError(f"{where}: column {column!r} is empty")
     try:
@@ -69,17 +80,30 @@ def _parse(text: str | None, where: str, column: str) -> float:
     return value
 
 
-def read_columns(path: str | Path, names: Sequence[str]) -> Columns:
+def read_columns(
+    path: str | Path,
+    names: Sequence[str],
+    *,
+    missing: Collection[str] = (),
+    ragged: bool = True,
+) -> Columns:
     r"""Read the numeric columns *names* of a CSV file with a header row.
 
     Parameters
     ----------
     path : str or Path
-        A comma-separated file whose first non-blank line is the header.
-        Header names are compared after stripping spaces; a UTF-8 byte-order
-        mark is accepted.
+        A comma-, semicolon- or tab-separated file whose first non-blank,
+        non-comment line is the header. Header names are compared after
+        stripping spaces; a UTF-8 byte-order mark is accepted.
     names : sequence of str
         Columns to read; others are ignored.
+    missing : collection of str
+        Cell texts (lower-case) that read as NaN instead of an error, e.g.
+        :data:`MISSING_CELLS`; a cell beyond the end of a short row counts as
+        ``""``. None by default: every requested cell must hold a number.
+    ragged : bool
+        Accept rows with more or fewer cells than the header (default); False
+        makes such a row an error.
 
     Returns
     -------
@@ -90,8 +114,8 @@ def read_columns(path: str | Path, names: Sequence[str]) -> Columns:
     ------
     CamrangeError
         Unreadable or empty file, a missing column (named, with the columns
-        found), or a cell that is empty, non-numeric or not finite (named by
-        ``file:line`` and column).
+        found), a row of the wrong length (``ragged=False``), or a cell that is
+        empty, non-numeric or not finite (named by ``file:line`` and column).
 
     Examples
     --------
@@ -118,7 +142,8 @@ def read_columns(path: str | Path, names: Sequence[str]) -> Columns:
     wanted = ", ".join(names)
     if not numbered:
         raise CamrangeError(f"{path}: empty file (expected a header with columns {wanted})")
-    rows = list(csv.reader(line for _, line in numbered))
+    delimiter = max(",;\t", key=numbered[0][1].count)
+    rows = list(csv.reader((line for _, line in numbered), delimiter=delimiter))
     header = [h.strip() for h in rows[0]]
     for name in names:
         if name not in header:
@@ -128,10 +153,13 @@ def read_columns(path: str | Path, names: Sequence[str]) -> Columns:
         raise CamrangeError(f"{path}: no data rows below the header (expected columns {wanted})")
     index = {name: header.index(name) for name in names}
     values: dict[str, list[float]] = {name: [] for name in names}
+    tokens = frozenset(m.strip().lower() for m in missing)
     for (lineno, _), row in zip(numbered[1:], rows[1:], strict=True):
         where = f"{path}:{lineno}"
+        if not ragged and len(row) != len(header):
+            raise CamrangeError(f"{where}: expected {len(header)} cells, got {len(row)}")
         for name, col in index.items():
-            values[name].append(_parse(row[col] if col < len(row) else None, where, name))
+            values[name].append(_parse(row[col] if col < len(row) else None, where, name, tokens))
     return Columns(
         path=path,
         columns={name: np.asarray(v, dtype=np.float64) for name, v in values.items()},

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from camrange.errors import CamrangeError
-from camrange.tables import read_columns
+from camrange.tables import MISSING_CELLS, read_columns
 
 
 def write(tmp_path, text, name="t.csv", encoding="utf-8"):
@@ -65,3 +65,19 @@ def test_unreadable_and_binary_files(tmp_path):
     path = write(tmp_path, b"\xff\xfe\x00\x01binary", name="b.csv")
     with pytest.raises(CamrangeError, match="not a text"):
         read_columns(path, ["a"])
+
+
+def test_semicolon_and_tab_separators(tmp_path):
+    assert read_columns(write(tmp_path, "a;b\n1,5;2\n"), ["b"])["b"].tolist() == [2.0]
+    assert read_columns(write(tmp_path, "a\tb\n1\t2\n"), ["a", "b"])["a"].tolist() == [1.0]
+
+
+def test_missing_tokens_read_as_nan_and_ragged_rows_can_be_refused(tmp_path):
+    path = write(tmp_path, "a,b\n1,N\n2,\n3\n4,-\n")
+    table = read_columns(path, ["a", "b"], missing=MISSING_CELLS)
+    assert table["a"].tolist() == [1.0, 2.0, 3.0, 4.0]
+    assert np.isnan(table["b"]).all()  # "N" (the nfd paper's), empty, absent, "-"
+    with pytest.raises(CamrangeError, match=r":4: expected 2 cells, got 1"):
+        read_columns(path, ["a", "b"], missing=MISSING_CELLS, ragged=False)
+    with pytest.raises(CamrangeError, match=r":2: column 'b': 'N' is not a number"):
+        read_columns(path, ["a", "b"])  # no missing tokens: every cell must be a number

@@ -40,11 +40,13 @@ def test_text_output(cli, table):
 @pytest.mark.parametrize(
     ("content", "args", "message"),
     [
-        ("truth,est\n2,2\n", ("--truth", "gt", "--estimate", "est"), "no column 'gt'"),
-        ("truth,est\n2,abc\n", ("--truth", "truth", "--estimate", "est"), ":2: column 'est': not a number"),
+        ("truth,est\n2,2\n", ("--truth", "gt", "--estimate", "est"), "missing column 'gt' (columns"),
+        ("truth,est\n2,abc\n", ("--truth", "truth", "--estimate", "est"), ":2: column 'est': 'abc' is not a"),
         ("truth,est\n2,-1\n", ("--truth", "truth", "--estimate", "est"), "positive number"),
         ("truth,est\n2,1,3\n", ("--truth", "truth", "--estimate", "est"), "expected 2 cells"),
         ("", ("--truth", "truth", "--estimate", "est"), "empty file"),
+        ("truth,est\n", ("--truth", "truth", "--estimate", "est"), "no data rows"),
+        ("truth,est\n2,inf\n", ("--truth", "truth", "--estimate", "est"), "not a finite number"),
         ("truth,est\n2,2\n", ("--truth", "truth", "--estimate", "est", "--range-m", "10", "0"), "LO < HI"),
     ],
 )
