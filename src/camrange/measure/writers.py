@@ -31,6 +31,8 @@ OBJECT_KEYS: tuple[str, ...] = (
     "distance_position_m",
     "distance_size_m",
     "sigma_m",
+    "sigma_position_m",
+    "sigma_size_m",
     "bearing_deg",
     "forward_m",
     "lateral_m",
