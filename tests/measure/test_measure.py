@@ -12,6 +12,7 @@ import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, read_kitti_calib, save_camera
 from camrange.detect import Detections
+from camrange.distance import estimate_distances
 from camrange.errors import CamrangeError
 from camrange.measure.run import MeasureOptions, camera_for_frame, measure_source
 from camrange.measure.sources import open_source
@@ -60,6 +61,10 @@ def test_folder_with_a_corrupt_image_goes_on_and_reports_it(tmp_path):
     assert "truncated" in summary.failures[0][1]
     rows = [json.loads(line) for line in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
     assert [r["source"] for r in rows] == [str(paths[0]), str(paths[2])]
+    # each model's sigma is in the rows, as the distance engine gives it
+    ref = estimate_distances(CAM, [[140.0, 60.0, 180.0, 180.0]], ["person"], method="fused")
+    for key in ("sigma_m", "sigma_position_m", "sigma_size_m"):
+        assert rows[0][key] == pytest.approx(float(getattr(ref, key)[0]))
     assert sorted(p.name for p in (tmp_path / "out" / "annotated").iterdir()) == ["f000.png", "f002.png"]
     assert (tmp_path / "out" / "birdseye" / "f002.png").is_file()
 
