@@ -13,7 +13,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["EXIT_USER_ERROR", "CamrangeError", "OptionalDependencyError", "check_shape", "require"]
+__all__ = [
+    "EXIT_USER_ERROR",
+    "CamrangeError",
+    "OptionalDependencyError",
+    "check_shape",
+    "parallel_arrays",
+    "require",
+]
 
 EXIT_USER_ERROR = 2
 
@@ -77,3 +84,26 @@ def check_shape(name: str, array: np.ndarray, shape: Sequence[int | None]) -> No
         raise ValueError(
             f"{name}: expected shape (..., {', '.join(str(s) for s in shape)}), got {array.shape}"
         )
+
+
+def parallel_arrays(**arrays: object) -> tuple[np.ndarray, ...]:
+    """Float64 ``(N,)`` arrays of one length ``N >= 1`` (scalars become length 1), in order.
+
+    Raises ``ValueError`` naming every argument and the shapes found otherwise.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in parallel_arrays(distance_m=[1, 2], height_px=[10, 20])]
+    [[1.0, 2.0], [10.0, 20.0]]
+    >>> parallel_arrays(a=[1, 2], b=[1])
+    Traceback (most recent call last):
+    ...
+    ValueError: a and b must be (N,) arrays of one length N >= 1, got (2,) and (1,)
+    """
+    out = tuple(np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in arrays.values())
+    if len({a.shape for a in out}) != 1 or out[0].ndim != 1 or out[0].size == 0:
+        names = list(arrays)
+        joined = ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]
+        shapes = ", ".join(str(a.shape) for a in out[:-1]) + " and " + str(out[-1].shape)
+        raise ValueError(f"{joined} must be (N,) arrays of one length N >= 1, got {shapes}")
+    return out

@@ -20,7 +20,7 @@ import numpy as np
 from camrange.camera.base import Camera
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, parallel_arrays
 from camrange.tables import read_columns
 
 __all__ = ["FOCAL_COLUMNS", "FocalCalibration", "calibrate_focal", "focal_calibration", "focal_length_px"]
@@ -157,12 +157,7 @@ def focal_calibration(
     -------
     FocalCalibration
     """
-    d = np.atleast_1d(np.asarray(distance_m, dtype=np.float64))
-    h = np.atleast_1d(np.asarray(object_height_px, dtype=np.float64))
-    if d.shape != h.shape or d.ndim != 1 or d.size == 0:
-        raise ValueError(
-            f"distance_m and object_height_px must be (N,) arrays, N >= 1, got {d.shape}, {h.shape}"
-        )
+    d, h = parallel_arrays(distance_m=distance_m, object_height_px=object_height_px)
     return FocalCalibration(d, h, float(object_height_m), focal_length_px(h, d, object_height_m), lines)
 
 

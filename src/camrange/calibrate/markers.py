@@ -34,7 +34,7 @@ import numpy as np
 from camrange.camera.base import Camera
 from camrange.camera.fov_linear import FovLinear
 from camrange.camera.pose import Pose
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, parallel_arrays
 from camrange.tables import Columns, read_columns
 
 __all__ = [
@@ -230,12 +230,7 @@ def vertical_readings(
     -------
     VerticalReadings
     """
-    h = np.atleast_1d(np.asarray(camera_height_m, dtype=np.float64))
-    b = np.atleast_1d(np.asarray(blind_area_m, dtype=np.float64))
-    if h.shape != b.shape or h.ndim != 1 or h.size == 0:
-        raise ValueError(
-            f"camera_height_m and blind_area_m must be (N,) arrays, N >= 1, got {h.shape} and {b.shape}"
-        )
+    h, b = parallel_arrays(camera_height_m=camera_height_m, blind_area_m=blind_area_m)
     fov = vertical_fov_from_blind_area_deg(h, b, pitch_deg)
     beta = np.degrees(np.arctan2(b, h))
     return VerticalReadings(h, b, beta, fov / 2.0, fov, float(pitch_deg), lines)
@@ -260,16 +255,9 @@ def horizontal_readings(
     -------
     HorizontalReadings
     """
-    arrays = [
-        np.atleast_1d(np.asarray(a, dtype=np.float64))
-        for a in (camera_height_m, ground_distance_m, marker_span_m)
-    ]
-    if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1 or arrays[0].size == 0:
-        raise ValueError(
-            "camera_height_m, ground_distance_m and marker_span_m must be (N,) arrays of one length N >= 1, "
-            f"got {', '.join(str(a.shape) for a in arrays)}"
-        )
-    h, d, w = arrays
+    h, d, w = parallel_arrays(
+        camera_height_m=camera_height_m, ground_distance_m=ground_distance_m, marker_span_m=marker_span_m
+    )
     fov = horizontal_fov_from_markers_deg(h, d, w)
     return HorizontalReadings(h, d, w, fov / 2.0, fov, lines)
 

@@ -60,4 +60,4 @@ def read_distance_columns(path: str | Path, truth: str, estimate: str) -> tuple[
                 f"{table.where(int(bad[0]))}: column {name!r}: a distance must be a positive "
                 f"number of metres, got {values[bad[0]]:g}"
             )
-    return table[truth].copy(), table[estimate].copy()
+    return table[truth], table[estimate]
