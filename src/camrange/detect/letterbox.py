@@ -103,10 +103,11 @@ def letterbox(
 
     Notes
     -----
-    The image is resized in ``uint8`` (bilinear) and each channel is then scaled
-    by 1/255 straight into its plane of the blob, the border planes filled with
-    ``pad_value / 255``: the same values as ``cv2.dnn.blobFromImage`` on a padded
-    canvas (within 1 float32 ulp) at a quarter of its time.
+    The image is resized in ``uint8`` (bilinear) and split into its channel
+    planes; each plane is cast into its plane of the blob and scaled by 1/255 in
+    place, the borders filled with ``pad_value / 255``: the same values as
+    ``cv2.dnn.blobFromImage`` on a padded canvas (within 1 float32 ulp) at a
+    quarter of its time.
 
     Examples
     --------
@@ -147,8 +148,11 @@ def letterbox(
     else:
         resized = cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_LINEAR)
     inside = blob[0, :, top : top + new_h, left : left + new_w]
+    planes = cv2.split(resized)  # contiguous B, G, R planes: the cast below is a plain copy
     for c in range(3):  # BGR -> RGB planes, scaled to [0, 1]
-        np.multiply(resized[:, :, 2 - c], _INV_255, out=inside[c], casting="unsafe")
+        plane = inside[c]
+        np.copyto(plane, planes[2 - c], casting="unsafe")
+        np.multiply(plane, _INV_255, out=plane)
     transform = Letterbox((new_w / w, new_h / h), (left, top), (w, h), (in_w, in_h))
     return blob, transform
 
