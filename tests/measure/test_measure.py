@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import time
 from pathlib import Path
 
 import cv2
@@ -217,3 +218,63 @@ def test_cli_measure_image_json_and_bad_input(tmp_path, cli, data):
     bad.write_bytes(b"\x89PNG broken")
     code, out, err = cli("measure", bad, "--camera", cam, "--detector", f"labels:{root / 'label_2'}")
     assert code == 1 and "bad.png" in err
+
+
+class _InferenceWatch:
+    """A video source whose reads note whether the detector's network was running meanwhile."""
+
+    def __init__(self, source, detector) -> None:
+        self.source, self.running, self.overlaps, self.reads = source, False, 0, 0
+        self.kind, self.name, self.n_frames, self.fps = source.kind, source.name, source.n_frames, source.fps
+        infer = detector.infer
+
+        def watched(blob):
+            self.running = True
+            try:
+                time.sleep(0.003)  # a slow network: a read beside it would be seen
+                return infer(blob)
+            finally:
+                self.running = False
+
+        detector.infer = watched
+
+    def frames(self):
+        it = self.source.frames()
+        while True:
+            before = self.running
+            frame = next(it, None)
+            if frame is None:
+                return
+            self.reads += 1
+            self.overlaps += before or self.running
+            yield frame
+
+
+def test_video_frames_are_decoded_ahead_but_never_beside_the_inference(tmp_path):
+    """Real ONNX detector, real MJPG video: read-ahead keeps the rows identical and off the inference."""
+    from camrange.detect.onnx_yolo import OnnxYoloDetector
+    from camrange.measure.run import measure_frame
+    from tests.detect.conftest import build_const_model
+
+    out = np.zeros((1, 2, 6), np.float32)  # yolov5 layout: cx, cy, w, h, objectness, class
+    out[0, 0] = [32, 30, 8, 20, 0.9, 1.0]
+    model = build_const_model(tmp_path / "one_box.onnx", [out], (1, 3, 64, 64))
+    video = tmp_path / "v.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
+    for i in range(12):
+        writer.write(np.full((240, 320, 3), 20 * i, np.uint8))
+    writer.release()
+
+    detector = OnnxYoloDetector(model, class_names=["person"])
+    watch = _InferenceWatch(open_source(video), detector)
+    rows_path = tmp_path / "rows.jsonl"
+    rows_writer = open_writer(rows_path)
+    summary = measure_source(watch, CAM, detector, rows_writer, MeasureOptions(track=False))  # type: ignore[arg-type]
+    rows_writer.close()
+    assert summary.n_frames == 12 and watch.reads == 12 and watch.overlaps == 0
+    got = [json.loads(line) for line in rows_path.read_text().splitlines()]
+    for frame in open_source(video).frames():  # the same frames measured one at a time
+        detections, distances = measure_frame(frame.image, CAM, detector)
+        row = got[frame.index]
+        assert row["frame"] == frame.index and row["xyxy"] == pytest.approx(detections.xyxy[0].tolist())
+        assert row["distance_m"] == pytest.approx(float(distances.distance_m[0]))

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
@@ -35,6 +36,7 @@ __all__ = [
     "Detections",
     "Detector",
     "DetectorFactory",
+    "GuardedDetector",
     "detector_prefixes",
     "make_detector",
     "register_detector",
@@ -51,6 +53,22 @@ class Detector(Protocol):
 
     def __call__(self, image_bgr: np.ndarray, source_path: str | Path | None = None) -> Detections:
         """Detect objects in *image_bgr* (read from *source_path*, when known)."""
+        ...
+
+
+@runtime_checkable
+class GuardedDetector(Detector, Protocol):
+    """A detector that can enter a context manager around its inference alone.
+
+    ``detect(image_bgr, inference_guard=None) -> Detections``; the measure
+    pipeline passes a guard that keeps frame decoding off the cores while the
+    network runs (:mod:`camrange.measure.readahead`).
+    """
+
+    def detect(
+        self, image_bgr: np.ndarray, inference_guard: AbstractContextManager[object] | None = None
+    ) -> Detections:
+        """Detect objects, entering *inference_guard* around the network's run."""
         ...
 
 

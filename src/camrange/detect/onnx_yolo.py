@@ -17,6 +17,7 @@ from __future__ import annotations
 import ast
 import json
 from collections.abc import Sequence
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import Any, Literal, get_args
 
@@ -191,6 +192,9 @@ class OnnxYoloDetector:
             raise CamrangeError(f"{path}: model file not found")
         options = ort.SessionOptions()
         options.log_severity_level = 3
+        # the intra-op threads stop spinning when a run ends, so the pipeline's own work
+        # between runs (and the read-ahead decoding) has the cores (benchmarks/measure_pipeline.py)
+        options.add_session_config_entry("session.force_spinning_stop", "1")
         if num_threads:
             options.intra_op_num_threads = int(num_threads)
         try:
@@ -307,11 +311,25 @@ class OnnxYoloDetector:
         (no 2 MB allocation per video frame), so one detector must not be called
         from two threads at once; give each thread its own.
         """
+        return self.detect(image_bgr)
+
+    def detect(
+        self, image_bgr: np.ndarray, inference_guard: AbstractContextManager[object] | None = None
+    ) -> Detections:
+        """:meth:`__call__` that enters *inference_guard* around the onnxruntime run only.
+
+        The measure pipeline passes :meth:`ReadAhead.paused
+        <camrange.measure.readahead.ReadAhead.paused>`, so that the next frames
+        are decoded beside the pre- and post-processing but never beside the
+        inference, which already has every core.
+        """
         w, h = self.input_size_wh
         if self._blob is None:
             self._blob = np.empty((1, 3, h, w), np.float32)
         blob, transform = letterbox(image_bgr, self.input_size_wh, self.pad_value, out=self._blob)
-        return self.postprocess(self.infer(blob), transform)
+        with inference_guard if inference_guard is not None else nullcontext():
+            outputs = self.infer(blob)
+        return self.postprocess(outputs, transform)
 
 
 def _parse_size(text: str | None) -> tuple[int, int] | None:

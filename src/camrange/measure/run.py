@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,10 +21,11 @@ import cv2
 import numpy as np
 
 from camrange.camera import Camera
-from camrange.detect import Detections, Detector
+from camrange.detect import Detections, Detector, GuardedDetector
 from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, estimate_distances
 from camrange.distance.effective_range import effective_range_m
 from camrange.errors import CamrangeError
+from camrange.measure.readahead import ReadAhead
 from camrange.measure.sources import Frame, FrameSource
 from camrange.measure.writers import FanoutWriter, RowWriter
 from camrange.track import TrackedDistances
@@ -126,6 +128,7 @@ def measure_frame(
     detector: Detector,
     options: MeasureOptions = MeasureOptions(),
     source_path: str | Path | None = None,
+    inference_guard: AbstractContextManager[object] | None = None,
 ) -> tuple[Detections, DistanceResult]:
     """Detect objects in one BGR image and estimate their distances.
 
@@ -139,13 +142,19 @@ def measure_frame(
     options : MeasureOptions
     source_path : str or Path, optional
         The file the image came from (label-file detectors need it).
+    inference_guard : context manager, optional
+        Entered around the network's run alone when the detector is a
+        :class:`~camrange.detect.GuardedDetector` (other detectors ignore it).
 
     Returns
     -------
     Detections, DistanceResult
         Parallel: row ``i`` of the result is box ``i`` of the detections.
     """
-    detections = detector(image, source_path)
+    if inference_guard is not None and isinstance(detector, GuardedDetector):
+        detections = detector.detect(image, inference_guard)
+    else:
+        detections = detector(image, source_path)
     if options.classes:
         detections = detections.filter_classes(options.classes)
     distances = estimate_distances(
@@ -206,6 +215,10 @@ class _VideoOut:
             self.writer.release()
 
 
+#: Frames decoded ahead of the one being measured (video files and folders).
+READ_AHEAD = 2
+
+
 def measure_source(
     source: FrameSource,
     camera: Camera,
@@ -251,9 +264,15 @@ def measure_source(
     summary = MeasureSummary()
     trackers: dict[tuple[int, int], TrackedDistances] = {}
     cameras: dict[tuple[int, int], Camera] = {}
+    # video files and folders are decoded ahead on the core that idles between
+    # inferences; a live camera is not: a queued frame would be a stale one
+    reader: ReadAhead[Frame] | None = None
+    frames: Iterator[Frame] = source.frames()
+    if source.kind in ("video", "folder"):
+        frames = reader = ReadAhead(frames, depth=READ_AHEAD)
     start = time.perf_counter()
     try:
-        for frame in source.frames():
+        for frame in frames:
             if frame.image is None:
                 summary.failures.append((frame.source, frame.error))
                 continue
@@ -264,16 +283,21 @@ def measure_source(
                     if warning:
                         summary.warnings.append(warning)
                 cam = cameras[(w, h)]
-                detections, distances = measure_frame(frame.image, cam, detector, options, frame.source)
+                guard = reader.paused() if reader is not None else None
+                detections, distances = measure_frame(
+                    frame.image, cam, detector, options, frame.source, guard
+                )
             except CamrangeError as exc:
                 summary.failures.append((frame.source, str(exc)))
                 continue
             track_ids = smoothed = None
             kept_rows: list[dict[str, Any]] = []
             if track:
-                tracker = trackers.setdefault(
-                    (w, h), TrackedDistances(cam.blind_area_m(), keep_frames=options.keep_frames)
-                )
+                tracker = trackers.get((w, h))
+                if tracker is None:  # one per frame size, built once (not a default built per frame)
+                    tracker = trackers[(w, h)] = TrackedDistances(
+                        cam.blind_area_m(), keep_frames=options.keep_frames
+                    )
                 time_s = frame.time_s if math.isfinite(frame.time_s) else frame.index / 30.0
                 track_ids, smoothed, kept = tracker.update(
                     time_s, detections.xyxy, detections.class_id, distances.distance_m, distances.sigma_m
@@ -332,6 +356,8 @@ def measure_source(
     except KeyboardInterrupt:
         summary.interrupted = True
     finally:
+        if reader is not None:
+            reader.close()
         for video in videos.values():
             video.close()
         summary.elapsed_s = time.perf_counter() - start
