@@ -8,7 +8,9 @@
    with onnxruntime alone on the same frames (same session, same input blobs) and
    with the pipeline's own onnxruntime calls, in alternating rounds. Prints
    medians and the ratios: the issue's target is >= 25 fps end to end and
-   < 10 % added to onnxruntime; the figure without video decoding is printed too.
+   < 10 % added to onnxruntime. The pipeline decodes ahead on the core that
+   idles between inferences, so decoding is mostly off the critical path; the
+   same pipeline on frames already in memory is printed too.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -22,6 +24,8 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -30,8 +34,8 @@ import numpy as np
 from camrange.camera import Camera, Pinhole, Pose
 from camrange.detect import make_detector
 from camrange.errors import CamrangeError
-from camrange.measure.run import MeasureOptions, measure_source
-from camrange.measure.sources import open_source
+from camrange.measure.run import MeasureOptions, MeasureSummary, measure_source
+from camrange.measure.sources import Frame, FrameSource, open_source
 from camrange.measure.writers import open_writer
 
 REPO = Path(__file__).resolve().parents[1]
@@ -55,6 +59,17 @@ def write_video(path: Path, n: int) -> None:
     out.release()
 
 
+@dataclass(frozen=True)
+class InMemory(FrameSource):
+    """Decoded frames as a video-like source (the pipeline without video decoding)."""
+
+    images: tuple[np.ndarray, ...] = ()
+
+    def frames(self) -> Iterator[Frame]:
+        for i, image in enumerate(self.images):
+            yield Frame(i, i / 10.0, f"memory#{i}", image)
+
+
 def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -74,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         video = Path(tmp) / "pan.avi"
         write_video(video, args.frames)
-        frames = [f.image for f in open_source(video).frames()]
+        frames = [f.image for f in open_source(video).frames() if f.image is not None]
         for image in frames[:10]:  # warm-up
             detector(image)
         session = detector.session  # type: ignore[attr-defined]
@@ -91,13 +106,26 @@ def main(argv: list[str] | None = None) -> int:
         detector.infer = timed_infer  # type: ignore[attr-defined]
         alone: list[float] = []
         per_frame: list[float] = []
+        in_memory: list[float] = []
         decode: list[float] = []
         last = [time.perf_counter()]
+        times = per_frame
 
         def tick(_result: object) -> None:
             now = time.perf_counter()
-            per_frame.append(now - last[0])
+            times.append(now - last[0])
             last[0] = now
+
+        def run(source: FrameSource, into: list[float]) -> MeasureSummary:
+            nonlocal times
+            times = into
+            writer = open_writer(Path(tmp) / "rows.jsonl")
+            n_before = len(into)
+            last[0] = time.perf_counter()
+            summary = measure_source(source, camera, detector, writer, MeasureOptions(), on_frame=tick)
+            writer.close()
+            del into[n_before : n_before + 5]  # the first frames of a run open the video
+            return summary
 
         # rounds alternate onnxruntime alone / the pipeline / decoding alone, so that all
         # three see the same machine load (this VM's speed drifts by 20-30 % over minutes)
@@ -107,14 +135,10 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 session.run(None, {input_name: blob})
                 alone.append(time.perf_counter() - t0)
-            writer = open_writer(Path(tmp) / "rows.jsonl")
-            n_before = len(per_frame)
-            last[0] = time.perf_counter()
-            summary = measure_source(
-                open_source(video), camera, detector, writer, MeasureOptions(), on_frame=tick
-            )
-            writer.close()
-            del per_frame[n_before : n_before + 5]  # the first frames of a run open the video
+            summary = run(open_source(video), per_frame)
+            n_ort = len(in_pipeline)
+            run(InMemory("video", "memory", len(frames), 10.0, tuple(frames)), in_memory)
+            del in_pipeline[n_ort:]  # the pipeline's own calls: those of the video runs
             cap = cv2.VideoCapture(str(video))
             while True:
                 t0 = time.perf_counter()
@@ -126,6 +150,7 @@ def main(argv: list[str] | None = None) -> int:
         detector.infer = infer  # type: ignore[attr-defined]
         med = statistics.median
         ort, e2e, ort_in, dec = med(alone), med(per_frame), med(in_pipeline), med(decode)
+        decoded = med(in_memory)
         load = os.getloadavg()[0]
         print(
             f"frames: {summary.n_frames} x 640x480 MJPG, objects: {summary.n_objects}/run, "
@@ -134,11 +159,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"onnxruntime alone          median {1000 * ort:6.1f} ms/frame  ({1 / ort:5.1f} fps)")
         print(f"onnxruntime in the pipeline median {1000 * ort_in:6.1f} ms/frame")
         print(f"measure end to end         median {1000 * e2e:6.1f} ms/frame  ({1 / e2e:5.1f} fps)")
-        print(f"  of which video decoding  median {1000 * dec:6.2f} ms/frame (timed alone)")
+        print(f"video decoding alone       median {1000 * dec:6.2f} ms/frame (done ahead)")
+        print(f"measure on decoded frames  median {1000 * decoded:6.1f} ms/frame  ({1 / decoded:5.1f} fps)")
         print(
             f"pipeline overhead          {100 * (e2e / ort - 1):+.1f} % over onnxruntime alone, "
             f"{100 * (e2e / ort_in - 1):+.1f} % over its own onnxruntime calls (target < 10 %); "
-            f"without decoding {100 * ((e2e - dec) / ort_in - 1):+.1f} %"
+            f"on decoded frames {100 * (decoded / ort - 1):+.1f} % over onnxruntime alone"
         )
 
         video_long = Path(tmp) / "long.avi"
