@@ -129,13 +129,17 @@ def main(argv: list[str] | None = None) -> int:
 
         # rounds alternate onnxruntime alone / the pipeline / decoding alone, so that all
         # three see the same machine load (this VM's speed drifts by 20-30 % over minutes)
+        med = statistics.median
+        round_ratios: list[float] = []  # pipeline / onnxruntime alone within one round
         for _ in range(args.rounds):
+            n_alone, n_e2e = len(alone), len(per_frame)
             for image in frames:
                 blob, _ = detector.preprocess(image)  # type: ignore[attr-defined]
                 t0 = time.perf_counter()
                 session.run(None, {input_name: blob})
                 alone.append(time.perf_counter() - t0)
             summary = run(open_source(video), per_frame)
+            round_ratios.append(med(per_frame[n_e2e:]) / med(alone[n_alone:]))
             n_ort = len(in_pipeline)
             run(InMemory("video", "memory", len(frames), 10.0, tuple(frames)), in_memory)
             del in_pipeline[n_ort:]  # the pipeline's own calls: those of the video runs
@@ -148,7 +152,6 @@ def main(argv: list[str] | None = None) -> int:
                 decode.append(time.perf_counter() - t0)
             cap.release()
         detector.infer = infer  # type: ignore[attr-defined]
-        med = statistics.median
         ort, e2e, ort_in, dec = med(alone), med(per_frame), med(in_pipeline), med(decode)
         decoded = med(in_memory)
         load = os.getloadavg()[0]
@@ -165,6 +168,11 @@ def main(argv: list[str] | None = None) -> int:
             f"pipeline overhead          {100 * (e2e / ort - 1):+.1f} % over onnxruntime alone, "
             f"{100 * (e2e / ort_in - 1):+.1f} % over its own onnxruntime calls (target < 10 %); "
             f"on decoded frames {100 * (decoded / ort - 1):+.1f} % over onnxruntime alone"
+        )
+        rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
+        print(
+            f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "
+            "each round's pipeline over the onnxruntime-alone run just before it)"
         )
 
         video_long = Path(tmp) / "long.avi"
