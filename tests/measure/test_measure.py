@@ -278,3 +278,19 @@ def test_video_frames_are_decoded_ahead_but_never_beside_the_inference(tmp_path)
         row = got[frame.index]
         assert row["frame"] == frame.index and row["xyxy"] == pytest.approx(detections.xyxy[0].tolist())
         assert row["distance_m"] == pytest.approx(float(distances.distance_m[0]))
+
+
+def test_video_that_does_not_fit_the_camera_stops_with_one_error(tmp_path, cli):
+    video = tmp_path / "v.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 320))
+    for _ in range(20):
+        writer.write(np.zeros((320, 320, 3), np.uint8))
+    writer.release()
+    detector = FixedBoxes()
+    with pytest.raises(CamrangeError, match=r"v\.avi: frame size 320x320 .* aspect ratio"):
+        measure_source(open_source(video), CAM, detector)
+    assert detector.calls == 0
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    code, _, err = cli("measure", str(video), "--camera", str(camera_file), "--detector", "synth:")
+    assert code == 2 and err.count("aspect ratio") == 1 and "Traceback" not in err

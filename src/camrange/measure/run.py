@@ -251,6 +251,12 @@ def measure_source(
         Frames that could not be read or measured are listed in ``failures``;
         the run goes on past them. Ctrl-C ends the run cleanly with
         ``interrupted=True`` and everything written so far kept.
+
+    Raises
+    ------
+    CamrangeError
+        When the frames of a video or camera do not fit the camera (another
+        aspect ratio): every frame would fail alike, so the run stops at the first.
     """
     from camrange.viz.annotate import annotate
     from camrange.viz.birdseye import birdseye
@@ -288,6 +294,8 @@ def measure_source(
                     frame.image, cam, detector, options, frame.source, guard
                 )
             except CamrangeError as exc:
+                if is_stream and (w, h) not in cameras:  # all its frames: the camera file is wrong
+                    raise CamrangeError(f"{source.name}: {exc}") from exc
                 summary.failures.append((frame.source, str(exc)))
                 continue
             track_ids = smoothed = None
