@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -128,7 +127,6 @@ def measure_frame(
     detector: Detector,
     options: MeasureOptions = MeasureOptions(),
     source_path: str | Path | None = None,
-    inference_guard: AbstractContextManager[object] | None = None,
 ) -> tuple[Detections, DistanceResult]:
     """Detect objects in one BGR image and estimate their distances.
 
@@ -142,19 +140,13 @@ def measure_frame(
     options : MeasureOptions
     source_path : str or Path, optional
         The file the image came from (label-file detectors need it).
-    inference_guard : context manager, optional
-        Entered around the network's run alone when the detector is a
-        :class:`~camrange.detect.GuardedDetector` (other detectors ignore it).
 
     Returns
     -------
     Detections, DistanceResult
         Parallel: row ``i`` of the result is box ``i`` of the detections.
     """
-    if inference_guard is not None and isinstance(detector, GuardedDetector):
-        detections = detector.detect(image, inference_guard)
-    else:
-        detections = detector(image, source_path)
+    detections = detector(image, source_path)
     if options.classes:
         detections = detections.filter_classes(options.classes)
     distances = estimate_distances(
@@ -274,8 +266,17 @@ def measure_source(
     # inferences; a live camera is not: a queued frame would be a stale one
     reader: ReadAhead[Frame] | None = None
     frames: Iterator[Frame] = source.frames()
+    detect: Detector = detector
     if source.kind in ("video", "folder"):
-        frames = reader = ReadAhead(frames, depth=READ_AHEAD)
+        ahead = ReadAhead(frames, depth=READ_AHEAD)
+        frames = reader = ahead
+        if isinstance(detector, GuardedDetector):  # checked once, not per frame
+            guarded = detector
+
+            def detect_paused(image_bgr: np.ndarray, source_path: str | Path | None = None) -> Detections:
+                return guarded.detect(image_bgr, ahead.paused())  # no decoding beside the network
+
+            detect = detect_paused
     start = time.perf_counter()
     try:
         for frame in frames:
@@ -283,19 +284,20 @@ def measure_source(
                 summary.failures.append((frame.source, frame.error))
                 continue
             h, w = frame.image.shape[:2]
-            try:
-                if (w, h) not in cameras:
+            if (w, h) not in cameras:
+                try:
                     cameras[(w, h)], warning = camera_for_frame(camera, w, h)
-                    if warning:
-                        summary.warnings.append(warning)
-                cam = cameras[(w, h)]
-                guard = reader.paused() if reader is not None else None
-                detections, distances = measure_frame(
-                    frame.image, cam, detector, options, frame.source, guard
-                )
+                except CamrangeError as exc:
+                    if is_stream:  # all its frames have this size: the camera file is wrong
+                        raise CamrangeError(f"{source.name}: {exc}") from exc
+                    summary.failures.append((frame.source, str(exc)))
+                    continue
+                if warning:
+                    summary.warnings.append(warning)
+            cam = cameras[(w, h)]
+            try:
+                detections, distances = measure_frame(frame.image, cam, detect, options, frame.source)
             except CamrangeError as exc:
-                if is_stream and (w, h) not in cameras:  # all its frames: the camera file is wrong
-                    raise CamrangeError(f"{source.name}: {exc}") from exc
                 summary.failures.append((frame.source, str(exc)))
                 continue
             track_ids = smoothed = None
