@@ -12,6 +12,7 @@ from camrange.detect.darknet_cfg import (
     write_weights,
 )
 from camrange.detect.darknet_reference import reference_boxes
+from camrange.detect.letterbox import letterbox
 from camrange.errors import CamrangeError
 from tests.detect._darknet_cases import TINY_CFG, random_params
 
@@ -43,25 +44,34 @@ def test_shapes_and_layers(tiny):
     assert isinstance(conv, ConvLayer) and conv.weight.shape == (8, 3, 3, 3)
 
 
+@pytest.mark.parametrize("input_format", ["bgr255", "rgb01"])
 @pytest.mark.parametrize(
     ("convert_size", "run_size", "dynamic"),
     [(None, None, False), ((64, 96), None, False), (None, None, True), (None, (96, 64), True)],
 )
-def test_converter_matches_reference(tiny, tmp_path, convert_size, run_size, dynamic):
+def test_converter_matches_reference(tiny, tmp_path, convert_size, run_size, dynamic, input_format):
     cfg, weights = tiny
     out = convert_darknet(
-        cfg, weights, tmp_path / "m" / "tiny.onnx", ["a", "b"], convert_size, dynamic=dynamic
+        cfg,
+        weights,
+        tmp_path / "m" / "tiny.onnx",
+        ["a", "b"],
+        convert_size,
+        dynamic=dynamic,
+        input_format=input_format,
     )
     det = OnnxYoloDetector(out, confidence=0.3, input_size=run_size)
     input_size = run_size or convert_size
     assert det.layout == "yolov5" and det.class_names == ("a", "b")
+    assert det.input_format == input_format  # read from the metadata
     model = load_darknet(cfg, weights, input_size)
     assert det.input_size_wh == model.input_size_wh
     rng = np.random.default_rng(2)
     image = rng.integers(0, 256, (50, 80, 3), dtype=np.uint8)
     blob, lb = det.preprocess(image)
     (onnx_out,) = det.infer(blob)
-    ref = reference_boxes(model, blob)
+    # the reference is Darknet's own forward pass, on Darknet's input: RGB in [0, 1]
+    ref = reference_boxes(model, letterbox(image, det.input_size_wh, det.pad_value, input_format="rgb01")[0])
     w, h = model.input_size_wh
     assert onnx_out.shape == (1, 3 * (h // 8 * w // 8 + h // 4 * w // 4), 7)
     assert np.abs(onnx_out[0, :, :4] - ref[:, :4]).max() < 1e-3  # pixels
@@ -79,7 +89,21 @@ def test_metadata_is_self_describing(tiny, tmp_path):
     meta = {p.key: p.value for p in onnx.load(str(out)).metadata_props}
     assert meta["names"] == '["a", "b"]' and meta["layout"] == "yolov5"
     assert meta["source"] == "darknet:tiny.cfg" and meta["darknet_version"] == "0.2.0"
+    assert meta["input_format"] == "bgr255"
     assert not (tmp_path / "tiny.onnx.part").exists()
+
+
+def test_bgr255_needs_a_first_convolution_over_three_channels(tiny, tmp_path):
+    cfg, weights = tiny
+    # a 1x1 maxpool first: same shapes and weights, but no convolution to fold the scaling into
+    first_pool = TINY_CFG.replace("[convolutional]", "[maxpool]\nsize=1\nstride=1\n\n[convolutional]", 1)
+    cfg.write_text(first_pool.replace("layers = -1, 5", "layers = -1, 6"))  # absolute index shifts
+    with pytest.raises(CamrangeError, match=r"bgr255.*rgb01"):
+        convert_darknet(cfg, weights, tmp_path / "t.onnx")
+    det = OnnxYoloDetector(convert_darknet(cfg, weights, tmp_path / "t.onnx", input_format="rgb01"))
+    assert det.input_format == "rgb01"
+    with pytest.raises(CamrangeError, match="input_format"):
+        convert_darknet(cfg, weights, tmp_path / "t.onnx", input_format="bgr")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(("version", "header_bytes"), [((0, 1, 0), 16), ((0, 2, 0), 20), ((1, 0, 0), 20)])

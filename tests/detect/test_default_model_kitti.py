@@ -8,6 +8,7 @@ from camrange.detect import make_detector
 from camrange.detect.darknet_cfg import load_darknet
 from camrange.detect.darknet_reference import reference_boxes
 from camrange.detect.labels import read_kitti_label
+from camrange.detect.letterbox import letterbox
 from camrange.detect.nms import box_iou
 from tests.conftest import data_path
 
@@ -54,7 +55,9 @@ def test_default_model_matches_reference_on_kitti(default_model):
     image = cv2.imread(str(data_path("kitti", "object", "image_2", "000003.png")))
     blob, transform = detector.preprocess(image)
     (out,) = detector.infer(blob)
-    ref = reference_boxes(model, blob)
+    # Darknet's forward pass takes RGB in [0, 1], whatever the ONNX model's input_format
+    unit_blob, _ = letterbox(image, detector.input_size_wh, detector.pad_value, input_format="rgb01")
+    ref = reference_boxes(model, unit_blob)
     assert np.abs(out[0, :, :4] - ref[:, :4]).max() < 1e-3
     got, want = detector.postprocess([out], transform), detector.postprocess([ref[None]], transform)
     assert len(got) > 0 and got.class_name == want.class_name

@@ -97,6 +97,11 @@ def test_convert_cli(tmp_path, cli):
     assert code == 0 and stdout.strip() == str(out)
     det = make_detector(str(out), confidence=0.3)
     assert det.class_names == ("apple", "banana") and det.input_size_wh == (72, 72)
+    assert det.input_format == "bgr255"  # camrange's default: the scaling is in the first layer
+    code, _, _ = cli("models", "convert", cfg, weights, "-o", out, "--input-format", "rgb01")
+    assert code == 0 and make_detector(str(out)).input_format == "rgb01"
+    code, _, err = cli("models", "convert", cfg, weights, "-o", out, "--input-format", "rgb")
+    assert code == 2 and "--input-format must be one of rgb01, bgr255" in err
     code, stdout, _ = cli(
         "models", "convert", cfg, weights, "-o", out, "--input-size", "96x64", "--fixed-size", "--json"
     )
@@ -121,6 +126,7 @@ def test_cfg_spec_converts_once_into_cache(empty_cache, tmp_path):
     assert converted[0].stat().st_mtime_ns == stamp  # reused, not converted again
     infos = list_models()
     assert [i.name for i in infos] == [converted[0].stem] and infos[0].layout == "yolov5"
+    assert converted[0].stem.endswith("-bgr255") and infos[0].input_format == "bgr255"
 
 
 @pytest.mark.slow
@@ -140,6 +146,7 @@ def test_install_and_list_default_model(default_model, cli, monkeypatch):
     assert code == 0 and first["name"] == "yolov3-tiny" and first["num_classes"] == 80
     assert first["input_size_wh"] == [416, 416] and first["class_names"][2] == "car"
     assert first["size_bytes"] > 30e6 and first["error"] is None
+    assert first["input_format"] in ("bgr255", "rgb01")  # rgb01: installed by an older camrange
     code, out, _ = cli("models", "list")
     assert code == 0 and "yolov3-tiny" in out
 

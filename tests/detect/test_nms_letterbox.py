@@ -96,7 +96,9 @@ def test_letterbox_grey_and_bgra_and_bad_input():
     assert isinstance(Letterbox((1.0, 1.0), (0, 0), (1, 1), (1, 1)), Letterbox)
 
 
-def _blob_reference(image: np.ndarray, size_wh: tuple[int, int], pad: int) -> np.ndarray:
+def _blob_reference(
+    image: np.ndarray, size_wh: tuple[int, int], pad: int, input_format: str = "rgb01"
+) -> np.ndarray:
     """The usual recipe: resize, paste on a grey canvas, ``cv2.dnn.blobFromImage``."""
     h, w = image.shape[:2]
     scale = min(size_wh[0] / w, size_wh[1] / h)
@@ -104,6 +106,8 @@ def _blob_reference(image: np.ndarray, size_wh: tuple[int, int], pad: int) -> np
     left, top = (size_wh[0] - nw) // 2, (size_wh[1] - nh) // 2
     canvas = np.full((size_wh[1], size_wh[0], 3), pad, np.uint8)
     canvas[top : top + nh, left : left + nw] = cv2.resize(image, (nw, nh), interpolation=cv2.INTER_LINEAR)
+    if input_format == "bgr255":
+        return cv2.dnn.blobFromImage(canvas, 1.0, swapRB=False)
     return cv2.dnn.blobFromImage(canvas, 1.0 / 255.0, swapRB=True)
 
 
@@ -113,6 +117,23 @@ def test_letterbox_matches_blob_from_image(w, h, size_wh):
     image = np.random.default_rng(w * 1000 + h).integers(0, 256, (h, w, 3), dtype=np.uint8)
     blob, _ = letterbox(image, size_wh, 114)
     np.testing.assert_allclose(blob, _blob_reference(image, size_wh, 114), rtol=0, atol=1e-7)
+
+
+@given(st.integers(1, 700), st.integers(1, 700), st.sampled_from([(416, 416), (64, 96)]))
+@settings(max_examples=15, deadline=None)
+def test_letterbox_bgr255_is_the_same_canvas_unswapped_and_unscaled(w, h, size_wh):
+    # closed form: the bgr255 blob is the rgb01 blob with its planes reversed, times 255
+    image = np.random.default_rng(w * 7 + h).integers(0, 256, (h, w, 3), dtype=np.uint8)
+    blob, lb = letterbox(image, size_wh, 114, input_format="bgr255")
+    np.testing.assert_array_equal(blob, _blob_reference(image, size_wh, 114, "bgr255"))
+    unit, lb_unit = letterbox(image, size_wh, 114)
+    np.testing.assert_allclose(blob[:, ::-1] / 255.0, unit, rtol=0, atol=1e-7)
+    assert lb == lb_unit
+
+
+def test_letterbox_rejects_an_unknown_input_format():
+    with pytest.raises(ValueError, match="input_format"):
+        letterbox(np.zeros((8, 8, 3), np.uint8), (32, 32), input_format="rgb255")  # type: ignore[arg-type]
 
 
 def test_letterbox_writes_into_a_given_buffer_and_refills_its_border():

@@ -230,3 +230,18 @@ def test_no_detections_is_valid(const_model):
     rows[:, 4] = 0.01
     d = OnnxYoloDetector(const_model([rows[None]]), layout="yolov5", class_names="ab")(IMAGE)
     assert len(d) == 0 and d.xyxy.shape == (0, 4)
+
+
+def test_input_format_from_metadata_or_argument(const_model):
+    image = np.full((32, 32, 3), (10, 20, 30), np.uint8)  # B, G, R
+    unit = OnnxYoloDetector(const_model([V5_ROWS[None]], metadata={"names": '["a", "b"]'}))
+    assert unit.input_format == "rgb01"  # no metadata: what YOLO exports take
+    assert unit.preprocess(image)[0][0, :, 30, 30].tolist() == pytest.approx([30 / 255, 20 / 255, 10 / 255])
+    meta = {"names": '["a", "b"]', "input_format": "bgr255"}
+    raw = OnnxYoloDetector(const_model([V5_ROWS[None]], metadata=meta))
+    assert raw.input_format == "bgr255"
+    assert raw.preprocess(image)[0][0, :, 30, 30].tolist() == [10.0, 20.0, 30.0]
+    assert OnnxYoloDetector(raw.model_path, input_format="rgb01").input_format == "rgb01"
+    bad = const_model([V5_ROWS[None]], metadata={"names": '["a", "b"]', "input_format": "yuv"})
+    with pytest.raises(CamrangeError, match=r"const2\.onnx: unknown input_format 'yuv'"):
+        OnnxYoloDetector(bad)

@@ -56,7 +56,7 @@ def install(
 def list_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document.")] = False,
 ) -> None:
-    """Show the models in the cache: name, path, size, input size, classes."""
+    """Show the models in the cache: name, path, size, input size and format, classes."""
     from camrange.detect.models import list_models, models_dir
 
     infos = list_models()
@@ -73,6 +73,7 @@ def list_cmd(
                         "num_classes": len(m.class_names),
                         "class_names": m.class_names,
                         "layout": m.layout,
+                        "input_format": m.input_format,
                         "error": m.error,
                     }
                     for m in infos
@@ -87,7 +88,7 @@ def list_cmd(
     from rich.table import Table
 
     table = Table(title=f"models in {models_dir()}")
-    for column in ("name", "path", "size", "input", "classes"):
+    for column in ("name", "path", "size", "input", "format", "classes"):
         table.add_column(column)
     for m in infos:
         size_in = f"{m.input_size_wh[0]}x{m.input_size_wh[1]}" if m.input_size_wh else "-"
@@ -96,7 +97,8 @@ def list_cmd(
             + ", ".join(m.class_names[:4])
             + (", ..." if len(m.class_names) > 4 else "")
         )
-        table.add_row(m.name, str(m.path), f"{m.size_bytes / 1e6:.1f} MB", size_in, classes)
+        size_mb = f"{m.size_bytes / 1e6:.1f} MB"
+        table.add_row(m.name, str(m.path), size_mb, size_in, m.input_format or "-", classes)
     Console().print(table)
 
 
@@ -112,15 +114,28 @@ def convert(
     fixed_size: Annotated[
         bool, typer.Option("--fixed-size", help="Fix the input size instead of leaving it free.")
     ] = False,
+    input_format: Annotated[
+        str,
+        typer.Option(
+            "--input-format",
+            help="bgr255: BGR 0-255, scaling folded into the first layer (camrange's, faster); "
+            "rgb01: RGB 0-1, as other YOLO exports (for use outside camrange).",
+        ),
+    ] = "bgr255",
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document.")] = False,
 ) -> None:
     """Convert a Darknet YOLO model (v3, v3-tiny, v4, v4-tiny) to ONNX."""
     from camrange.detect.darknet import convert_darknet
     from camrange.detect.labels.yolo import read_class_names
+    from camrange.detect.letterbox import INPUT_FORMATS
 
+    if input_format not in INPUT_FORMATS:
+        raise CamrangeError(f"--input-format must be one of {', '.join(INPUT_FORMATS)}, got {input_format!r}")
     class_names = read_class_names(names) if names is not None else None
     size = _size(input_size, "--input-size")
-    path = convert_darknet(cfg, weights, output, class_names, size, dynamic=not fixed_size)
+    path = convert_darknet(
+        cfg, weights, output, class_names, size, dynamic=not fixed_size, input_format=input_format  # type: ignore[arg-type]
+    )
     if as_json:
         echo_json({"path": str(path), "size_bytes": path.stat().st_size})
     else:

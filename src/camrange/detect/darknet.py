@@ -9,16 +9,21 @@ into the convolution; leaky, mish, linear, logistic, relu, swish),
 
 The converted model is self-describing and already decodes its boxes:
 
-* input ``images``: ``(1, 3, H, W)`` float32, RGB in [0, 1], letterboxed;
-  ``H`` and ``W`` are free (any multiple of 32) unless converted with
-  ``dynamic=False``; the grid and strides are computed from the shapes;
+* input ``images``: ``(1, 3, H, W)`` float32, letterboxed, in the pixel
+  format ``input_format``: ``"bgr255"`` by default, BGR in [0, 255] as OpenCV
+  decodes it (the swap to Darknet's RGB and the 1/255 are folded into the
+  first convolution's weights, so no pre-processing pass does them), or
+  ``"rgb01"``, RGB in [0, 1] as other YOLO exports take it. ``H`` and ``W``
+  are free (any multiple of 32) unless converted with ``dynamic=False``; the
+  grid and strides are computed from the shapes;
 * output ``output``: ``(1, N, 5 + C)`` float32, the **yolov5 layout**: per box
   ``cx, cy, w, h`` in input pixels, objectness and ``C`` class probabilities
   (sigmoids applied). Boxes are ordered by ``[yolo]`` layer in cfg order,
   then anchor, grid row, grid column.
 * metadata_props: ``names`` (JSON list of class names), ``layout``
   (``"yolov5"``), ``source`` (the cfg name), ``darknet_version``,
-  ``input_size`` (``"W,H"``, the default input size for a dynamic model).
+  ``input_size`` (``"W,H"``, the default input size for a dynamic model),
+  ``input_format``.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ from camrange.detect.darknet_cfg import (
     YoloLayer,
     load_darknet,
 )
+from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 from camrange.errors import CamrangeError, require
 
 __all__ = ["OPSET", "build_onnx", "convert_darknet"]
@@ -90,13 +96,15 @@ def _activation(g: _Graph, x: str, act: str) -> str:
     raise CamrangeError(f"activation {act!r} is not supported")
 
 
-def _conv(g: _Graph, x: str, layer: ConvLayer) -> str:
+def _conv(g: _Graph, x: str, layer: ConvLayer, bgr255: bool = False) -> str:
     weight = layer.weight.astype(np.float64)
     bias = layer.bias.astype(np.float64)
     if layer.scale is not None and layer.mean is not None and layer.variance is not None:
         factor = layer.scale / np.sqrt(layer.variance.astype(np.float64) + BN_EPS)
         weight = weight * factor[:, None, None, None]
         bias = bias - layer.mean * factor
+    if bgr255:  # w . rgb/255 == (w[:, ::-1] / 255) . bgr; zero padding is zero in both
+        weight = weight[:, ::-1] / 255.0
     y = g.op(
         "Conv",
         [x, g.const("w", weight.astype(np.float32)), g.const("b", bias.astype(np.float32))],
@@ -179,7 +187,12 @@ def _yolo(g: _Graph, x: str, layer: YoloLayer) -> str:
     return g.op("Reshape", [rows, g.const("shape", np.array([1, -1, k], np.int64))])
 
 
-def build_onnx(model: DarknetModel, class_names: Sequence[str] | None = None, dynamic: bool = True) -> Any:
+def build_onnx(
+    model: DarknetModel,
+    class_names: Sequence[str] | None = None,
+    dynamic: bool = True,
+    input_format: InputFormat = "bgr255",
+) -> Any:
     """Build the ONNX ``ModelProto`` of a loaded Darknet network (see the module docstring).
 
     Parameters
@@ -191,10 +204,18 @@ def build_onnx(model: DarknetModel, class_names: Sequence[str] | None = None, dy
     dynamic : bool
         Leave the input height and width free (any multiple of 32); the cfg's
         size is then only the default, stored as metadata ``input_size``.
+    input_format : {"bgr255", "rgb01"}
+        Pixel format of the input (see the module docstring).
 
     Returns
     -------
     onnx.ModelProto
+
+    Raises
+    ------
+    CamrangeError
+        For a wrong number of class names, or ``"bgr255"`` on a network that
+        does not start with a convolution over 3 channels.
     """
     onnx = require("onnx", "convert", "the Darknet to ONNX converter")
     g = _Graph(onnx)
@@ -203,12 +224,21 @@ def build_onnx(model: DarknetModel, class_names: Sequence[str] | None = None, dy
     names = tuple(class_names) if class_names is not None else tuple(map(str, range(classes)))
     if len(names) != classes:
         raise CamrangeError(f"{len(names)} class names for a network with {classes} classes")
+    if input_format not in INPUT_FORMATS:
+        raise CamrangeError(f"input_format: expected one of {INPUT_FORMATS}, got {input_format!r}")
+    bgr255 = input_format == "bgr255"
+    first = model.layers[0] if model.layers else None
+    if bgr255 and not (isinstance(first, ConvLayer) and model.channels == 3 and first.groups == 1):
+        raise CamrangeError(
+            "input_format 'bgr255' folds the pixel scaling into a first convolution over "
+            "3 channels, which this network does not start with; use 'rgb01'"
+        )
     outputs: list[str] = []
     heads: list[str] = []
     prev = "images"
-    for layer in model.layers:
+    for k, layer in enumerate(model.layers):
         if isinstance(layer, ConvLayer):
-            y = _conv(g, prev, layer)
+            y = _conv(g, prev, layer, bgr255=bgr255 and k == 0)
         elif isinstance(layer, MaxPoolLayer):
             y = _maxpool(g, prev, layer)
         elif isinstance(layer, UpsampleLayer):
@@ -265,6 +295,7 @@ def build_onnx(model: DarknetModel, class_names: Sequence[str] | None = None, dy
         "source": f"darknet:{model.cfg_path.name}",
         "darknet_version": f"{h.major}.{h.minor}.{h.revision}",
         "input_size": f"{width},{height}",
+        "input_format": input_format,
     }
     for key, value in meta.items():
         entry = proto.metadata_props.add()
@@ -280,6 +311,7 @@ def convert_darknet(
     class_names: Sequence[str] | None = None,
     input_size_wh: tuple[int, int] | None = None,
     dynamic: bool = True,
+    input_format: InputFormat = "bgr255",
 ) -> Path:
     """Convert a Darknet YOLO network to an ONNX file.
 
@@ -296,6 +328,9 @@ def convert_darknet(
         with *dynamic* it is the default size the detector uses.
     dynamic : bool
         Accept any input height and width (multiples of 32) at run time.
+    input_format : {"bgr255", "rgb01"}
+        Pixel format of the input: BGR in [0, 255] (camrange's default, no
+        pre-processing pass) or RGB in [0, 1] (for use outside camrange).
 
     Returns
     -------
@@ -310,7 +345,7 @@ def convert_darknet(
         If the ``onnx`` package (extra ``convert``) is not installed.
     """
     model = load_darknet(cfg_path, weights_path, input_size_wh)
-    proto = build_onnx(model, class_names, dynamic)
+    proto = build_onnx(model, class_names, dynamic, input_format)
     out = Path(onnx_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".part")

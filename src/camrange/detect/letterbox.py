@@ -2,20 +2,29 @@
 
 The image is resized by one factor so that it fits the input, centred, and
 the borders are filled with grey (Ultralytics uses 114, Darknet 0.5 * 255).
-The network sees RGB in [0, 1], NCHW float32. :class:`Letterbox` remembers
-the mapping so boxes found in input pixels go back to image pixels.
+The network sees NCHW float32 in one of two :data:`INPUT_FORMATS`: ``"rgb01"``
+(RGB in [0, 1], what YOLO exports expect) or ``"bgr255"`` (BGR in [0, 255], as
+OpenCV decodes it; camrange's Darknet converter folds the channel swap and the
+1/255 into the first convolution, which saves the pipeline a pass over the
+blob). :class:`Letterbox` remembers the mapping so boxes found in input pixels
+go back to image pixels.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import cv2
 import numpy as np
 
 from camrange.errors import check_shape
 
-__all__ = ["Letterbox", "letterbox"]
+__all__ = ["INPUT_FORMATS", "InputFormat", "Letterbox", "letterbox"]
+
+InputFormat = Literal["rgb01", "bgr255"]
+#: Pixel formats of a network input: RGB scaled to [0, 1], or BGR in [0, 255].
+INPUT_FORMATS: tuple[str, ...] = get_args(InputFormat)
 
 
 @dataclass(frozen=True)
@@ -79,6 +88,7 @@ def letterbox(
     input_size_wh: tuple[int, int],
     pad_value: int = 114,
     out: np.ndarray | None = None,
+    input_format: InputFormat = "rgb01",
 ) -> tuple[np.ndarray, Letterbox]:
     """Resize *image_bgr* into the network input with borders; return the blob and the map.
 
@@ -93,21 +103,24 @@ def letterbox(
     out : numpy.ndarray, shape (1, 3, input_h, input_w), float32, optional
         C-contiguous buffer to write the blob into (and return), so that a video
         loop does not allocate 2 MB per frame; a new array when omitted.
+    input_format : {"rgb01", "bgr255"}
+        RGB in [0, 1] (YOLO exports), or BGR in [0, 255] (models whose first
+        layer does the swap and the scaling, as the converter writes them).
 
     Returns
     -------
     blob : numpy.ndarray, shape (1, 3, input_h, input_w), float32
-        RGB in [0, 1].
+        In *input_format*.
     transform : Letterbox
         The map back to image pixels.
 
     Notes
     -----
     The image is resized in ``uint8`` (bilinear) and split into its channel
-    planes; each plane is cast into its plane of the blob and scaled by 1/255 in
-    place, the borders filled with ``pad_value / 255``: the same values as
-    ``cv2.dnn.blobFromImage`` on a padded canvas (within 1 float32 ulp) at a
-    quarter of its time.
+    planes; each plane is cast into its plane of the blob (``"rgb01"``: in
+    reverse order, then scaled by 1/255 in place), the borders filled with
+    ``pad_value`` (``/ 255``): the same values as ``cv2.dnn.blobFromImage`` on
+    a padded canvas (within 1 float32 ulp) at a quarter of its time.
 
     Examples
     --------
@@ -124,6 +137,8 @@ def letterbox(
         image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
     if image.ndim != 3 or image.shape[2] != 3 or image.shape[0] == 0 or image.shape[1] == 0:
         raise ValueError(f"image_bgr: expected shape (H, W, 3), got {np.shape(image_bgr)}")
+    if input_format not in INPUT_FORMATS:
+        raise ValueError(f"input_format: expected one of {INPUT_FORMATS}, got {input_format!r}")
     h, w = image.shape[:2]
     in_w, in_h = (int(v) for v in input_size_wh)
     scale = min(in_w / w, in_h / h)
@@ -138,7 +153,8 @@ def letterbox(
                 f"out: expected a C-contiguous float32 array of shape (1, 3, {in_h}, {in_w}), "
                 f"got {blob.dtype} {blob.shape}"
             )
-    pad = np.float32(pad_value / 255.0)
+    unit = input_format == "rgb01"
+    pad = np.float32(pad_value / 255.0 if unit else pad_value)
     blob[:, :, :top] = pad
     blob[:, :, top + new_h :] = pad
     blob[:, :, top : top + new_h, :left] = pad
@@ -149,10 +165,13 @@ def letterbox(
         resized = cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_LINEAR)
     inside = blob[0, :, top : top + new_h, left : left + new_w]
     planes = cv2.split(resized)  # contiguous B, G, R planes: the cast below is a plain copy
-    for c in range(3):  # BGR -> RGB planes, scaled to [0, 1]
+    for c in range(3):
         plane = inside[c]
-        np.copyto(plane, planes[2 - c], casting="unsafe")
-        np.multiply(plane, _INV_255, out=plane)
+        if unit:  # BGR -> RGB planes, scaled to [0, 1]
+            np.copyto(plane, planes[2 - c], casting="unsafe")
+            np.multiply(plane, _INV_255, out=plane)
+        else:
+            np.copyto(plane, planes[c], casting="unsafe")
     transform = Letterbox((new_w / w, new_h / h), (left, top), (w, h), (in_w, in_h))
     return blob, transform
 

@@ -9,7 +9,9 @@ The layout is found from the output shapes (:func:`detect_layout`) unless the
 model says it in its metadata (key ``layout``) or the caller passes it. Class
 names come from the metadata key ``names`` (a JSON list, a JSON object or the
 Python dict text of Ultralytics exports), else from the caller, else the 80
-COCO names when the model has 80 classes, else ``"0", "1", ...``.
+COCO names when the model has 80 classes, else ``"0", "1", ...``. The input's
+pixel format is RGB in [0, 1] unless the metadata key ``input_format`` says
+``"bgr255"`` (models from camrange's converter).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import numpy as np
 from camrange.detect.decoders import Decoded, decode_darknet, decode_yolov5, decode_yolov8
 from camrange.detect.detections import Detections, class_ids_for
 from camrange.detect.labels.coco import COCO_CLASSES
-from camrange.detect.letterbox import Letterbox, letterbox
+from camrange.detect.letterbox import INPUT_FORMATS, InputFormat, Letterbox, letterbox
 from camrange.detect.nms import nms
 from camrange.errors import CamrangeError
 
@@ -150,6 +152,9 @@ class OnnxYoloDetector:
         Boxes kept per image after NMS.
     pad_value : int
         Letterbox border grey level.
+    input_format : {"rgb01", "bgr255"}, optional
+        Pixel format the model takes; default the metadata ``input_format``,
+        else ``"rgb01"`` (see :func:`~camrange.detect.letterbox.letterbox`).
     num_threads : int, optional
         onnxruntime intra-op threads (default: onnxruntime's choice).
 
@@ -183,6 +188,7 @@ class OnnxYoloDetector:
         scale_x_y: Sequence[float] | None = None,
         max_detections: int = 300,
         pad_value: int = 114,
+        input_format: InputFormat | None = None,
         num_threads: int | None = None,
     ) -> None:
         import onnxruntime as ort
@@ -218,6 +224,10 @@ class OnnxYoloDetector:
         self.input_name = inputs[0].name
         default_size = _parse_size(meta.get("input_size"))
         self.input_size_wh = _input_size(path, inputs[0].shape, input_size, default_size)
+        pixels = input_format or meta.get("input_format", "rgb01")
+        if pixels not in INPUT_FORMATS:
+            raise CamrangeError(f"{path}: unknown input_format {pixels!r}; expected one of {INPUT_FORMATS}")
+        self.input_format: InputFormat = pixels
 
         outputs = self.session.get_outputs()
         names = parse_names(meta["names"]) if "names" in meta else None
@@ -254,8 +264,8 @@ class OnnxYoloDetector:
         )
 
     def preprocess(self, image_bgr: np.ndarray) -> tuple[np.ndarray, Letterbox]:
-        """Letterbox *image_bgr* into a ``(1, 3, H, W)`` float32 RGB blob in [0, 1]."""
-        return letterbox(image_bgr, self.input_size_wh, self.pad_value)
+        """Letterbox *image_bgr* into a ``(1, 3, H, W)`` float32 blob in :attr:`input_format`."""
+        return letterbox(image_bgr, self.input_size_wh, self.pad_value, input_format=self.input_format)
 
     def infer(self, blob: np.ndarray) -> list[np.ndarray]:
         """Run onnxruntime on a preprocessed blob; returns the used outputs."""
@@ -326,7 +336,9 @@ class OnnxYoloDetector:
         w, h = self.input_size_wh
         if self._blob is None:
             self._blob = np.empty((1, 3, h, w), np.float32)
-        blob, transform = letterbox(image_bgr, self.input_size_wh, self.pad_value, out=self._blob)
+        blob, transform = letterbox(
+            image_bgr, self.input_size_wh, self.pad_value, out=self._blob, input_format=self.input_format
+        )
         with inference_guard if inference_guard is not None else nullcontext():
             outputs = self.infer(blob)
         return self.postprocess(outputs, transform)
