@@ -13,6 +13,7 @@ __all__ = [
     "normalize",
     "propagate_nan",
     "rays_from_angles",
+    "stack_last",
 ]
 
 
@@ -28,6 +29,25 @@ def normalize(vectors: np.ndarray) -> np.ndarray:
     norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(norm > 0, vectors / norm, np.nan)
+
+
+def stack_last(first: np.ndarray, *columns: np.ndarray | float) -> np.ndarray:
+    """``np.stack((first, *columns), axis=-1)`` in float64; *first* sets the shape, scalars broadcast.
+
+    Written into one preallocated array: the distance engine stacks a few
+    coordinates of 1-3 boxes per frame, where ``np.stack``'s generality costs more
+    than the copy.
+
+    Examples
+    --------
+    >>> stack_last(np.array([1.0, 2.0]), np.array([3.0, 4.0]), 1.0).tolist()
+    [[1.0, 3.0, 1.0], [2.0, 4.0, 1.0]]
+    """
+    out = np.empty((*np.shape(first), 1 + len(columns)))
+    out[..., 0] = first
+    for i, column in enumerate(columns, 1):
+        out[..., i] = column
+    return out
 
 
 def rays_from_angles(theta: np.ndarray, phi: np.ndarray) -> np.ndarray:

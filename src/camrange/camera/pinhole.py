@@ -69,7 +69,7 @@ class Pinhole:
     @property
     def has_distortion(self) -> bool:
         """Whether any distortion coefficient is non-zero."""
-        return any(c != 0.0 for c in self.dist)
+        return bool(self.k1 or self.k2 or self.p1 or self.p2 or self.k3)  # NaN counts as non-zero
 
     @property
     def matrix(self) -> np.ndarray:

@@ -70,6 +70,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from camrange.camera import Camera, Pinhole, Pose
+from camrange.camera._math import stack_last
 from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance.position import PositionModel, camera_rays, linear_angles
 from camrange.distance.priors import lookup_priors
@@ -252,24 +253,25 @@ def _position(
             rays_up = camera_rays(camera, uv - np.array([0.0, dv])) if dv > 0 else rays
             rays_dn = camera_rays(camera, uv + np.array([0.0, dv])) if dv > 0 else rays
         rot = pose.rotation
-
-        def dist_xy(r: np.ndarray, rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            g = r @ rotation.T
-            down = -g[:, 2]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                t = np.where(down > 1e-12, h / down, np.nan)
-            return t * np.hypot(g[:, 0], g[:, 1]), t * g[:, 0], t * g[:, 1]
-
-        d, lateral, forward = dist_xy(rays, rot)
-        g0 = rays @ rot.T
-        bearing = np.arctan2(g0[:, 0], g0[:, 1])
-        s_v = np.abs(dist_xy(rays_up, rot)[0] - dist_xy(rays_dn, rot)[0]) / 2.0
+        # the five ground intersections the estimate and its sigmas need, in one batch:
+        # (rays, rays_up, rays_dn) under the pose, and the rays under pitch -/+ sigma
         if dp > 0:
             rot_up = rotation_ground_from_camera(pitch - dp, pose.roll, pose.yaw)
             rot_dn = rotation_ground_from_camera(pitch + dp, pose.roll, pose.yaw)
-            s_d = np.abs(dist_xy(rays, rot_up)[0] - dist_xy(rays, rot_dn)[0]) / 2.0
+            g = np.stack([rays, rays_up, rays_dn, rays, rays]) @ np.stack(
+                [rot.T, rot.T, rot.T, rot_up.T, rot_dn.T]
+            )
         else:
-            s_d = np.zeros_like(d)
+            g = np.stack([rays, rays_up, rays_dn]) @ rot.T
+        down = -g[..., 2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.where(down > 1e-12, h / down, np.nan)
+        ranges = t * np.hypot(g[..., 0], g[..., 1])  # (3 or 5, N)
+        d = ranges[0]
+        lateral, forward = t[0] * g[0, :, 0], t[0] * g[0, :, 1]
+        bearing = np.arctan2(g[0, :, 0], g[0, :, 1])
+        s_v = np.abs(ranges[1] - ranges[2]) / 2.0
+        s_d = np.abs(ranges[3] - ranges[4]) / 2.0 if dp > 0 else np.zeros_like(d)
     else:
         raise ValueError(f"position_model must be 'exact' or 'paper', got {model!r}")
     with np.errstate(invalid="ignore"):
@@ -279,7 +281,7 @@ def _position(
         s_g = d * d * math.tan(math.radians(unc.ground_slope_deg)) / h  # ground slope, see module docs
         sigma = np.sqrt(s_v**2 + s_d**2 + s_h**2 + s_g**2)
         sigma = np.where(np.isfinite(d), sigma, np.nan)
-    return d, np.stack([lateral, forward], axis=-1), sigma, bearing
+    return d, stack_last(lateral, forward), sigma, bearing
 
 
 def _principal_column(camera: Camera) -> float:
@@ -397,7 +399,7 @@ def _engine(
         u_poi = np.clip(_principal_column(camera), x1 - 0.5, x2 - 0.5)
     else:
         u_poi = u_mid
-    uv_poi = np.stack([u_poi, v_bottom], axis=-1)
+    uv_poi = stack_last(u_poi, v_bottom)
 
     nan = np.full(n, np.nan)
     if method in ("position", "fused"):
@@ -408,8 +410,8 @@ def _engine(
         bearing = _bearing(camera, uv_poi, position_model)
     if method in ("size", "fused"):
         mean, sd = lookup_priors(names, camera.class_heights_m)
-        top = np.stack([u_mid, v_top], axis=-1)
-        bottom = np.stack([u_mid, v_bottom], axis=-1)
+        top = stack_last(u_mid, v_top)
+        bottom = stack_last(u_mid, v_bottom)
         d_s = size_distances(camera, top, bottom, mean, position_model)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             rel = np.sqrt((sd / mean) ** 2 + 2.0 * (camera.uncertainty.box_px / (y2 - y1)) ** 2)

@@ -35,6 +35,7 @@ from typing import Literal
 import numpy as np
 
 from camrange.camera import Camera, FovLinear, Pinhole, field_of_view_deg
+from camrange.camera._math import stack_last
 from camrange.camera.pose import rotation_ground_from_camera
 
 __all__ = ["POSITION_MODELS", "PositionModel", "camera_rays", "ground_points", "linear_angles"]
@@ -81,10 +82,7 @@ def camera_rays(camera: Camera, uv: np.ndarray) -> np.ndarray:
     """
     model = camera.model
     if isinstance(model, Pinhole) and not model.has_distortion:
-        return np.stack(
-            [(uv[..., 0] - model.cx) / model.fx, (uv[..., 1] - model.cy) / model.fy, np.ones(uv.shape[:-1])],
-            axis=-1,
-        )
+        return stack_last((uv[..., 0] - model.cx) / model.fx, (uv[..., 1] - model.cy) / model.fy, 1.0)
     return model.unproject(uv)
 
 

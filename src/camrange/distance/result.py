@@ -75,12 +75,10 @@ class DistanceResult:
 
     def __post_init__(self) -> None:
         n = len(self.distance_m)
-        for f in fields(self):
-            if f.name == "method":
-                continue
-            value = getattr(self, f.name)
+        for name in _ARRAY_FIELDS:
+            value = getattr(self, name)
             if not isinstance(value, np.ndarray) or value.shape != (n,):
-                raise ValueError(f"{f.name}: expected shape ({n},), got {np.shape(value)}")
+                raise ValueError(f"{name}: expected shape ({n},), got {np.shape(value)}")
 
     def __len__(self) -> int:
         return len(self.distance_m)
@@ -98,3 +96,7 @@ class DistanceResult:
         """
         columns = [getattr(self, k).tolist() for k in ROW_KEYS]
         return [dict(zip(ROW_KEYS, values, strict=True)) for values in zip(*columns, strict=True)]
+
+
+#: The per-box array fields, checked by ``__post_init__`` (all fields but ``method``).
+_ARRAY_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(DistanceResult) if f.name != "method")

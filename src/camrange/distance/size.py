@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from camrange.camera import Camera
+from camrange.camera._math import stack_last
 from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance.position import camera_rays
 
@@ -101,9 +102,8 @@ def _axis_rays_pinhole(
         k = (y_t - y_b) / (vy - vz * y_b)
         x_b = (2.0 * x_mid - k * vx) / (2.0 - k * vz)
     x_t = 2.0 * x_mid - x_b
-    ones = np.ones_like(x_b)
-    g_t = np.stack([x_t, y_t, ones], axis=-1) @ rot.T
-    g_b = np.stack([x_b, y_b, ones], axis=-1) @ rot.T
+    g_t = stack_last(x_t, y_t, 1.0) @ rot.T
+    g_b = stack_last(x_b, y_b, 1.0) @ rot.T
     return g_t, g_b  # unnormalised: only ratios of components are used
 
 
