@@ -47,20 +47,32 @@ ROAD_SIGMA = PoseUncertainty(height_m=0.1, pitch_deg=2.0, box_px=1.0)
 
 CONFIGS: list[tuple[str, KittiSetup, str]] = [
     ("level 1.65 m, exact, bottom_center (baseline)", KittiSetup(), ""),
-    ("level 1.65 m, paper (FOV-linear), bottom_center",
-     KittiSetup(position_model="paper"), "--position-model paper"),
+    (
+        "level 1.65 m, paper (FOV-linear), bottom_center",
+        KittiSetup(position_model="paper"),
+        "--position-model paper",
+    ),
     ("level 1.65 m, exact, nearest_corner", KittiSetup(poi="nearest_corner"), "--poi nearest_corner"),
-    ("level 1.65 m, paper, nearest_corner",
-     KittiSetup(position_model="paper", poi="nearest_corner"), "--position-model paper --poi nearest_corner"),
-    ("road sigma (0.1 m, 2 deg), exact, nearest_corner",
-     KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA),
-     "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2"),
-    ("road sigma + per-frame pitch selfcal, exact, nearest_corner",
-     KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch"),
-     "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch"),
-    ("road sigma + per-frame pitch and height selfcal, exact, nearest_corner",
-     KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch_height"),
-     "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch_height"),
+    (
+        "level 1.65 m, paper, nearest_corner",
+        KittiSetup(position_model="paper", poi="nearest_corner"),
+        "--position-model paper --poi nearest_corner",
+    ),
+    (
+        "road sigma (0.1 m, 2 deg), exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA),
+        "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2",
+    ),
+    (
+        "road sigma + per-frame pitch selfcal, exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch"),
+        "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch",
+    ),
+    (
+        "road sigma + per-frame pitch and height selfcal, exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch_height"),
+        "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch_height",
+    ),
 ]
 DIAGNOSE = (0, 4)  # breakdowns printed for the baseline and the road-sigma configuration
 
@@ -95,8 +107,10 @@ def breakdown(objects: ObjectSet) -> None:
             continue
         rel = {m: np.abs(objects.estimate_m[m][mask] - t[mask]) / t[mask] for m in EVAL_METHODS}
         share = np.nansum(rel["fused"]) / total if total else np.nan
-        print(f"     {label:<28} {int(mask.sum()):>4}  {fmt(np.nanmean(rel['position']))} "
-              f"{fmt(np.nanmean(rel['size']))} {fmt(np.nanmean(rel['fused']))}  {100 * share:5.1f} %")
+        print(
+            f"     {label:<28} {int(mask.sum()):>4}  {fmt(np.nanmean(rel['position']))} "
+            f"{fmt(np.nanmean(rel['size']))} {fmt(np.nanmean(rel['fused']))}  {100 * share:5.1f} %"
+        )
     print(f"     (all: {n} objects)")
 
 
@@ -111,8 +125,10 @@ def main(argv: list[str]) -> int:
     if missing:
         print(f"KITTI data not found: {', '.join(map(str, missing))}")
         return 2
-    print(f"KITTI accuracy, labelled boxes as detections, true distance to the nearest footprint point "
-          f"from camera 2\ndata: {', '.join(map(str, roots))}\n")
+    print(
+        f"KITTI accuracy, labelled boxes as detections, true distance to the nearest footprint point "
+        f"from camera 2\ndata: {', '.join(map(str, roots))}\n"
+    )
     headline = None
     best = (np.inf, "")
     for index, (name, setup, flags) in enumerate(CONFIGS):
@@ -131,8 +147,10 @@ def main(argv: list[str]) -> int:
             nob = distance_metrics(t[~border], e[~border]).abs_rel
             obj = distance_metrics(t[folder == "object"], e[folder == "object"]).abs_rel
             trk = distance_metrics(t[folder == "0001"], e[folder == "0001"]).abs_rel
-            print(f"   {m:<9} {fmt(a.abs_rel)} {a.rmse_m:7.3f} {fmt(a.delta1)} | {fmt(vis)}  | {fmt(nob)}    "
-                  f"| {fmt(obj)}  | {fmt(trk)}")
+            print(
+                f"   {m:<9} {fmt(a.abs_rel)} {a.rmse_m:7.3f} {fmt(a.delta1)} | {fmt(vis)}  | {fmt(nob)}    "
+                f"| {fmt(obj)}  | {fmt(trk)}"
+            )
             if m == "fused":
                 headline = a.abs_rel if headline is None else headline
                 best = min(best, (a.abs_rel, name))
@@ -142,8 +160,10 @@ def main(argv: list[str]) -> int:
         print()
     assert headline is not None
     verdict = "meets" if headline <= TARGET_ABS_REL else "misses"
-    print(f"target: fused, nearest point, all objects, baseline setup: AbsRel {headline:.3f} "
-          f"{verdict} the target <= {TARGET_ABS_REL}")
+    print(
+        f"target: fused, nearest point, all objects, baseline setup: AbsRel {headline:.3f} "
+        f"{verdict} the target <= {TARGET_ABS_REL}"
+    )
     print(f"best fused configuration: {best[1]}: AbsRel {best[0]:.3f}")
     return 0
 

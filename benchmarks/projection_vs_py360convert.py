@@ -87,8 +87,14 @@ def remap_floor(pano: np.ndarray, face_w: int, face_fov: float, repeats: int) ->
         k, r0, r1 = task
         m = maps[k]
         assert m.map2 is not None
-        cv2.remap(pano, m.map1[r0:r1], m.map2[r0:r1], cv2.INTER_LINEAR, dst=faces[k][r0:r1],
-                  borderMode=m.border_mode)
+        cv2.remap(
+            pano,
+            m.map1[r0:r1],
+            m.map2[r0:r1],
+            cv2.INTER_LINEAR,
+            dst=faces[k][r0:r1],
+            borderMode=m.border_mode,
+        )
 
     times = []
     with ThreadPoolExecutor(2) as pool:
@@ -111,8 +117,10 @@ def main() -> None:
     from py360convert import utils as p3_utils
 
     pano, what = load_pano(args.image)
-    print(f"panorama: {what}, {pano.shape[1]}x{pano.shape[0]}x{pano.shape[2]} uint8; bilinear; "
-          f"cv2 threads {cv2.getNumThreads()}; py360convert {p3.__version__}")
+    print(
+        f"panorama: {what}, {pano.shape[1]}x{pano.shape[0]}x{pano.shape[2]} uint8; bilinear; "
+        f"cv2 threads {cv2.getNumThreads()}; py360convert {p3.__version__}"
+    )
 
     def clear_p3() -> None:
         p3_utils.EquirecSampler.from_perspective.cache_clear()
@@ -149,19 +157,26 @@ def main() -> None:
         rows = {"py360convert": (first_p3, cached_p3, cpu_p3), "camrange": (first_cr, cached_cr, cpu_cr)}
         for lib, row in rows.items():
             print(f"{name:22s} {lib:12s} {row[0] * 1e3:9.1f} {row[1] * 1e3:10.1f} {row[2] * 1e3:14.1f}")
-        print(f"{name:22s} speed ratio cached {cached_p3 / cached_cr:5.1f}x (target >= 5; CPU time "
-              f"{cpu_p3 / cpu_cr:.1f}x), first call {first_p3 / first_cr:4.1f}x; "
-              f"mean |diff| {mad:.4f} grey levels (target <= 1)")
+        print(
+            f"{name:22s} speed ratio cached {cached_p3 / cached_cr:5.1f}x (target >= 5; CPU time "
+            f"{cpu_p3 / cpu_cr:.1f}x), first call {first_p3 / first_cr:4.1f}x; "
+            f"mean |diff| {mad:.4f} grey levels (target <= 1)"
+        )
     floor_s = remap_floor(pano, face_w, face_fov, args.repeats)
-    print(f"e2c floor: the six cv2.remap calls alone (cached maps, preallocated faces, 2 threads) "
-          f"{floor_s * 1e3:.1f} ms = {cached_p3 / floor_s:.1f}x py360convert's cached e2c: "
-          "the most any cv2.remap-based e2c can reach on this machine")
+    print(
+        f"e2c floor: the six cv2.remap calls alone (cached maps, preallocated faces, 2 threads) "
+        f"{floor_s * 1e3:.1f} ms = {cached_p3 / floor_s:.1f}x py360convert's cached e2c: "
+        "the most any cv2.remap-based e2c can reach on this machine"
+    )
     exact = cube.equirect_to_cube(pano, face_w, "dice")  # camrange's own faces: 90 deg between edges
     ref = p3.e2c(pano, face_w, mode="bilinear", cube_format="dice")
     mad_exact = float(np.abs(exact.astype(np.float64) - ref).mean())
-    print(f"e2c with camrange's exact-tiling faces (face_fov_deg=90): mean |diff| "
-          f"{mad_exact:.4f} grey levels (faces 1/{face_w} smaller than py360convert's)")
+    print(
+        f"e2c with camrange's exact-tiling faces (face_fov_deg=90): mean |diff| "
+        f"{mad_exact:.4f} grey levels (faces 1/{face_w} smaller than py360convert's)"
+    )
     print(f"load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+
 
 if __name__ == "__main__":
     main()

@@ -77,8 +77,15 @@ def chestnut(repeats: int) -> None:
         t0 = time.perf_counter()
         c = classify_sky(image, circle=circle)
         t1 = time.perf_counter()
-        r7 = sky_view_factor(c.sky_mask, lens, circle, rings=7, ring_max_deg=70.0, binning="hemispher",
-                             azimuth_origin_deg=270.0)
+        r7 = sky_view_factor(
+            c.sky_mask,
+            lens,
+            circle,
+            rings=7,
+            ring_max_deg=70.0,
+            binning="hemispher",
+            azimuth_origin_deg=270.0,
+        )
         t_svf.append(time.perf_counter() - t1)
         t_cls.append(t1 - t0)
     r5 = sky_view_factor(c.sky_mask, lens, circle, rings=5, ring_max_deg=75.0, binning="hemispher")
@@ -87,8 +94,10 @@ def chestnut(repeats: int) -> None:
     print(f"  gap fractions vs hemispheR: max |diff| {diff.max():.4f}, mean {diff.mean():.4f} (48 cells)")
     print(f"  openness {100 * r5.openness:.2f} % (hemispheR DIFN 6.19 %)")
     print("  SVF " + ", ".join(f"{k} {v:.4f}" for k, v in r5.svf_by_method.items()))
-    print(f"  median time: classify_sky {statistics.median(t_cls) * 1e3:.0f} ms, "
-          f"sky_view_factor {statistics.median(t_svf) * 1e3:.0f} ms ({r7.n_pixels} px in the circle)")
+    print(
+        f"  median time: classify_sky {statistics.median(t_cls) * 1e3:.0f} ms, "
+        f"sky_view_factor {statistics.median(t_svf) * 1e3:.0f} ms ({r7.n_pixels} px in the circle)"
+    )
 
 
 def main() -> None:

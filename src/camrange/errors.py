@@ -33,9 +33,7 @@ class OptionalDependencyError(CamrangeError, ImportError):
     """An optional dependency is missing; the message names the extra to install."""
 
     def __init__(self, package: str, extra: str, feature: str) -> None:
-        super().__init__(
-            f"{feature} needs the '{package}' package: pip install 'camrange[{extra}]'"
-        )
+        super().__init__(f"{feature} needs the '{package}' package: pip install 'camrange[{extra}]'")
 
 
 def require(module: str, extra: str, feature: str):

@@ -26,10 +26,19 @@ from camrange.camera import (
 
 # OpenCV's own calibration of its left*.jpg sample (shared/data/chessboard/reference_left_intrinsics.yml)
 OPENCV_LEFT = Pinhole(
-    fx=535.915733961632, fy=535.915733961632, cx=342.28315473308373, cy=235.57082909788173,
-    width=640, height=480, k1=-0.2663726090966068, k2=-0.03858889892230465,
-    p1=0.0017831947042852964, p2=-0.0002812210044111547, k3=0.23839153080878486,
+    fx=535.915733961632,
+    fy=535.915733961632,
+    cx=342.28315473308373,
+    cy=235.57082909788173,
+    width=640,
+    height=480,
+    k1=-0.2663726090966068,
+    k2=-0.03858889892230465,
+    p1=0.0017831947042852964,
+    p2=-0.0002812210044111547,
+    k3=0.23839153080878486,
 )
+
 
 def _models():
     return [
@@ -95,8 +104,13 @@ def test_distortion_round_trip_opencv_reference(u, v):
 
 @settings(max_examples=100, deadline=None)
 @given(
-    k1=st.floats(-0.3, 0.3), k2=st.floats(-0.1, 0.1), p1=st.floats(-0.005, 0.005),
-    p2=st.floats(-0.005, 0.005), k3=st.floats(-0.05, 0.05), u=st.floats(0, 1), v=st.floats(0, 1),
+    k1=st.floats(-0.3, 0.3),
+    k2=st.floats(-0.1, 0.1),
+    p1=st.floats(-0.005, 0.005),
+    p2=st.floats(-0.005, 0.005),
+    k3=st.floats(-0.05, 0.05),
+    u=st.floats(0, 1),
+    v=st.floats(0, 1),
 )
 def test_distortion_round_trip_random_lenses(k1, k2, p1, p2, k3, u, v):
     cam = Pinhole(600.0, 600.0, 320.0, 240.0, 640, 480, k1=k1, k2=k2, p1=p1, p2=p2, k3=k3)
@@ -116,7 +130,10 @@ def test_undistort_matches_opencv():
     uv = rng.uniform([0, 0], [639, 479], size=(200, 2))
     ours = OPENCV_LEFT.undistort_pixels(uv)
     theirs = cv2.undistortPoints(
-        uv.reshape(-1, 1, 2), OPENCV_LEFT.matrix, np.array(OPENCV_LEFT.dist), P=OPENCV_LEFT.matrix,
+        uv.reshape(-1, 1, 2),
+        OPENCV_LEFT.matrix,
+        np.array(OPENCV_LEFT.dist),
+        P=OPENCV_LEFT.matrix,
         criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12),
     ).reshape(-1, 2)
     np.testing.assert_allclose(ours, theirs, atol=1e-3)
@@ -140,9 +157,7 @@ def test_kannala_brandt_matches_cv2_fisheye():
     rng = np.random.default_rng(2)
     pts = rng.uniform([-1, -1, 0.3], [1, 1, 2], size=(50, 3))
     k = np.array([[cam.fx, 0, cam.cx], [0, cam.fy, cam.cy], [0, 0, 1]])
-    theirs, _ = cv2.fisheye.projectPoints(
-        pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, np.array(cam.k)
-    )
+    theirs, _ = cv2.fisheye.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, np.array(cam.k))
     np.testing.assert_allclose(cam.project(pts), theirs.reshape(-1, 2), atol=1e-6)
 
 
@@ -246,8 +261,11 @@ def test_pinhole_validation(kwargs, match):
 
 @pytest.mark.parametrize(
     ("kwargs", "match"),
-    [({"height_m": 0.0}, "height_m"), ({"height_m": 1.0, "pitch_deg": 95.0}, "pitch_deg"),
-     ({"height_m": 1.0, "roll_deg": float("nan")}, "roll_deg")],
+    [
+        ({"height_m": 0.0}, "height_m"),
+        ({"height_m": 1.0, "pitch_deg": 95.0}, "pitch_deg"),
+        ({"height_m": 1.0, "roll_deg": float("nan")}, "roll_deg"),
+    ],
 )
 def test_pose_validation(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -17,8 +17,9 @@ def paper_camera(tmp_path):
 
 
 def test_range_json(cli, paper_camera) -> None:
-    code, out, err = cli("range", "--camera", paper_camera, "--max-error-pct", "5", "--pixel-error-px", "2.5",
-                         "--json")
+    code, out, err = cli(
+        "range", "--camera", paper_camera, "--max-error-pct", "5", "--pixel-error-px", "2.5", "--json"
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert doc["near_m"] == pytest.approx(2.403, abs=1e-3)  # blind area (paper: 2.4 m)
@@ -60,9 +61,19 @@ def test_range_bad_camera_file(cli, tmp_path) -> None:
 
 def test_range_subprocess(paper_camera) -> None:
     proc = subprocess.run(
-        [sys.executable, "-c", "import sys; from camrange.cli import main; sys.exit(main())",
-         "range", "--camera", str(paper_camera), "--json"],
-        capture_output=True, text=True, timeout=120, check=False,
+        [
+            sys.executable,
+            "-c",
+            "import sys; from camrange.cli import main; sys.exit(main())",
+            "range",
+            "--camera",
+            str(paper_camera),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["far_m"] > 20.0  # 1 px, 5 %
@@ -71,8 +82,10 @@ def test_range_subprocess(paper_camera) -> None:
 def test_range_camera_seeing_no_ground(cli, tmp_path) -> None:
     from camrange.camera import Pinhole
 
-    up = save_camera(Camera(Pinhole(300.0, 300.0, 319.5, 239.5, 640, 480), Pose(2.0, pitch_deg=-60.0)),
-                     tmp_path / "sky.json")
+    up = save_camera(
+        Camera(Pinhole(300.0, 300.0, 319.5, 239.5, 640, 480), Pose(2.0, pitch_deg=-60.0)),
+        tmp_path / "sky.json",
+    )
     code, out, _ = cli("range", "--camera", up)
     assert code == 0 and "none (near) to none (far)" in out
     code, out, _ = cli("range", "--camera", up, "--json")

@@ -82,5 +82,6 @@ def test_effective_range_no_ground() -> None:
 def test_poi_error_eq12() -> None:
     # eq. 12: (sqrt((1.42/2)^2 + 2.5^2) - 2.5) / 2.5 = 4 % (the paper's long fence)
     assert float(poi_error_fraction(1.42, 2.5)) == pytest.approx(0.0395, abs=5e-5)
-    np.testing.assert_allclose(poi_error_fraction([0.0, 1.42], [5.0, 10.0]),
-                               [0.0, (math.sqrt(0.71**2 + 100) - 10) / 10])
+    np.testing.assert_allclose(
+        poi_error_fraction([0.0, 1.42], [5.0, 10.0]), [0.0, (math.sqrt(0.71**2 + 100) - 10) / 10]
+    )

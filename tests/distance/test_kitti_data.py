@@ -38,7 +38,9 @@ def _frames():
     for (model, centre), labels in out:
         det = labels.detections
         truth = footprint_distance_m(
-            labels.location_xyz_m[:, [0, 2]], labels.dimensions_hwl_m[:, [2, 1]], labels.rotation_y_rad,
+            labels.location_xyz_m[:, [0, 2]],
+            labels.dimensions_hwl_m[:, [2, 1]],
+            labels.rotation_y_rad,
             centre[[0, 2]],
         )
         visible = (labels.truncation < 0.15) & (labels.occlusion <= 1)
@@ -81,8 +83,10 @@ def test_selfcal_on_kitti_sequence(frames) -> None:
     fit = estimate_pitch(level, xyxy, names)
     assert abs(fit.pitch_deg) < 3.0 and fit.n_used > 150
     assert 0 < fit.residual_rms < 1.0  # rms of log-ratios, outliers included
+
     # the fitted pitch makes position and size agree better (median log-ratio) than the level guess
     def disagreement(cam):
         r = estimate_distances(cam, xyxy, names)
         return np.nanmedian(np.abs(np.log(r.distance_position_m / r.distance_size_m)))
+
     assert disagreement(fit.camera) < disagreement(level)

@@ -55,8 +55,9 @@ def test_paper_and_exact_agree_for_equidistant_fisheye_centre_column() -> None:
     cam = Camera(fish, Pose(1.5, pitch_deg=10.0))
     rows = np.linspace(420.0, 790.0, 25)
     uv = np.stack([np.full_like(rows, fish.cx), rows], -1)
-    np.testing.assert_allclose(ground_points(cam, uv, "paper"), ground_points(cam, uv, "exact"),
-                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        ground_points(cam, uv, "paper"), ground_points(cam, uv, "exact"), rtol=1e-9, atol=1e-9
+    )
 
 
 def test_paper_and_exact_differ_as_predicted_for_pinhole() -> None:

@@ -56,9 +56,25 @@ def test_priors_table_aliases_and_user_override() -> None:
     assert CLASS_HEIGHTS_M["car"].mean_m == pytest.approx(1.53)
     assert CLASS_HEIGHTS_M["long_fence"].mean_m == 0.86  # the paper, eq. 13
     assert CLASS_HEIGHTS_M["motorbike"] is CLASS_HEIGHTS_M["motorcycle"]
-    for name in ("person", "pedestrian", "cyclist", "car", "van", "truck", "bus", "bicycle", "bench",
-                 "fire hydrant", "stop sign", "traffic light", "tram", "short_fence", "pillar",
-                 "person_sitting", "misc"):
+    for name in (
+        "person",
+        "pedestrian",
+        "cyclist",
+        "car",
+        "van",
+        "truck",
+        "bus",
+        "bicycle",
+        "bench",
+        "fire hydrant",
+        "stop sign",
+        "traffic light",
+        "tram",
+        "short_fence",
+        "pillar",
+        "person_sitting",
+        "misc",
+    ):
         assert name in CLASS_HEIGHTS_M and CLASS_HEIGHTS_M[name].source
     cam = Camera(PIN, Pose(1.6), class_heights_m={"Car": (2.0, 0.1), "kerb": (0.15, 0.01)})
     p = class_priors(cam.class_heights_m)
@@ -96,8 +112,9 @@ CAMERAS = {
 )
 def test_angular_extent_round_trip(name, pitch, roll, lateral, forward, height) -> None:
     # a thin vertical segment of the prior's height: its box gives back its range (any pose and lens)
-    cam = Camera(CAMERAS[name], Pose(1.5, pitch_deg=pitch, roll_deg=roll),
-                 class_heights_m={"pole": (height, 0.0)})
+    cam = Camera(
+        CAMERAS[name], Pose(1.5, pitch_deg=pitch, roll_deg=roll), class_heights_m={"pole": (height, 0.0)}
+    )
     pts = np.array([[lateral, forward, -1.5], [lateral, forward, height - 1.5]])
     uv = cam.model.project(pts @ cam.pose.rotation)
     assume(np.all(np.isfinite(uv)) and uv[:, 0].min() > 2 and uv[:, 0].max() < cam.width - 3)

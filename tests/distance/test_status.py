@@ -113,8 +113,9 @@ coords = st.one_of(st.floats(-3000.0, 3000.0), st.sampled_from([np.nan, np.inf, 
 def test_random_boxes_give_valid_rows(boxes, cam_index, method, model, poi) -> None:
     names = ["person", "car", "zebra"] * 4
     with np.errstate(all="raise"):  # no floating-point warning escapes the engine
-        r = estimate_distances(CAMERAS[cam_index], boxes, names[: len(boxes)], method=method,
-                               position_model=model, poi=poi)
+        r = estimate_distances(
+            CAMERAS[cam_index], boxes, names[: len(boxes)], method=method, position_model=model, poi=poi
+        )
     assert len(r) == len(boxes)
     assert set(r.status.tolist()) <= set(STATUS)
     for key in ("distance_m", "distance_position_m", "distance_size_m"):

@@ -33,8 +33,19 @@ PAPER = [
 @pytest.mark.parametrize(("column", "mape_near", "mape_all", "recall_near", "recall_all"), PAPER)
 def test_tables_8_9_through_the_cli(cli, column, mape_near, mape_all, recall_near, recall_all):
     path = data_path(*CSV)
-    code, out, err = cli("eval", "table", path, "--truth", "ground_truth_m", "--estimate", column,
-                         "--range-m", "0", "10", "--json")
+    code, out, err = cli(
+        "eval",
+        "table",
+        path,
+        "--truth",
+        "ground_truth_m",
+        "--estimate",
+        column,
+        "--range-m",
+        "0",
+        "10",
+        "--json",
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert round(doc["mape_in_range_pct"], 2) == mape_near

@@ -17,8 +17,9 @@ def table(tmp_path):
 
 
 def test_empty_cell_is_a_missed_object(cli, table):
-    code, out, err = cli("eval", "table", table, "--truth", "truth", "--estimate", "est", "--json",
-                         "--range-m", "0", "10")
+    code, out, err = cli(
+        "eval", "table", table, "--truth", "truth", "--estimate", "est", "--json", "--range-m", "0", "10"
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert (doc["n_objects"], doc["n_detected"], doc["n_estimates"]) == (4, 3, 4)
@@ -67,9 +68,22 @@ def test_missing_file(cli, tmp_path):
 
 def test_through_a_subprocess(table):
     proc = subprocess.run(
-        [sys.executable, "-c", "import sys; from camrange.cli import main; sys.exit(main())",
-         "eval", str(table), "--truth", "truth", "--estimate", "est", "--json"],
-        capture_output=True, text=True, timeout=60, check=False,
+        [
+            sys.executable,
+            "-c",
+            "import sys; from camrange.cli import main; sys.exit(main())",
+            "eval",
+            str(table),
+            "--truth",
+            "truth",
+            "--estimate",
+            "est",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["n_detected"] == 3

@@ -11,8 +11,19 @@ from camrange.omni.cube import CUBE_FACES, cube_face_camera, equirect_to_cube, j
 from camrange.omni.project import sampling_maps, view_rotation
 
 
-def reference(pano, face_w, layout, *, face_fov_deg=90.0, yaw_deg=0.0, pitch_deg=0.0, roll_deg=0.0,
-              interpolation="bilinear", fill=0, mask=False):
+def reference(
+    pano,
+    face_w,
+    layout,
+    *,
+    face_fov_deg=90.0,
+    yaw_deg=0.0,
+    pitch_deg=0.0,
+    roll_deg=0.0,
+    interpolation="bilinear",
+    fill=0,
+    mask=False,
+):
     """Each face resampled on its own with its own maps (what equirect_to_cube must equal)."""
     interpolation = "nearest" if mask else interpolation
     src = Equirectangular(pano.shape[1], pano.shape[0])

@@ -120,8 +120,11 @@ def test_table5_inconsistencies_are_found(tables):
     # zone 3, 4 width means do not follow from their Table 2 shots (2.5113 vs 2.5030; 3.1665 vs 3.2225)
     assert {(3, "width", "mean_m"), (4, "width", "mean_m"), (4, "width", "sd")} <= found
     # the "variance" column is mean((x - true)^2) / 2: zone 1 width 0.004987 (recomputed 0.004988)
-    half_mse = {(m.zone, m.dimension) for m in pv.check_table5(stats, t5)
-                if m.column == "variance" and "true" in m.note}
+    half_mse = {
+        (m.zone, m.dimension)
+        for m in pv.check_table5(stats, t5)
+        if m.column == "variance" and "true" in m.note
+    }
     assert (1, "width") not in half_mse and (5, "width") not in half_mse and (4, "width") in half_mse
     z1w = next(s for s in stats if s.zone == 1 and s.dimension == "width")
     assert z1w.half_mean_square_error_m2 == pytest.approx(0.004987, abs=2e-6)

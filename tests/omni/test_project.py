@@ -255,8 +255,12 @@ def test_cube_layouts_agree():
 @pytest.mark.parametrize(
     ("lon", "lat", "face", "where"),
     [
-        (0, 0, "F", "centre"), (90, 0, "R", "centre"), (180, 0, "B", "centre"), (-90, 0, "L", "centre"),
-        (0, 90, "U", "centre"), (0, -90, "D", "centre"),
+        (0, 0, "F", "centre"),
+        (90, 0, "R", "centre"),
+        (180, 0, "B", "centre"),
+        (-90, 0, "L", "centre"),
+        (0, 90, "U", "centre"),
+        (0, -90, "D", "centre"),
         (0, 60, "U", "bottom"),  # U's bottom edge borders F (py360convert's orientation)
         (0, -60, "D", "top"),  # D's top edge borders F
         (180, 60, "U", "top"),

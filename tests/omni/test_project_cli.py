@@ -44,8 +44,21 @@ def pano_path(tmp_path):
 
 def test_equirect_to_fisheye_json(cli, tmp_path, pano_path):
     out = tmp_path / "fish.png"
-    code, stdout, err = cli("convert", pano_path, "--to", "fisheye", "--fov-deg", "180", "--pitch-deg", "-90",
-                            "--size", "100x100", "-o", out, "--json")
+    code, stdout, err = cli(
+        "convert",
+        pano_path,
+        "--to",
+        "fisheye",
+        "--fov-deg",
+        "180",
+        "--pitch-deg",
+        "-90",
+        "--size",
+        "100x100",
+        "-o",
+        out,
+        "--json",
+    )
     assert code == 0, err
     doc = json.loads(stdout)
     assert doc["size_wh"] == [100, 100] and doc["to"] == "fisheye" and doc["pitch_deg"] == -90.0
@@ -70,8 +83,22 @@ def test_default_size_keeps_the_resolution(cli, tmp_path, pano_path):
 def test_view_centred_on_a_marker_through_the_cli(cli, tmp_path, lon, lat):
     src, out = tmp_path / "m.png", tmp_path / "v.png"
     cv2.imwrite(str(src), marker_image(lon, lat))
-    code, _, err = cli("convert", src, "--to", "perspective", "--fov-deg", "60", "--size", "121x121",
-                       "--yaw-deg", lon, "--pitch-deg", -lat, "-o", out)
+    code, _, err = cli(
+        "convert",
+        src,
+        "--to",
+        "perspective",
+        "--fov-deg",
+        "60",
+        "--size",
+        "121x121",
+        "--yaw-deg",
+        lon,
+        "--pitch-deg",
+        -lat,
+        "-o",
+        out,
+    )
     assert code == 0, err
     v = cv2.imread(str(out), cv2.IMREAD_UNCHANGED).astype(float)
     yy, xx = np.mgrid[:121, :121]
@@ -92,14 +119,43 @@ def test_cube_round_trip_through_the_cli(cli, tmp_path, pano_path, layout, shape
 
 def test_fisheye_round_trip_with_a_camera_file(cli, tmp_path, pano_path):
     fish, back, cam_file = tmp_path / "f.png", tmp_path / "b.png", tmp_path / "cam.json"
-    code, _, _ = cli("convert", pano_path, "--to", "fisheye", "--projection", "equisolid", "--fov-deg", "200",
-                     "--size", "160x160", "--yaw-deg", "40", "-o", fish)
+    code, _, _ = cli(
+        "convert",
+        pano_path,
+        "--to",
+        "fisheye",
+        "--projection",
+        "equisolid",
+        "--fov-deg",
+        "200",
+        "--size",
+        "160x160",
+        "--yaw-deg",
+        "40",
+        "-o",
+        fish,
+    )
     assert code == 0
     save_camera(Camera(Fisheye.from_fov("equisolid", 200.0, 80, 80), Pose(1.0)), cam_file)  # scaled to 160
-    code, stdout, err = cli("convert", fish, "--from", "fisheye", "--from-camera", cam_file, "--to",
-                            "equirect",
-                            "--size", "256x128", "--yaw-deg", "40", "-o", back, "--valid-out",
-                            tmp_path / "valid.png", "--json")
+    code, stdout, err = cli(
+        "convert",
+        fish,
+        "--from",
+        "fisheye",
+        "--from-camera",
+        cam_file,
+        "--to",
+        "equirect",
+        "--size",
+        "256x128",
+        "--yaw-deg",
+        "40",
+        "-o",
+        back,
+        "--valid-out",
+        tmp_path / "valid.png",
+        "--json",
+    )
     assert code == 0, err
     valid = cv2.imread(str(tmp_path / "valid.png"), cv2.IMREAD_UNCHANGED) == 255
     assert json.loads(stdout)["valid_fraction"] == pytest.approx(valid.mean())
@@ -119,13 +175,38 @@ def test_label_mask_stays_label_valued(cli, tmp_path):
     labels = np.kron(blocks, np.ones((16, 16))).astype(np.uint8)
     src, out = tmp_path / "labels.png", tmp_path / "out.png"
     cv2.imwrite(str(src), labels)
-    code, _, _ = cli("convert", src, "--to", "fisheye", "--fov-deg", "220", "--interpolation", "bicubic",
-                     "--mask", "--size", "90x90", "-o", out)
+    code, _, _ = cli(
+        "convert",
+        src,
+        "--to",
+        "fisheye",
+        "--fov-deg",
+        "220",
+        "--interpolation",
+        "bicubic",
+        "--mask",
+        "--size",
+        "90x90",
+        "-o",
+        out,
+    )
     assert code == 0
     got = cv2.imread(str(out), cv2.IMREAD_UNCHANGED)
     assert got.ndim == 2 and set(np.unique(got).tolist()) <= {0, 1, 2, 4, 7}
-    code, _, _ = cli("convert", src, "--to", "fisheye", "--fov-deg", "220", "--interpolation", "bicubic",
-                     "--size", "90x90", "-o", out)
+    code, _, _ = cli(
+        "convert",
+        src,
+        "--to",
+        "fisheye",
+        "--fov-deg",
+        "220",
+        "--interpolation",
+        "bicubic",
+        "--size",
+        "90x90",
+        "-o",
+        out,
+    )
     assert not set(np.unique(cv2.imread(str(out), cv2.IMREAD_UNCHANGED)).tolist()) <= {0, 1, 2, 4, 7}
 
 
@@ -156,8 +237,13 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path, pano_path, args, needle)
     cv2.imwrite(str(square), np.zeros((50, 50), np.uint8))
     garbage.write_text("not an image")
     save_camera(Camera(Fisheye.from_fov("equidistant", 180.0, 50, 50), Pose(1.0)), tmp_path / "cam.json")
-    names = {"SQUARE": square, "MISSING": tmp_path / "missing.png", "GARBAGE": garbage, "PANO": pano_path,
-             "CAMERA": tmp_path / "cam.json"}
+    names = {
+        "SQUARE": square,
+        "MISSING": tmp_path / "missing.png",
+        "GARBAGE": garbage,
+        "PANO": pano_path,
+        "CAMERA": tmp_path / "cam.json",
+    }
     out = tmp_path / ("o.xyz" if "--out-ext" in args else "o.png")
     argv = [str(names.get(a, a)) for a in args if a != "--out-ext"]
     code, _, err = cli("convert", *argv, "-o", out)
@@ -170,14 +256,29 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path, pano_path, args, needle)
 def test_subprocess(tmp_path, pano_path):
     out = tmp_path / "cube.png"
     run = subprocess.run(
-        [sys.executable, "-c", ENTRY, "convert", str(pano_path), "--to", "cube", "--size", "16", "-o",
-         str(out)],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-c",
+            ENTRY,
+            "convert",
+            str(pano_path),
+            "--to",
+            "cube",
+            "--size",
+            "16",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert run.returncode == 0, run.stderr
     assert cv2.imread(str(out)).shape == (48, 64, 3)
     run = subprocess.run(
         [sys.executable, "-c", ENTRY, "convert", str(out), "--to", "fisheye", "-o", str(tmp_path / "x.png")],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and "2:1" in run.stderr

@@ -93,8 +93,10 @@ def test_street_canyon_oke(projection, height, width, axis_deg):
 def test_steyn_converges_to_cosine():
     sky, circle = canyon_mask("equidistant", 601, 1.3, 1.0, 17.0)
     truth = math.cos(math.atan(2 * 1.3 / 1.0))
-    errors = [abs(sky_view_factor(sky, Lens("equidistant"), circle, "steyn", rings=n).svf - truth)
-              for n in (3, 9, 36)]
+    errors = [
+        abs(sky_view_factor(sky, Lens("equidistant"), circle, "steyn", rings=n).svf - truth)
+        for n in (3, 9, 36)
+    ]
     cosine = sky_view_factor(sky, Lens("equidistant"), circle, "cosine").svf
     assert errors[2] < 0.005 and errors[2] < errors[0]
     steyn36 = sky_view_factor(sky, Lens("equidistant"), circle, "steyn", rings=36).svf
@@ -187,8 +189,15 @@ def test_gap_fraction_rings_and_sectors():
     assert top.gap_fraction[:, 0] == pytest.approx(1.0, abs=0.02)
     # from the image bottom: clockwise the left half comes first, counter-clockwise last
     for clockwise, expected in ((True, [1.0, 1.0, 0.0, 0.0]), (False, [0.0, 0.0, 1.0, 1.0])):
-        q = sky_view_factor(x < 149.5, Lens("equidistant"), circle, rings=1, sectors=4,
-                            azimuth_origin_deg=270.0, azimuth_clockwise=clockwise)
+        q = sky_view_factor(
+            x < 149.5,
+            Lens("equidistant"),
+            circle,
+            rings=1,
+            sectors=4,
+            azimuth_origin_deg=270.0,
+            azimuth_clockwise=clockwise,
+        )
         assert q.gap_fraction[0].round(2).tolist() == expected
 
 
@@ -238,8 +247,9 @@ def test_synthetic_renderer_street_canyon():
     n, height, width, cam_h = 401, 10.0, 10.0, 0.01
     walls = tuple(synth.Box((s * (width / 2 + 0.25), 0.0), (0.5, 4000.0, height)) for s in (-1, 1))
     model = Fisheye.from_fov("equidistant", 180.0, n, n)
-    rendering = synth.render(synth.Street(objects=walls), Camera(model, Pose(cam_h, pitch_deg=-90.0)),
-                             noise_sd=0.0, blur_px=0.0)
+    rendering = synth.render(
+        synth.Street(objects=walls), Camera(model, Pose(cam_h, pitch_deg=-90.0)), noise_sd=0.0, blur_px=0.0
+    )
     sky = label_mask(rendering.labels, ["sky"])
     r = sky_view_factor(sky, Lens("equidistant"), ImageCircle(model.cx, model.cy, n / 2.0))
     # the camera is cam_h above the floor: the walls rise height - cam_h above it
@@ -286,8 +296,10 @@ def test_random_masks_stay_in_range_and_more_sky_never_lowers_svf(seed, projecti
     rng = np.random.default_rng(seed)
     h, w = rng.integers(8, 60, 2)
     circle = ImageCircle(rng.uniform(0, w - 1), rng.uniform(0, h - 1), rng.uniform(1.0, 80.0))
-    lens = Lens("poly", max_zenith_deg, (1.06, 0.00498, -0.0639)) if projection == "poly" else Lens(
-        projection, max_zenith_deg
+    lens = (
+        Lens("poly", max_zenith_deg, (1.06, 0.00498, -0.0639))
+        if projection == "poly"
+        else Lens(projection, max_zenith_deg)
     )
     sky = rng.random((h, w)) < density
     more = sky | (rng.random((h, w)) < 0.3)

@@ -79,8 +79,21 @@ def test_photo_classified_with_pictures(cli, tmp_path):
     photo = tmp_path / "photo.png"
     cv2.imwrite(str(photo), img)
     pic, polar = tmp_path / "pic.png", tmp_path / "polar.png"
-    code, out, err = cli("svf", photo, "--lens", "equidistant", "--circle", "150", "150", "150.5",
-                         "--picture", pic, "--polar-picture", polar, "--json")
+    code, out, err = cli(
+        "svf",
+        photo,
+        "--lens",
+        "equidistant",
+        "--circle",
+        "150",
+        "150",
+        "150.5",
+        "--picture",
+        pic,
+        "--polar-picture",
+        polar,
+        "--json",
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert doc["svf"] == pytest.approx(math.sin(math.radians(50.0)) ** 2, abs=0.01)
@@ -147,9 +160,21 @@ def test_bad_files_exit_2(cli, tmp_path):
 def test_subprocess_entry_point(tmp_path):
     mask = _mask_file(tmp_path)
     proc = subprocess.run(
-        [sys.executable, "-c", "import sys; from camrange.cli import main; sys.exit(main())",
-         "svf", "--mask", str(mask), "--json", "--method", "pixel"],
-        capture_output=True, text=True, timeout=120, check=False,
+        [
+            sys.executable,
+            "-c",
+            "import sys; from camrange.cli import main; sys.exit(main())",
+            "svf",
+            "--mask",
+            str(mask),
+            "--json",
+            "--method",
+            "pixel",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["svf"] == 1.0

@@ -59,8 +59,16 @@ def test_sector_convention_found_systematically(chestnut):
     errors = {}
     for origin, clockwise in itertools.product((0.0, 90.0, 180.0, 270.0), (False, True)):
         r = sky_view_factor(
-            chestnut.sky_mask, lens, chestnut.circle, rings=7, sectors=8, ring_max_deg=70.0,
-            binning="hemispher", azimuth_origin_deg=origin, azimuth_clockwise=clockwise, geometry=geometry,
+            chestnut.sky_mask,
+            lens,
+            chestnut.circle,
+            rings=7,
+            sectors=8,
+            ring_max_deg=70.0,
+            binning="hemispher",
+            azimuth_origin_deg=origin,
+            azimuth_clockwise=clockwise,
+            geometry=geometry,
         )
         errors[(origin, clockwise)] = float(np.max(np.abs(r.gap_fraction[:6] - REFERENCE_GF)))
     best = min(errors, key=errors.__getitem__)

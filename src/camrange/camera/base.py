@@ -98,9 +98,7 @@ def field_of_view_deg(model: CameraModel) -> tuple[float, float]:
     if isinstance(model, FovLinear):
         return model.horizontal_fov_deg, model.vertical_fov_deg
     cx, cy = _principal(model)
-    edges = np.array(
-        [[-0.5, cy], [model.width - 0.5, cy], [cx, -0.5], [cx, model.height - 0.5]]
-    )
+    edges = np.array([[-0.5, cy], [model.width - 0.5, cy], [cx, -0.5], [cx, model.height - 0.5]])
     rays = model.unproject(edges)
     off_axis = np.degrees(np.arccos(np.clip(rays[:, 2], -1.0, 1.0)))
     if isinstance(model, Fisheye):
@@ -212,5 +210,3 @@ class Camera:
     def field_of_view_deg(self) -> tuple[float, float]:
         """Horizontal and vertical field of view (deg); see :func:`field_of_view_deg`."""
         return field_of_view_deg(self.model)
-
-

@@ -40,9 +40,7 @@ class Equirectangular:
     def __post_init__(self) -> None:
         check_image_size(self)
         if self.width != 2 * self.height:
-            raise ValueError(
-                f"an equirectangular image must be 2:1, got {self.width}x{self.height}"
-            )
+            raise ValueError(f"an equirectangular image must be 2:1, got {self.width}x{self.height}")
 
     @property
     def fx(self) -> float:

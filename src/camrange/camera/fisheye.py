@@ -140,9 +140,7 @@ class Fisheye:
         check_focal_lengths(self)
         limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[self.projection]))
         if not np.isfinite(self.fov_deg) or not 0.0 < self.fov_deg <= limit:
-            raise ValueError(
-                f"fov_deg must be in (0, {limit:.4g}] for {self.projection}, got {self.fov_deg}"
-            )
+            raise ValueError(f"fov_deg must be in (0, {limit:.4g}] for {self.projection}, got {self.fov_deg}")
         check_image_size(self)
         if self.projection != "kannala_brandt" and any(self.k):
             raise ValueError("k1..k4 apply only to projection 'kannala_brandt'")
@@ -217,6 +215,13 @@ class Fisheye:
         """The same lens for an image resized to ``width x height``."""
         sx, sy = width / self.width, height / self.height
         return Fisheye(
-            self.projection, self.fx * sx, self.fy * sy, (self.cx + 0.5) * sx - 0.5,
-            (self.cy + 0.5) * sy - 0.5, width, height, self.fov_deg, *self.k,
+            self.projection,
+            self.fx * sx,
+            self.fy * sy,
+            (self.cx + 0.5) * sx - 0.5,
+            (self.cy + 0.5) * sy - 0.5,
+            width,
+            height,
+            self.fov_deg,
+            *self.k,
         )

@@ -226,9 +226,17 @@ def read_opencv_yaml(path: str | Path) -> Pinhole:
         raise CamrangeError(f"{path}: image_width / image_height are missing")
     try:
         return Pinhole(
-            fx=float(k[0, 0]), fy=float(k[1, 1]), cx=float(k[0, 2]), cy=float(k[1, 2]),
-            width=int(width), height=int(height),
-            k1=float(dist[0]), k2=float(dist[1]), p1=float(dist[2]), p2=float(dist[3]), k3=float(dist[4]),
+            fx=float(k[0, 0]),
+            fy=float(k[1, 1]),
+            cx=float(k[0, 2]),
+            cy=float(k[1, 2]),
+            width=int(width),
+            height=int(height),
+            k1=float(dist[0]),
+            k2=float(dist[1]),
+            p1=float(dist[2]),
+            p2=float(dist[3]),
+            k3=float(dist[4]),
         )
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc

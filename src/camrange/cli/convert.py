@@ -100,7 +100,11 @@ def _cube_layout_of(img: np.ndarray, path: Path) -> CubeFileLayout:
 
 
 def _source(
-    img: np.ndarray, path: Path, kind: ImageFormat, projection: FisheyeProjection, fov_deg: float | None,
+    img: np.ndarray,
+    path: Path,
+    kind: ImageFormat,
+    projection: FisheyeProjection,
+    fov_deg: float | None,
     camera_file: Path | None,
 ) -> tuple[CameraModel, np.ndarray]:
     h, w = img.shape[:2]
@@ -131,8 +135,12 @@ def _source(
 
 
 def _target(
-    kind: ImageFormat, projection: FisheyeProjection, fov_deg: float | None, size: tuple[int, int] | None,
-    layout: CubeFileLayout, src: CameraModel,
+    kind: ImageFormat,
+    projection: FisheyeProjection,
+    fov_deg: float | None,
+    size: tuple[int, int] | None,
+    layout: CubeFileLayout,
+    src: CameraModel,
 ) -> CameraModel:
     f = float(src.fx)  # px per radian at the input's centre
     if kind == "equirect":
@@ -223,8 +231,12 @@ def convert(
 ) -> None:
     """Reproject IMAGE (equirect, fisheye, perspective, cube map) into another camera."""
     for option, value in (
-        ("--fov-deg", fov_deg), ("--from-fov-deg", from_fov_deg), ("--yaw-deg", yaw_deg),
-        ("--pitch-deg", pitch_deg), ("--roll-deg", roll_deg), ("--fill", fill),
+        ("--fov-deg", fov_deg),
+        ("--from-fov-deg", from_fov_deg),
+        ("--yaw-deg", yaw_deg),
+        ("--pitch-deg", pitch_deg),
+        ("--roll-deg", roll_deg),
+        ("--fill", fill),
     ):
         _finite(option, value)
     size_wh = _parse_size(size)
@@ -243,8 +255,14 @@ def convert(
     kwargs: dict[str, Any] = {"interpolation": interpolation, "fill": fill_value, "mask": mask}
     if from_ == "equirect" and isinstance(dst, CubeMap):
         out = equirect_to_cube(
-            src_img, dst.face_w, layout, face_fov_deg=dst.face_fov_deg,
-            yaw_deg=yaw_deg, pitch_deg=pitch_deg, roll_deg=roll_deg, **kwargs,
+            src_img,
+            dst.face_w,
+            layout,
+            face_fov_deg=dst.face_fov_deg,
+            yaw_deg=yaw_deg,
+            pitch_deg=pitch_deg,
+            roll_deg=roll_deg,
+            **kwargs,
         )
     else:
         out = remap(src_img, src, dst, rotation, **kwargs)
@@ -261,12 +279,20 @@ def convert(
     if json_ and valid is not None:
         intrinsics = dataclasses.asdict(dst)  # type: ignore[call-overload]
         model = "cube" if isinstance(dst, CubeMap) else model_name(dst)  # camera-file names
-        echo_json({
-            "input": image, "output": output, "from": from_, "to": to,
-            "size_wh": [int(out.shape[1]), int(out.shape[0])],
-            "camera": {"model": model, "intrinsics": intrinsics},
-            "layout": layout if to == "cube" else None,
-            "yaw_deg": yaw_deg, "pitch_deg": pitch_deg, "roll_deg": roll_deg,
-            "interpolation": "nearest" if mask else interpolation, "mask": mask,
-            "valid_fraction": float(valid.mean()),
-        })
+        echo_json(
+            {
+                "input": image,
+                "output": output,
+                "from": from_,
+                "to": to,
+                "size_wh": [int(out.shape[1]), int(out.shape[0])],
+                "camera": {"model": model, "intrinsics": intrinsics},
+                "layout": layout if to == "cube" else None,
+                "yaw_deg": yaw_deg,
+                "pitch_deg": pitch_deg,
+                "roll_deg": roll_deg,
+                "interpolation": "nearest" if mask else interpolation,
+                "mask": mask,
+                "valid_fraction": float(valid.mean()),
+            }
+        )

@@ -176,8 +176,13 @@ def kitti(
     except ValueError as exc:
         raise CamrangeError(f"--sigma-*: {exc}") from exc
     setup = KittiSetup(
-        camera_height_m=camera_height_m, pitch_deg=pitch_deg, uncertainty=sigma, selfcal=selfcal,
-        target=target, position_model=position_model, poi=poi,
+        camera_height_m=camera_height_m,
+        pitch_deg=pitch_deg,
+        uncertainty=sigma,
+        selfcal=selfcal,
+        target=target,
+        position_model=position_model,
+        poi=poi,
     )
     for d in dirs:
         if not d.is_dir():

@@ -143,6 +143,5 @@ def layout(
     )
     counts = (boundaries.floor_uv.shape[0], boundaries.ceiling_uv.shape[0])
     typer.echo(
-        f"confidence {result.confidence:.2f} ({source}, {counts[0]} floor and "
-        f"{counts[1]} ceiling points)"
+        f"confidence {result.confidence:.2f} ({source}, {counts[0]} floor and {counts[1]} ceiling points)"
     )

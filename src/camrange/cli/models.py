@@ -134,7 +134,13 @@ def convert(
     class_names = read_class_names(names) if names is not None else None
     size = _size(input_size, "--input-size")
     path = convert_darknet(
-        cfg, weights, output, class_names, size, dynamic=not fixed_size, input_format=input_format  # type: ignore[arg-type]
+        cfg,
+        weights,
+        output,
+        class_names,
+        size,
+        dynamic=not fixed_size,
+        input_format=input_format,  # type: ignore[arg-type]
     )
     if as_json:
         echo_json({"path": str(path), "size_bytes": path.stat().st_size})

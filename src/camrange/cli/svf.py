@@ -160,8 +160,16 @@ def svf_report(
         sky_mask, the_circle, threshold_used = classified.sky_mask, classified.circle, classified.threshold
 
     result = sky_view_factor(
-        sky_mask, the_lens, the_circle, method, rings, sectors, ring_max_deg, binning,
-        azimuth_origin_deg, azimuth_clockwise,
+        sky_mask,
+        the_lens,
+        the_circle,
+        method,
+        rings,
+        sectors,
+        ring_max_deg,
+        binning,
+        azimuth_origin_deg,
+        azimuth_clockwise,
     )
     doc = {
         "image": image_path,
@@ -229,8 +237,22 @@ def svf(
     """Sky view factor of a hemispherical (upward fisheye) image, with gap fractions and openness."""
     names = tuple(s.strip() for s in sky.split(",") if s.strip())
     doc, result, sky_mask, img = svf_report(
-        image, mask, names, lens, circle, max_zenith_deg, method, rings, sectors, ring_max_deg, binning,
-        azimuth_origin_deg, azimuth_clockwise, channel, gamma, threshold,
+        image,
+        mask,
+        names,
+        lens,
+        circle,
+        max_zenith_deg,
+        method,
+        rings,
+        sectors,
+        ring_max_deg,
+        binning,
+        azimuth_origin_deg,
+        azimuth_clockwise,
+        channel,
+        gamma,
+        threshold,
     )
     if picture is not None:
         from camrange.viz.svf_plots import svf_picture

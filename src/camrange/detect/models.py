@@ -353,8 +353,6 @@ def list_models() -> list[ModelInfo]:
             infos.append(ModelInfo(path.stem, path, size, None, (), "", error=str(exc)))
             continue
         infos.append(
-            ModelInfo(
-                path.stem, path, size, det.input_size_wh, det.class_names, det.layout, det.input_format
-            )
+            ModelInfo(path.stem, path, size, det.input_size_wh, det.class_names, det.layout, det.input_format)
         )
     return infos

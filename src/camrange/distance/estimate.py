@@ -103,9 +103,7 @@ BORDER_TOL_PX = 1.0
 _POIS = ("bottom_center", "nearest_corner")
 
 
-def fuse(
-    d_p: np.ndarray, s_p: np.ndarray, d_s: np.ndarray, s_s: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def fuse(d_p: np.ndarray, s_p: np.ndarray, d_s: np.ndarray, s_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverse-variance fusion with the Birge scaling and outlier guard (module docs).
 
     Parameters
@@ -229,6 +227,7 @@ def _position(
         a_u, a_v, _, k_v = linear_angles(camera, uv)
         cos_u = np.cos(a_u)
         with np.errstate(invalid="ignore", divide="ignore"):
+
             def dist(depression: np.ndarray) -> np.ndarray:
                 ok = (depression > 1e-12) & (depression < math.pi / 2) & (cos_u > 1e-12)
                 return np.where(ok, h / (np.tan(depression) * cos_u), np.nan)
@@ -382,9 +381,7 @@ def _engine(
     x1, y1, x2, y2 = boxes.T
     with np.errstate(invalid="ignore"):
         valid = (
-            np.isfinite(boxes).all(axis=1)
-            & (x2 > x1) & (y2 > y1)
-            & (x2 > 0) & (x1 < w) & (y2 > 0) & (y1 < h)
+            np.isfinite(boxes).all(axis=1) & (x2 > x1) & (y2 > y1) & (x2 > 0) & (x1 < w) & (y2 > 0) & (y1 < h)
         )
         cut_top = y1 <= BORDER_TOL_PX
         cut_bottom = y2 >= h - BORDER_TOL_PX

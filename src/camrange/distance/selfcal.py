@@ -116,10 +116,14 @@ def estimate_pitch(
     x1, y1, x2, y2 = boxes.T
     with np.errstate(invalid="ignore"):
         use = (
-            np.isfinite(boxes).all(axis=1) & np.isfinite(mean)
-            & (x2 > x1) & (y2 > y1)
-            & (x1 > BORDER_TOL_PX) & (y1 > BORDER_TOL_PX)
-            & (x2 < w - BORDER_TOL_PX) & (y2 < h_img - BORDER_TOL_PX)
+            np.isfinite(boxes).all(axis=1)
+            & np.isfinite(mean)
+            & (x2 > x1)
+            & (y2 > y1)
+            & (x1 > BORDER_TOL_PX)
+            & (y1 > BORDER_TOL_PX)
+            & (x2 < w - BORDER_TOL_PX)
+            & (y2 < h_img - BORDER_TOL_PX)
         )
     need = 2 if fit_height else 1
     if int(use.sum()) < need:

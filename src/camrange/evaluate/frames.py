@@ -143,8 +143,12 @@ class ObjectSet:
     def __getitem__(self, mask: np.ndarray) -> ObjectSet:
         """The objects selected by a boolean mask."""
         return ObjectSet(
-            self.frame[mask], self.class_name[mask], self.truncation[mask], self.occlusion[mask],
-            self.visible[mask], self.truth_m[mask],
+            self.frame[mask],
+            self.class_name[mask],
+            self.truncation[mask],
+            self.occlusion[mask],
+            self.visible[mask],
+            self.truth_m[mask],
             {k: v[mask] for k, v in self.estimate_m.items()},
             {k: v[mask] for k, v in self.status.items()},
             self.box_height_px[mask],
@@ -198,8 +202,9 @@ def summarize(objects: ObjectSet, method: str = "fused") -> dict[str, object]:
         methods[m] = {**overall, "bins": {k: v.to_dict() for k, v in bins.items()}}
     head = methods[method]
     classes = {
-        str(c): distance_metrics(objects.truth_m[objects.class_name == c],
-                                 objects.estimate_m[method][objects.class_name == c]).to_dict()
+        str(c): distance_metrics(
+            objects.truth_m[objects.class_name == c], objects.estimate_m[method][objects.class_name == c]
+        ).to_dict()
         for c in sorted(set(objects.class_name.tolist()))
     }
     return {

@@ -223,7 +223,12 @@ def _empty_labels() -> KittiLabels:
     z = np.zeros(0)
     return KittiLabels(
         Detections(np.zeros((0, 4)), z, np.zeros(0, np.int64), KITTI_CLASSES),
-        z, np.zeros(0, np.int64), z, np.zeros((0, 3)), np.zeros((0, 3)), z,
+        z,
+        np.zeros(0, np.int64),
+        z,
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+        z,
     )
 
 

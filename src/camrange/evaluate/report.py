@@ -33,7 +33,14 @@ ERROR_CLIP_PCT = 150.0
 
 #: Header of ``objects.csv``.
 OBJECT_COLUMNS: tuple[str, ...] = (
-    "frame", "class_name", "truncation", "occlusion", "visible", "box_height_px", "pitch_deg", "truth_m",
+    "frame",
+    "class_name",
+    "truncation",
+    "occlusion",
+    "visible",
+    "box_height_px",
+    "pitch_deg",
+    "truth_m",
     *(f"distance_{m}_m" for m in EVAL_METHODS),
     *(f"status_{m}" for m in EVAL_METHODS),
 )
@@ -47,14 +54,20 @@ def object_rows(result: FrameResult) -> list[list[str]]:
     """Rows of ``objects.csv`` for one frame (columns :data:`OBJECT_COLUMNS`; empty = no estimate)."""
     rows = []
     for i in range(len(result)):
-        rows.append([
-            result.frame, str(result.class_name[i]), f"{result.truncation[i]:g}",
-            str(int(result.occlusion[i])),
-            str(int(bool(result.visible[i]))), _cell(float(result.box_height_px[i])), _cell(result.pitch_deg),
-            _cell(float(result.truth_m[i])),
-            *(_cell(float(result.estimate_m[m][i])) for m in EVAL_METHODS),
-            *(str(result.status[m][i]) for m in EVAL_METHODS),
-        ])
+        rows.append(
+            [
+                result.frame,
+                str(result.class_name[i]),
+                f"{result.truncation[i]:g}",
+                str(int(result.occlusion[i])),
+                str(int(bool(result.visible[i]))),
+                _cell(float(result.box_height_px[i])),
+                _cell(result.pitch_deg),
+                _cell(float(result.truth_m[i])),
+                *(_cell(float(result.estimate_m[m][i])) for m in EVAL_METHODS),
+                *(str(result.status[m][i]) for m in EVAL_METHODS),
+            ]
+        )
     return rows
 
 
@@ -138,8 +151,13 @@ def plot_report(directory: Path, objects: ObjectSet) -> dict[str, Path]:
         rel = 100 * (e[ok] - t[ok]) / t[ok]
         inside = np.abs(rel) <= ERROR_CLIP_PCT
         ax.scatter(t[ok][inside], rel[inside], s=12, alpha=0.6, color=colours[m], label=m)
-        ax.scatter(t[ok][~inside], np.clip(rel[~inside], -ERROR_CLIP_PCT, ERROR_CLIP_PCT), s=24,
-                   marker="^", color=colours[m])
+        ax.scatter(
+            t[ok][~inside],
+            np.clip(rel[~inside], -ERROR_CLIP_PCT, ERROR_CLIP_PCT),
+            s=24,
+            marker="^",
+            color=colours[m],
+        )
     ax.axhline(0.0, color="0.3", lw=0.8)
     ax.set_ylim(-ERROR_CLIP_PCT * 1.05, ERROR_CLIP_PCT * 1.05)
     ax.set_xlabel("true distance (m)")

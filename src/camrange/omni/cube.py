@@ -74,7 +74,12 @@ CUBE_FACE_ANGLES_DEG: dict[str, tuple[float, float]] = {
 CUBE_FACES: tuple[str, ...] = tuple(CUBE_FACE_ANGLES_DEG)
 #: ``(column, row)`` of each face in the 4 x 3 dice layout.
 CUBE_DICE_CELLS: dict[str, tuple[int, int]] = {
-    "F": (1, 1), "R": (2, 1), "B": (3, 1), "L": (0, 1), "U": (1, 0), "D": (1, 2),
+    "F": (1, 1),
+    "R": (2, 1),
+    "B": (3, 1),
+    "L": (0, 1),
+    "U": (1, 0),
+    "D": (1, 2),
 }
 
 
@@ -477,6 +482,13 @@ def cube_to_equirect(
     s = faces["F"].shape[0]
     strip = np.ascontiguousarray(np.concatenate([faces[k] for k in CUBE_FACES], axis=1))
     return to_equirect(
-        strip, CubeMap(s, face_fov_deg), size_wh or (4 * s, 2 * s), yaw_deg, pitch_deg, roll_deg,
-        interpolation=interpolation, fill=fill, mask=mask,
+        strip,
+        CubeMap(s, face_fov_deg),
+        size_wh or (4 * s, 2 * s),
+        yaw_deg,
+        pitch_deg,
+        roll_deg,
+        interpolation=interpolation,
+        fill=fill,
+        mask=mask,
     )

@@ -312,8 +312,10 @@ def fit_ed_regression(
     >>> round(fit.b, 6), round(fit.g, 6), round(fit.r_squared, 6)
     (0.9, 0.2, 1.0)
     """
-    td, va, ed = (np.asarray(a, dtype=np.float64).ravel() for a in (true_distance_m, visual_angle_deg,
-                                                                    estimated_distance_m))
+    td, va, ed = (
+        np.asarray(a, dtype=np.float64).ravel()
+        for a in (true_distance_m, visual_angle_deg, estimated_distance_m)
+    )
     if not (td.shape == va.shape == ed.shape):
         raise ValueError(f"lengths differ: TD {td.shape}, VA {va.shape}, ED {ed.shape}")
     ok = np.isfinite(td) & np.isfinite(va) & np.isfinite(ed)
@@ -565,14 +567,29 @@ def check_table5(
         compare(s, "mean_m", row[f"{d}_mean_m"], s.mean_m, f"mean of the {s.n} Table 2 shots")
         paper_sd = row[f"{d}_sd"]
         pop = abs(paper_sd - s.sd_population_m) <= rtol * s.sd_population_m
-        compare(s, "sd", paper_sd, s.sd_sample_m,
-                "sample SD (n-1) of the Table 2 shots" + ("; matches the population SD" if pop else ""))
+        compare(
+            s,
+            "sd",
+            paper_sd,
+            s.sd_sample_m,
+            "sample SD (n-1) of the Table 2 shots" + ("; matches the population SD" if pop else ""),
+        )
         compare(s, "variance", row[f"{d}_variance"], paper_sd**2, "the paper's own SD squared")
-        compare(s, "variance", row[f"{d}_variance"], s.half_mean_square_error_m2,
-                "mean((x - true)^2) / 2 of the Table 2 shots")
+        compare(
+            s,
+            "variance",
+            row[f"{d}_variance"],
+            s.half_mean_square_error_m2,
+            "mean((x - true)^2) / 2 of the Table 2 shots",
+        )
         se_def = (row[f"true_{d}_m"] - row[f"{d}_mean_m"]) / 2.0
-        compare(s, "standard_error", row[f"{d}_standard_error"], se_def,
-                "(true - paper mean) / 2, the paper's definition")
+        compare(
+            s,
+            "standard_error",
+            row[f"{d}_standard_error"],
+            se_def,
+            "(true - paper mean) / 2, the paper's definition",
+        )
     return out
 
 

@@ -364,8 +364,13 @@ def _build_maps(src: CameraModel, dst: CameraModel, rotation: np.ndarray, neares
         if a is not None:
             a.setflags(write=False)
     return SamplingMaps(
-        map1, map2, invalid, border, nearest,
-        (int(src.width), int(src.height)), (int(dst.width), int(dst.height)),
+        map1,
+        map2,
+        invalid,
+        border,
+        nearest,
+        (int(src.width), int(src.height)),
+        (int(dst.width), int(dst.height)),
     )
 
 

@@ -88,8 +88,14 @@ def svf_picture(
         if np.isfinite(r) and r > 0:
             cv2.circle(pic, centre, round(float(r)), _GRID_BGR, thick, cv2.LINE_AA)
             cv2.putText(
-                pic, f"{edge_deg:g}", (round(cx + r * 0.71) + 2, round(cy - r * 0.71) - 2),
-                cv2.FONT_HERSHEY_SIMPLEX, 0.4 * thick, _GRID_BGR, thick, cv2.LINE_AA,
+                pic,
+                f"{edge_deg:g}",
+                (round(cx + r * 0.71) + 2, round(cy - r * 0.71) - 2),
+                cv2.FONT_HERSHEY_SIMPLEX,
+                0.4 * thick,
+                _GRID_BGR,
+                thick,
+                cv2.LINE_AA,
             )
     outer = float(np.nanmax(radii)) if np.isfinite(radii).any() else cr
     for angle in _image_angle(result, result.sector_edges_deg[:-1]):
