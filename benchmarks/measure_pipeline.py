@@ -10,7 +10,9 @@
    medians and the ratios: the issue's target is >= 25 fps end to end and
    < 10 % added to onnxruntime. The pipeline decodes ahead on the core that
    idles between inferences, so decoding is mostly off the critical path; the
-   same pipeline on frames already in memory is printed too.
+   same pipeline on frames already in memory is printed too. The drift-free
+   figure is "between inferences": per frame, the frame's interval minus its
+   own onnxruntime call, as a share of onnxruntime alone.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -116,14 +118,23 @@ def main(argv: list[str] | None = None) -> int:
             times.append(now - last[0])
             last[0] = now
 
+        # per frame, the time between two inferences: the frame's interval minus its own
+        # onnxruntime call (both measured on the same frame, so host drift cancels out)
+        between: dict[str, list[float]] = {"video": [], "memory": []}
+
         def run(source: FrameSource, into: list[float]) -> MeasureSummary:
             nonlocal times
             times = into
             writer = open_writer(Path(tmp) / "rows.jsonl")
-            n_before = len(into)
+            n_before, n_calls = len(into), len(in_pipeline)
             last[0] = time.perf_counter()
             summary = measure_source(source, camera, detector, writer, MeasureOptions(), on_frame=tick)
             writer.close()
+            intervals, calls = into[n_before:], in_pipeline[n_calls:]
+            if len(intervals) == len(calls):  # one inference per frame (no frame failed)
+                between["memory" if isinstance(source, InMemory) else "video"].extend(
+                    i - c for i, c in zip(intervals[5:], calls[5:], strict=True)
+                )
             del into[n_before : n_before + 5]  # the first frames of a run open the video
             return summary
 
@@ -169,6 +180,14 @@ def main(argv: list[str] | None = None) -> int:
             f"{100 * (e2e / ort_in - 1):+.1f} % over its own onnxruntime calls (target < 10 %); "
             f"on decoded frames {100 * (decoded / ort - 1):+.1f} % over onnxruntime alone"
         )
+        for kind, label in (("video", "video"), ("memory", "decoded frames")):
+            if between[kind]:
+                gap = med(between[kind])
+                print(
+                    f"between inferences         median {1000 * gap:6.2f} ms/frame on {label} "
+                    f"(frame interval - its own onnxruntime call): {100 * gap / ort:+.1f} % of "
+                    f"onnxruntime alone; 10 % is {100 * ort:.2f} ms"
+                )
         rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
         print(
             f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "
