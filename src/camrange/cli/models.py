@@ -7,7 +7,7 @@ The cache layout and the default model are described in
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, cast
 
 import typer
 
@@ -127,7 +127,7 @@ def convert(
     """Convert a Darknet YOLO model (v3, v3-tiny, v4, v4-tiny) to ONNX."""
     from camrange.detect.darknet import convert_darknet
     from camrange.detect.labels.yolo import read_class_names
-    from camrange.detect.letterbox import INPUT_FORMATS
+    from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 
     if input_format not in INPUT_FORMATS:
         raise CamrangeError(f"--input-format must be one of {', '.join(INPUT_FORMATS)}, got {input_format!r}")
@@ -140,7 +140,7 @@ def convert(
         class_names,
         size,
         dynamic=not fixed_size,
-        input_format=input_format,  # type: ignore[arg-type]
+        input_format=cast(InputFormat, input_format),
     )
     if as_json:
         echo_json({"path": str(path), "size_bytes": path.stat().st_size})
