@@ -101,7 +101,9 @@ class TrackedDistances:
                 smoothed.append(SmoothedDistance(math.nan, math.nan, math.nan, math.nan))
                 continue
             seen.add(tid)
-            f = self.filters.setdefault(tid, DistanceFilter(self.accel_sigma_m_s2))
+            f = self.filters.get(tid)
+            if f is None:  # not setdefault: that would build a filter for every box of every frame
+                f = self.filters[tid] = DistanceFilter(self.accel_sigma_m_s2)
             self.classes[tid] = int(class_id[i])
             smoothed.append(f.update(float(distance_m[i]), float(sigma_m[i]), dt))
             self.kept.pop(tid, None)
