@@ -115,20 +115,21 @@ def convert(
         bool, typer.Option("--fixed-size", help="Fix the input size instead of leaving it free.")
     ] = False,
     input_format: Annotated[
-        str,
+        str | None,
         typer.Option(
             "--input-format",
-            help="bgr255: BGR 0-255, scaling folded into the first layer (camrange's, faster); "
+            help="bgr255 (default): BGR 0-255, scaling folded into the first layer (camrange's, faster); "
             "rgb01: RGB 0-1, as other YOLO exports (for use outside camrange).",
         ),
-    ] = "bgr255",
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document.")] = False,
 ) -> None:
     """Convert a Darknet YOLO model (v3, v3-tiny, v4, v4-tiny) to ONNX."""
-    from camrange.detect.darknet import convert_darknet
+    from camrange.detect.darknet import DEFAULT_INPUT_FORMAT, convert_darknet
     from camrange.detect.labels.yolo import read_class_names
     from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 
+    input_format = input_format or DEFAULT_INPUT_FORMAT
     if input_format not in INPUT_FORMATS:
         raise CamrangeError(f"--input-format must be one of {', '.join(INPUT_FORMATS)}, got {input_format!r}")
     class_names = read_class_names(names) if names is not None else None

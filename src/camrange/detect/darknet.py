@@ -49,10 +49,12 @@ from camrange.detect.darknet_cfg import (
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 from camrange.errors import CamrangeError, require
 
-__all__ = ["OPSET", "build_onnx", "convert_darknet"]
+__all__ = ["DEFAULT_INPUT_FORMAT", "OPSET", "build_onnx", "convert_darknet"]
 
 #: ONNX opset of the converted models (onnxruntime >= 1.10 runs it).
 OPSET = 13
+#: Pixel format the converter writes unless told otherwise (part of the model cache's keys).
+DEFAULT_INPUT_FORMAT: InputFormat = "bgr255"
 
 
 class _Graph:
@@ -191,7 +193,7 @@ def build_onnx(
     model: DarknetModel,
     class_names: Sequence[str] | None = None,
     dynamic: bool = True,
-    input_format: InputFormat = "bgr255",
+    input_format: InputFormat = DEFAULT_INPUT_FORMAT,
 ) -> Any:
     """Build the ONNX ``ModelProto`` of a loaded Darknet network (see the module docstring).
 
@@ -311,7 +313,7 @@ def convert_darknet(
     class_names: Sequence[str] | None = None,
     input_size_wh: tuple[int, int] | None = None,
     dynamic: bool = True,
-    input_format: InputFormat = "bgr255",
+    input_format: InputFormat = DEFAULT_INPUT_FORMAT,
 ) -> Path:
     """Convert a Darknet YOLO network to an ONNX file.
 
