@@ -262,6 +262,9 @@ def measure_source(
     summary = MeasureSummary()
     trackers: dict[tuple[int, int], TrackedDistances] = {}
     cameras: dict[tuple[int, int], Camera] = {}
+    # per frame size: the bird's-eye view's field of view and effective range (a 1.4 ms
+    # search), computed once rather than for every frame
+    views: dict[tuple[int, int], tuple[float, tuple[float, float]]] = {}
     # video files and folders are decoded ahead on the core that idles between
     # inferences; a live camera is not: a queued frame would be a stale one
     reader: ReadAhead[Frame] | None = None
@@ -341,14 +344,17 @@ def measure_source(
                 annotated = annotate(
                     frame.image, detections.xyxy, list(detections.class_name), shown, distances.sigma_m
                 )
-                hfov = cam.field_of_view_deg()[0]
+                if (w, h) not in views:
+                    ranges = effective_range_m(cam, options.max_error_pct)
+                    views[(w, h)] = (cam.field_of_view_deg()[0], ranges)
+                hfov, view_range_m = views[(w, h)]
                 bird = birdseye(
                     distances.lateral_m,
                     distances.forward_m,
                     distances.sigma_m,
                     list(detections.class_name),
                     fov_deg=hfov,
-                    effective_range_m=effective_range_m(cam, options.max_error_pct),
+                    effective_range_m=view_range_m,
                 )
                 if is_stream:
                     videos["annotated"].write(annotated)
