@@ -146,3 +146,17 @@ def test_letterbox_writes_into_a_given_buffer_and_refills_its_border():
     assert letterbox(same, (416, 416), out=out)[0].max() == 0.0
     with pytest.raises(ValueError, match="out: expected"):
         letterbox(image, (416, 416), out=np.zeros((1, 3, 320, 320), np.float32))
+
+
+def test_letterbox_can_leave_a_filled_border_alone():
+    """``fill_border=False`` writes the inside only: same blob when the border is already there."""
+    rng = np.random.default_rng(2)
+    first, second = (rng.integers(0, 256, (480, 640, 3), dtype=np.uint8) for _ in range(2))
+    out = np.empty((1, 3, 416, 416), np.float32)
+    letterbox(first, (416, 416), out=out, input_format="bgr255")
+    letterbox(second, (416, 416), out=out, input_format="bgr255", fill_border=False)
+    expected, _ = letterbox(second, (416, 416), input_format="bgr255")
+    np.testing.assert_array_equal(out, expected)
+    stale = np.full((1, 3, 416, 416), 7.0, np.float32)
+    letterbox(second, (416, 416), out=stale, fill_border=False)
+    assert (stale[0, :, :52] == 7.0).all() and (stale[0, :, 52:364] != 7.0).any()  # only the inside

@@ -245,3 +245,43 @@ def test_input_format_from_metadata_or_argument(const_model):
     bad = const_model([V5_ROWS[None]], metadata={"names": '["a", "b"]', "input_format": "yuv"})
     with pytest.raises(CamrangeError, match=r"const2\.onnx: unknown input_format 'yuv'"):
         OnnxYoloDetector(bad)
+
+
+def test_detect_blob_borders_follow_the_image_size_and_pad(tmp_path):
+    """The kept input buffer's borders are reused for frames of one size, rewritten otherwise."""
+    onnx = pytest.importorskip("onnx")
+    from onnx import TensorProto, helper, numpy_helper
+
+    weight = np.random.default_rng(0).normal(0, 0.05, (18, 3, 32, 32)).astype(np.float32)
+    graph = helper.make_graph(
+        [helper.make_node("Conv", ["images", "w"], ["head"], strides=[32, 32])],
+        "head",
+        [helper.make_tensor_value_info("images", TensorProto.FLOAT, [1, 3, 64, 64])],
+        [helper.make_tensor_value_info("head", TensorProto.FLOAT, [1, 18, 2, 2])],
+        [numpy_helper.from_array(weight, "w")],
+    )
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
+    model.ir_version = 8
+    onnx.save(model, str(tmp_path / "head.onnx"))
+    det = OnnxYoloDetector(tmp_path / "head.onnx", anchors_wh=[[(8, 8), (16, 16), (32, 32)]])
+    seen = []
+    infer = det.infer
+
+    def spy(blob):
+        seen.append(blob.copy())
+        return infer(blob)
+
+    det.infer = spy  # type: ignore[method-assign]
+    rng = np.random.default_rng(1)
+    sizes = [(40, 64), (40, 64), (64, 40), (40, 64), (64, 64), (40, 64)]
+    for k, (h, w) in enumerate(sizes):
+        if k == 3:
+            det.pad_value = 0  # a changed border value is a changed border
+        image = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+        det.detect(image)
+        np.testing.assert_array_equal(seen[-1], det.preprocess(image)[0], err_msg=f"frame {k} {w}x{h}")
+    with pytest.raises(ValueError):
+        det.detect(np.zeros((0, 5, 3), np.uint8))
+    image = rng.integers(0, 256, (40, 64, 3), dtype=np.uint8)
+    det.detect(image)  # after a refused frame
+    np.testing.assert_array_equal(seen[-1], det.preprocess(image)[0])

@@ -89,6 +89,7 @@ def letterbox(
     pad_value: int = 114,
     out: np.ndarray | None = None,
     input_format: InputFormat = "rgb01",
+    fill_border: bool = True,
 ) -> tuple[np.ndarray, Letterbox]:
     """Resize *image_bgr* into the network input with borders; return the blob and the map.
 
@@ -106,6 +107,10 @@ def letterbox(
     input_format : {"rgb01", "bgr255"}
         RGB in [0, 1] (YOLO exports), or BGR in [0, 255] (models whose first
         layer does the swap and the scaling, as the converter writes them).
+    fill_border : bool
+        Write the borders. ``False`` leaves them as they are in *out*: for a
+        buffer that already holds this geometry's borders (a video loop, whose
+        frames share one size), which saves a quarter of the blob's writes.
 
     Returns
     -------
@@ -154,11 +159,12 @@ def letterbox(
                 f"got {blob.dtype} {blob.shape}"
             )
     unit = input_format == "rgb01"
-    pad = np.float32(pad_value / 255.0 if unit else pad_value)
-    blob[:, :, :top] = pad
-    blob[:, :, top + new_h :] = pad
-    blob[:, :, top : top + new_h, :left] = pad
-    blob[:, :, top : top + new_h, left + new_w :] = pad
+    if fill_border or out is None:
+        pad = np.float32(pad_value / 255.0 if unit else pad_value)
+        blob[:, :, :top] = pad
+        blob[:, :, top + new_h :] = pad
+        blob[:, :, top : top + new_h, :left] = pad
+        blob[:, :, top : top + new_h, left + new_w :] = pad
     if (new_w, new_h) == (w, h):
         resized = image
     else:

@@ -255,6 +255,7 @@ class OnnxYoloDetector:
         self.anchors_wh = anchors_wh if anchors_wh is not None else _json_meta(meta, "anchors", path)
         self.scale_x_y = scale_x_y if scale_x_y is not None else _json_meta(meta, "scale_x_y", path)
         self._blob: np.ndarray | None = None
+        self._blob_geometry: tuple[object, ...] = ()  # (image hw, pad, format) of the blob's borders
 
     def __repr__(self) -> str:
         w, h = self.input_size_wh
@@ -336,9 +337,18 @@ class OnnxYoloDetector:
         w, h = self.input_size_wh
         if self._blob is None:
             self._blob = np.empty((1, 3, h, w), np.float32)
+        # frames of one size share their borders: written for the first one only
+        geometry = (np.shape(image_bgr)[:2], self.pad_value, self.input_format)
+        filled, self._blob_geometry = self._blob_geometry, ()  # unknown if letterbox raises
         blob, transform = letterbox(
-            image_bgr, self.input_size_wh, self.pad_value, out=self._blob, input_format=self.input_format
+            image_bgr,
+            self.input_size_wh,
+            self.pad_value,
+            out=self._blob,
+            input_format=self.input_format,
+            fill_border=geometry != filled,
         )
+        self._blob_geometry = geometry
         with inference_guard if inference_guard is not None else nullcontext():
             outputs = self.infer(blob)
         return self.postprocess(outputs, transform)
