@@ -19,6 +19,13 @@ def to_jsonable(obj: Any) -> Any:
 
     Non-finite floats become ``null`` so that every document is strict JSON.
     """
+    cls = obj.__class__  # the plain types first: rows of measure runs are mostly floats
+    if cls is float:
+        return obj if math.isfinite(obj) else None
+    if cls in _PLAIN:
+        return obj
+    if cls is dict:
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, Mapping):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -32,6 +39,9 @@ def to_jsonable(obj: Any) -> Any:
     if isinstance(obj, Path):
         return str(obj)
     return obj
+
+
+_PLAIN = frozenset({str, int, bool, type(None)})
 
 
 def dump_json(obj: Any, indent: int | None = 2) -> str:

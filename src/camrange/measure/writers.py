@@ -58,13 +58,19 @@ class RowWriter:
 
     def write_frame(self, frame: Mapping[str, Any], objects: Sequence[Mapping[str, Any]]) -> None:
         """Write one frame's object rows (a frame with no objects writes nothing) and flush."""
-        for obj in objects:
-            row = {k: frame.get(k) for k in FRAME_KEYS} | {k: obj.get(k) for k in OBJECT_KEYS}
-            if self.fmt == "jsonl":
-                self.stream.write(json.dumps(to_jsonable(row), allow_nan=False) + "\n")
-            else:
-                self._write_csv(row)
-            self.rows_written += 1
+        head = {k: frame.get(k) for k in FRAME_KEYS}
+        if self.fmt == "jsonl":
+            head = to_jsonable(head)
+            lines = [
+                json.dumps(head | to_jsonable({k: obj.get(k) for k in OBJECT_KEYS}), allow_nan=False)
+                for obj in objects
+            ]
+            if lines:
+                self.stream.write("\n".join(lines) + "\n")
+        else:
+            for obj in objects:
+                self._write_csv(head | {k: obj.get(k) for k in OBJECT_KEYS})
+        self.rows_written += len(objects)
         self.stream.flush()
 
     def _write_csv(self, row: dict[str, Any]) -> None:
