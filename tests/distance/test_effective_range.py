@@ -85,3 +85,20 @@ def test_poi_error_eq12() -> None:
     np.testing.assert_allclose(
         poi_error_fraction([0.0, 1.42], [5.0, 10.0]), [0.0, (math.sqrt(0.71**2 + 100) - 10) / 10]
     )
+
+
+def test_camera_effective_range_uses_the_cameras_box_error():
+    """``in_range``'s limits: effective_range_m at camera.uncertainty.box_px; unbounded at 0 px."""
+    from camrange.camera import Pinhole, PoseUncertainty
+    from camrange.distance import camera_effective_range_m, estimate_distances
+
+    lens = Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480)
+    coarse = Camera(lens, Pose(1.5, pitch_deg=2.0), uncertainty=PoseUncertainty(box_px=2.5))
+    assert camera_effective_range_m(coarse, 5.0) == effective_range_m(coarse, 5.0, 2.5)
+    assert camera_effective_range_m(coarse, 5.0) != effective_range_m(coarse, 5.0, 1.0)
+    exact = Camera(lens, Pose(1.5, pitch_deg=2.0), uncertainty=PoseUncertainty(box_px=0.0))
+    near, far = camera_effective_range_m(exact, 5.0)
+    assert near == pytest.approx(exact.blind_area_m()) and far == np.inf
+    # a camera file with exact box edges used to make every estimate raise
+    result = estimate_distances(exact, [[300.0, 205.0, 340.0, 290.0]], ["person"])
+    assert np.isfinite(result.distance_m[0]) and bool(result.in_range[0])

@@ -15,6 +15,7 @@ engine, error model and fusion), :mod:`~camrange.distance.effective_range`,
 """
 
 from camrange.distance.effective_range import (
+    camera_effective_range_m,
     effective_range_m,
     paper_pixel_error_m,
     pixel_shift_error_m,
@@ -46,6 +47,7 @@ __all__ = [
     "Poi",
     "PositionModel",
     "SelfCalResult",
+    "camera_effective_range_m",
     "class_priors",
     "effective_range_m",
     "estimate_distances",

@@ -17,7 +17,10 @@ same camera gives 0.0135 m and 0.200 m (:func:`pixel_shift_error_m`).
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Hashable
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +28,7 @@ from numpy.typing import ArrayLike
 from camrange.camera import Camera
 
 __all__ = [
+    "camera_effective_range_m",
     "effective_range_m",
     "paper_pixel_error_m",
     "pixel_shift_error_m",
@@ -175,6 +179,35 @@ def effective_range_m(
     near = float(_distance_at_rows(camera, np.array(v_near)))
     far = float(_distance_at_rows(camera, np.array(v_far)))
     return near, far
+
+
+def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tuple[float, float]:
+    """The effective range at the camera's own box-edge error: what ``in_range`` tests.
+
+    :func:`effective_range_m` with ``pixel_error_px = camera.uncertainty.box_px``,
+    cached per (model, pose, tolerance, error) since every frame of a run asks for
+    it. A camera whose box edges are exact (``box_px = 0``) has no pixel error to
+    limit it: the range is then from the blind area (0 if none) to the horizon.
+
+    Returns
+    -------
+    (float, float)
+        Near and far limits (m).
+    """
+    box_px = float(camera.uncertainty.box_px)
+    try:
+        return _camera_range(cast(Hashable, camera.model), camera.pose, float(max_error_pct), box_px)
+    except TypeError:  # an unhashable user-defined model
+        return _camera_range.__wrapped__(camera.model, camera.pose, float(max_error_pct), box_px)
+
+
+@functools.lru_cache(maxsize=64)
+def _camera_range(model: Hashable, pose: object, max_error_pct: float, box_px: float) -> tuple[float, float]:
+    camera = Camera(model, pose)  # type: ignore[arg-type]
+    if box_px == 0:
+        blind = camera.blind_area_m()
+        return (blind if math.isfinite(blind) else 0.0), math.inf
+    return effective_range_m(camera, max_error_pct, box_px)
 
 
 def paper_pixel_error_m(

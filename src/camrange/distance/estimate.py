@@ -61,17 +61,17 @@ Where only one estimate exists (unknown class, beyond the horizon) it is used.
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable, Hashable, Sequence
-from typing import Literal, cast
+from collections.abc import Callable, Sequence
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from camrange.camera import Camera, Pinhole, Pose
+from camrange.camera import Camera, Pinhole
 from camrange.camera._math import stack_last
 from camrange.camera.pose import rotation_ground_from_camera
+from camrange.distance.effective_range import camera_effective_range_m
 from camrange.distance.position import PositionModel, camera_rays, linear_angles
 from camrange.distance.priors import lookup_priors
 from camrange.distance.result import STATUS, DistanceResult
@@ -470,26 +470,9 @@ def _engine(
     )
 
 
-@functools.lru_cache(maxsize=64)
-def _effective_range_cached(
-    model: Hashable, pose: Pose, max_error_pct: float, box_px: float
-) -> tuple[float, float]:
-    from camrange.distance.effective_range import effective_range_m
-
-    return effective_range_m(Camera(model, pose), max_error_pct, box_px)  # type: ignore[arg-type]
-
-
 def _effective_range(camera: Camera, max_error_pct: float) -> tuple[float, float]:
-    """The effective range for ``in_range``, cached per (model, pose, tolerance): frames share it."""
-    box_px = camera.uncertainty.box_px
-    try:
-        return _effective_range_cached(
-            cast(Hashable, camera.model), camera.pose, float(max_error_pct), box_px
-        )
-    except TypeError:  # an unhashable user-defined model
-        from camrange.distance.effective_range import effective_range_m
-
-        return effective_range_m(camera, max_error_pct, box_px)
+    """The effective range for ``in_range`` (cached: the frames of a run share it)."""
+    return camera_effective_range_m(camera, max_error_pct)
 
 
 def _bearing(camera: Camera, uv: np.ndarray, model: PositionModel) -> np.ndarray:

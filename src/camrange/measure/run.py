@@ -22,7 +22,7 @@ import numpy as np
 from camrange.camera import Camera
 from camrange.detect import Detections, Detector, GuardedDetector
 from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, estimate_distances
-from camrange.distance.effective_range import effective_range_m
+from camrange.distance.effective_range import camera_effective_range_m
 from camrange.errors import CamrangeError
 from camrange.measure.readahead import ReadAhead
 from camrange.measure.sources import Frame, FrameSource
@@ -262,8 +262,8 @@ def measure_source(
     summary = MeasureSummary()
     trackers: dict[tuple[int, int], TrackedDistances] = {}
     cameras: dict[tuple[int, int], Camera] = {}
-    # per frame size: the bird's-eye view's field of view and effective range (a 1.4 ms
-    # search), computed once rather than for every frame
+    # per frame size: the bird's-eye view's field of view and effective range (the rows'
+    # in_range limits), looked up once rather than for every frame
     views: dict[tuple[int, int], tuple[float, tuple[float, float]]] = {}
     # video files and folders are decoded ahead on the core that idles between
     # inferences; a live camera is not: a queued frame would be a stale one
@@ -345,7 +345,7 @@ def measure_source(
                     frame.image, detections.xyxy, list(detections.class_name), shown, distances.sigma_m
                 )
                 if (w, h) not in views:
-                    ranges = effective_range_m(cam, options.max_error_pct)
+                    ranges = camera_effective_range_m(cam, options.max_error_pct)  # as in_range
                     views[(w, h)] = (cam.field_of_view_deg()[0], ranges)
                 hfov, view_range_m = views[(w, h)]
                 bird = birdseye(
