@@ -71,6 +71,7 @@ from numpy.typing import ArrayLike
 from camrange.camera import Camera, Pinhole
 from camrange.camera._math import stack_last
 from camrange.camera.pose import rotation_ground_from_camera
+from camrange.distance import _small
 from camrange.distance.effective_range import camera_effective_range_m
 from camrange.distance.position import PositionModel, camera_rays, linear_angles
 from camrange.distance.priors import lookup_priors
@@ -368,6 +369,26 @@ def estimate_distances(
 
 
 def _engine(
+    camera: Camera,
+    boxes: np.ndarray,
+    names: list[str],
+    position_model: PositionModel,
+    poi: Poi,
+    max_error_pct: float,
+    method: str,
+) -> DistanceResult:
+    """The engine on validated boxes: scalar for a few boxes through a plain pinhole, else vectorised."""
+    lens = camera.model
+    small = len(boxes) <= _small.MAX_BOXES and position_model == "exact"
+    if small and isinstance(lens, Pinhole) and not lens.has_distortion:
+        try:  # a video frame's few boxes: the same arithmetic on floats, far fewer numpy calls
+            return _small.engine(camera, boxes, names, poi, max_error_pct, method)
+        except (ArithmeticError, ValueError):
+            pass  # a zero divisor or an infinite angle: numpy's inf/NaN semantics decide
+    return _vectorised_engine(camera, boxes, names, position_model, poi, max_error_pct, method)
+
+
+def _vectorised_engine(
     camera: Camera,
     boxes: np.ndarray,
     names: list[str],
