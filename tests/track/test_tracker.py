@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from camrange.track import BoxTracker, DistanceFilter, iou_matrix
 
@@ -83,3 +85,51 @@ def test_distance_filter_edge_cases():
     s = f.update(math.nan, 1.0, 0.1)  # a frame without a measurement: prediction only
     assert s.distance_m == pytest.approx(10.0)
     assert s.time_to_contact_s == math.inf  # not approaching
+
+
+def _pairs(rows, cols, iou, threshold):
+    return {(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if iou[r, c] >= threshold}
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(1, 6),
+    st.integers(1, 6),
+    st.data(),
+    st.sampled_from([0.0, 0.3]),
+)
+def test_assignment_shortcut_gives_the_hungarian_matches(n_det, n_trk, data, threshold):
+    """The separate-objects shortcut keeps exactly the pairs linear_sum_assignment keeps."""
+    from scipy.optimize import linear_sum_assignment
+
+    from camrange.track.tracker import _assign
+
+    density = data.draw(st.sampled_from([0.1, 0.3, 0.7]))
+    values = data.draw(
+        st.lists(st.floats(0.01, 1.0), min_size=n_det * n_trk, max_size=n_det * n_trk), label="iou"
+    )
+    keep = data.draw(st.lists(st.booleans(), min_size=n_det * n_trk, max_size=n_det * n_trk), label="nonzero")
+    iou = np.where(np.array(keep) & (np.array(values) < density + 0.3), values, 0.0).reshape(n_det, n_trk)
+    ref = _pairs(*linear_sum_assignment(-iou), iou, threshold)
+    got = _pairs(*_assign(iou, threshold), iou, threshold)
+    if threshold > 0:
+        assert got == ref
+    else:  # with a zero threshold the IoU-0 pairs count: only the Hungarian result is valid
+        assert got == ref and len(_assign(iou, threshold)[0]) == min(n_det, n_trk)
+
+
+def test_kalman_update_matches_the_textbook_form():
+    """The sliced update equals K = P H^T (H P H^T + R)^-1, x += K y, P = (I - K H) P."""
+    from camrange.track.tracker import _P0, _R, TrackState, _to_z
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(7, 7))
+    p = _P0 + a @ a.T
+    x = np.array([100.0, 80.0, 900.0, 0.5, 1.0, -2.0, 3.0])
+    track = TrackState(1, 0, x.copy(), p.copy())
+    box = np.array([90.0, 60.0, 125.0, 120.0])
+    track.update(box)
+    h = np.eye(4, 7)
+    k = p @ h.T @ np.linalg.inv(h @ p @ h.T + _R)
+    np.testing.assert_allclose(track.x, x + k @ (_to_z(box) - h @ x), rtol=1e-12)
+    np.testing.assert_allclose(track.p, (np.eye(7) - k @ h) @ p, rtol=1e-9, atol=1e-9)

@@ -67,10 +67,25 @@ def _to_box(x: np.ndarray) -> np.ndarray:
     return np.array([x[0] - w / 2, x[1] - h / 2, x[0] + w / 2, x[1] + h / 2])
 
 
+def _assign(iou: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """The maximum-IoU assignment (rows, columns) of detections to tracks.
+
+    When every detection overlaps at most one track and every track at most one
+    detection (separate objects: most frames), those pairs are the optimal
+    assignment and the Hungarian algorithm is not needed; the pairs it would add
+    have IoU 0 and fall under any positive *threshold*.
+    """
+    overlap = iou > 0
+    if threshold > 0 and overlap.sum(axis=0).max() <= 1 and overlap.sum(axis=1).max() <= 1:
+        return np.nonzero(overlap)
+    from scipy.optimize import linear_sum_assignment  # lazy: keeps CLI start-up fast
+
+    return linear_sum_assignment(-iou)
+
+
 # constant-velocity model on (cx, cy, s) with r constant (SORT's choice)
 _F = np.eye(7)
 _F[0, 4] = _F[1, 5] = _F[2, 6] = 1.0
-_H = np.eye(4, 7)
 _R = np.diag([1.0, 1.0, 10.0, 0.01])
 _Q = np.diag([1.0, 1.0, 1.0, 1e-4, 0.01, 0.01, 1e-4])
 _P0 = np.diag([10.0, 10.0, 10.0, 10.0, 1e4, 1e4, 1e4])
@@ -104,12 +119,12 @@ class TrackState:
 
     def update(self, box: np.ndarray) -> None:
         """Correct with a matched detection box ``xyxy``."""
-        z = _to_z(box)
-        y = z - _H @ self.x
-        s = _H @ self.p @ _H.T + _R
-        k = self.p @ _H.T @ np.linalg.inv(s)
+        # H = [I 0] picks the first four state components: H x = x[:4], H P = P[:4]
+        y = _to_z(box) - self.x[:4]
+        s = self.p[:4, :4] + _R
+        k = np.linalg.solve(s, self.p[:4]).T  # P H^T S^-1, with S and P symmetric
         self.x = self.x + k @ y
-        self.p = (np.eye(7) - k @ _H) @ self.p
+        self.p = self.p - k @ self.p[:4]  # (I - K H) P
         self.hits += 1
         self.misses = 0
 
@@ -171,9 +186,7 @@ class BoxTracker:
             iou = iou_matrix(xyxy, predicted)
             same_class = class_id[:, None] == np.array([t.class_id for t in self.tracks])[None, :]
             iou = np.where(same_class & valid[:, None], iou, 0.0)
-            from scipy.optimize import linear_sum_assignment  # lazy: keeps CLI start-up fast
-
-            rows, cols = linear_sum_assignment(-iou)
+            rows, cols = _assign(iou, self.iou_threshold)
             for r, c in zip(rows, cols, strict=True):
                 if iou[r, c] >= self.iou_threshold:
                     track = self.tracks[c]
