@@ -285,3 +285,19 @@ def test_detect_blob_borders_follow_the_image_size_and_pad(tmp_path):
     image = rng.integers(0, 256, (40, 64, 3), dtype=np.uint8)
     det.detect(image)  # after a refused frame
     np.testing.assert_array_equal(seen[-1], det.preprocess(image)[0])
+
+
+def test_yolov5_candidates_are_the_rows_the_objectness_keeps():
+    from camrange.detect.decoders import decode_yolov5, yolov5_candidates
+
+    out = np.random.default_rng(4).random((1, 500, 7)).astype(np.float32)
+    out[0, 10, 4] = 0.25  # on the threshold: kept
+    xywh, obj, cls = decode_yolov5(out)
+    keep = obj >= 0.25
+    got = yolov5_candidates(out, 0.25)
+    for a, b in zip(got, (xywh[keep], obj[keep], cls[keep]), strict=True):
+        np.testing.assert_array_equal(a, b)
+    none = yolov5_candidates(out, 2.0)
+    assert [a.shape for a in none] == [(0, 4), (0,), (0, 2)]
+    with pytest.raises(CamrangeError, match="yolov5 layout"):
+        yolov5_candidates(np.zeros((1, 5, 3)), 0.5)

@@ -37,6 +37,7 @@ __all__ = [
     "decode_yolov5",
     "decode_yolov8",
     "default_anchors",
+    "yolov5_candidates",
 ]
 
 #: YOLOv3 / YOLOv4 COCO anchors (w, h) in input pixels of a 416 network, fine head first.
@@ -64,12 +65,35 @@ def decode_yolov5(output: np.ndarray) -> Decoded:
     objectness : numpy.ndarray, shape (N,)
     class_score : numpy.ndarray, shape (N, C)
     """
+    out = _yolov5_rows(output)
+    return out[:, :4], out[:, 4], out[:, 5:]
+
+
+def yolov5_candidates(output: np.ndarray, min_objectness: float) -> Decoded:
+    """:func:`decode_yolov5` of the rows whose objectness reaches *min_objectness* only.
+
+    The candidate rows (a few of thousands) are gathered whole before any column
+    is read: on an output onnxruntime has just written, the strided column
+    gathers of a boolean mask cost more than the rest of the decoding.
+
+    Returns
+    -------
+    xywh : numpy.ndarray, shape (K, 4), input pixels
+    objectness : numpy.ndarray, shape (K,)
+    class_score : numpy.ndarray, shape (K, C)
+    """
+    out = _yolov5_rows(output)
+    rows = out[np.flatnonzero(out[:, 4] >= min_objectness)]
+    return rows[:, :4], rows[:, 4], rows[:, 5:]
+
+
+def _yolov5_rows(output: np.ndarray) -> np.ndarray:
     out = np.asarray(output)
     if out.ndim == 3:
         out = out[0]
     if out.ndim != 2 or out.shape[1] < 6:
         raise CamrangeError(f"yolov5 layout: expected (1, N, 5 + C), got {np.shape(output)}")
-    return out[:, :4], out[:, 4], out[:, 5:]
+    return out
 
 
 def decode_yolov8(output: np.ndarray) -> Decoded:

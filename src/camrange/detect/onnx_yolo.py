@@ -25,7 +25,13 @@ from typing import Any, Literal, get_args
 
 import numpy as np
 
-from camrange.detect.decoders import Decoded, decode_darknet, decode_yolov5, decode_yolov8
+from camrange.detect.decoders import (
+    Decoded,
+    decode_darknet,
+    decode_yolov5,
+    decode_yolov8,
+    yolov5_candidates,
+)
 from camrange.detect.detections import Detections, class_ids_for
 from camrange.detect.labels.coco import COCO_CLASSES
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat, Letterbox, letterbox
@@ -295,13 +301,18 @@ class OnnxYoloDetector:
         Detections
             Boxes in image pixels (clipped to the image), highest confidence first.
         """
-        xywh, objectness, scores = self.decode(outputs)
+        # confidence <= objectness: drop most candidates before touching (N, C)
+        if self.layout == "yolov5":
+            xywh, objectness, scores = yolov5_candidates(outputs[0], self.confidence)
+        else:
+            xywh, objectness, scores = self.decode(outputs)
+            if objectness is not None:
+                pre = objectness >= self.confidence
+                xywh, objectness, scores = xywh[pre], objectness[pre], scores[pre]
         if objectness is not None:
-            # confidence <= objectness: drop most candidates before touching (N, C)
-            pre = objectness >= self.confidence
-            xywh, scores = xywh[pre], scores[pre] * objectness[pre, None]
+            scores = scores * objectness[:, None]
         best = np.argmax(scores, axis=1) if scores.shape[1] else np.zeros(len(scores), np.int64)
-        conf = np.take_along_axis(scores, best[:, None], axis=1)[:, 0] if len(best) else best * 0.0
+        conf = scores[np.arange(len(best)), best] if len(best) else best * 0.0
         keep = (conf >= self.confidence) & np.isfinite(xywh).all(axis=1)
         if self._keep_ids is not None:  # filter by best class: a subset of the unfiltered output
             keep &= np.isin(best, self._keep_ids)
