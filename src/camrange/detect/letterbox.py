@@ -121,11 +121,11 @@ def letterbox(
 
     Notes
     -----
-    The image is resized in ``uint8`` (bilinear) and split into its channel
-    planes; each plane is cast into its plane of the blob (``"rgb01"``: in
-    reverse order, then scaled by 1/255 in place), the borders filled with
-    ``pad_value`` (``/ 255``): the same values as ``cv2.dnn.blobFromImage`` on
-    a padded canvas (within 1 float32 ulp) at a quarter of its time.
+    The image is resized in ``uint8`` (bilinear) and cast into the blob's
+    channel planes in one pass (``"rgb01"``: channels reversed, then scaled by
+    1/255 in place), the borders filled with ``pad_value`` (``/ 255``): the
+    same values as ``cv2.dnn.blobFromImage`` on a padded canvas (within 1
+    float32 ulp) at a quarter of its time.
 
     Examples
     --------
@@ -170,14 +170,11 @@ def letterbox(
     else:
         resized = cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_LINEAR)
     inside = blob[0, :, top : top + new_h, left : left + new_w]
-    planes = cv2.split(resized)  # contiguous B, G, R planes: the cast below is a plain copy
-    for c in range(3):
-        plane = inside[c]
-        if unit:  # BGR -> RGB planes, scaled to [0, 1]
-            np.copyto(plane, planes[2 - c], casting="unsafe")
-            np.multiply(plane, _INV_255, out=plane)
-        else:
-            np.copyto(plane, planes[c], casting="unsafe")
+    # one cast pass HWC -> CHW (cheaper right after an inference than a split and
+    # three plane copies); rgb01 reverses the channels and scales in place
+    np.copyto(inside, (resized[:, :, ::-1] if unit else resized).transpose(2, 0, 1), casting="unsafe")
+    if unit:
+        np.multiply(inside, _INV_255, out=inside)
     transform = Letterbox((new_w / w, new_h / h), (left, top), (w, h), (in_w, in_h))
     return blob, transform
 
