@@ -301,3 +301,19 @@ def test_yolov5_candidates_are_the_rows_the_objectness_keeps():
     assert [a.shape for a in none] == [(0, 4), (0,), (0, 2)]
     with pytest.raises(CamrangeError, match="yolov5 layout"):
         yolov5_candidates(np.zeros((1, 5, 3)), 0.5)
+
+
+def test_detections_are_valid_read_only_and_non_finite_scores_dropped(const_model):
+    """The detector builds its Detections unchecked: they must pass the checks anyway."""
+    from camrange.detect import Detections
+
+    rows = np.vstack([V5_ROWS, [[30, 30, 8, 8, 1.0, np.inf, 0.1]], [[20, 20, 8, 8, 1.0, np.nan, 0.1]]])
+    det = OnnxYoloDetector(const_model([rows[None]], metadata={"names": '["a", "b"]'}))
+    d = det(IMAGE)
+    assert len(d) == 3  # the inf and NaN class scores are not detections (an inf used to raise)
+    checked = Detections(d.xyxy, d.confidence, d.class_id, d.class_names)
+    for key in ("xyxy", "confidence", "class_id"):
+        got, want = getattr(d, key), getattr(checked, key)
+        np.testing.assert_array_equal(got, want)
+        assert got.dtype == want.dtype and got.flags.c_contiguous and not got.flags.writeable
+    assert d.class_names == checked.class_names and len(det(np.zeros((8, 8, 3), np.uint8))) == 3

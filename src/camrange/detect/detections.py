@@ -105,6 +105,29 @@ class Detections:
         """
         return cls(np.zeros((0, 4)), np.zeros(0), np.zeros(0, np.int64), tuple(class_names))
 
+    @classmethod
+    def _of_valid(
+        cls,
+        xyxy: np.ndarray,
+        confidence: np.ndarray,
+        class_id: np.ndarray,
+        class_names: tuple[str, ...],
+    ) -> Detections:
+        """Detections from arrays already valid, without the checks (camrange's own decoders).
+
+        The caller guarantees what ``__post_init__`` checks: ``xyxy`` float64
+        ``(N, 4)`` finite or NaN, ``confidence`` float64 ``(N,)`` finite,
+        ``class_id`` int64 ``(N,)`` in ``[0, len(class_names))``, all C-contiguous
+        arrays it owns (they are made read-only in place, not copied), and
+        ``class_names`` a tuple of str. A video frame saves a dozen numpy calls.
+        """
+        self = object.__new__(cls)
+        for name, value in (("xyxy", xyxy), ("confidence", confidence), ("class_id", class_id)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "class_names", class_names)
+        return self
+
     def __len__(self) -> int:
         return int(self.xyxy.shape[0])
 

@@ -313,13 +313,14 @@ class OnnxYoloDetector:
             scores = scores * objectness[:, None]
         best = np.argmax(scores, axis=1) if scores.shape[1] else np.zeros(len(scores), np.int64)
         conf = scores[np.arange(len(best)), best] if len(best) else best * 0.0
-        keep = (conf >= self.confidence) & np.isfinite(xywh).all(axis=1)
+        keep = (conf >= self.confidence) & np.isfinite(conf) & np.isfinite(xywh).all(axis=1)
         if self._keep_ids is not None:  # filter by best class: a subset of the unfiltered output
             keep &= np.isin(best, self._keep_ids)
         xywh, conf, class_id = xywh[keep].astype(np.float64), conf[keep], best[keep]
         xyxy = np.concatenate([xywh[:, :2] - xywh[:, 2:] / 2, xywh[:, :2] + xywh[:, 2:] / 2], 1)
         idx = nms(xyxy, conf, class_id, self.iou, self.max_detections)
-        return Detections(
+        # valid by construction: clipped finite boxes, finite confidences, ids < len(names)
+        return Detections._of_valid(
             transform.to_image(xyxy[idx]),
             conf[idx].astype(np.float64),
             class_id[idx].astype(np.int64),
