@@ -133,3 +133,39 @@ def test_kalman_update_matches_the_textbook_form():
     k = p @ h.T @ np.linalg.inv(h @ p @ h.T + _R)
     np.testing.assert_allclose(track.x, x + k @ (_to_z(box) - h @ x), rtol=1e-12)
     np.testing.assert_allclose(track.p, (np.eye(7) - k @ h) @ p, rtol=1e-9, atol=1e-9)
+
+
+def _iou_reference(a, b):
+    """The textbook pairwise IoU, one pair at a time (0 for degenerate or non-finite boxes)."""
+    out = np.zeros((len(a), len(b)))
+    for i, p in enumerate(a):
+        for j, q in enumerate(b):
+            with np.errstate(invalid="ignore", over="ignore"):
+                w = max(0.0, min(p[2], q[2]) - max(p[0], q[0]))
+                h = max(0.0, min(p[3], q[3]) - max(p[1], q[1]))
+                inter = w * h
+                union = max(0.0, p[2] - p[0]) * max(0.0, p[3] - p[1]) + max(0.0, q[2] - q[0]) * max(
+                    0.0, q[3] - q[1]
+                )
+                union -= inter
+                value = inter / union if union > 0 else 0.0
+            out[i, j] = 0.0 if not np.isfinite(value) else value
+    return out
+
+
+edge = st.one_of(
+    st.floats(-50.0, 150.0, allow_nan=False), st.sampled_from([0.0, 10.0, np.nan, np.inf, -np.inf])
+)
+boxes_strategy = st.lists(st.tuples(edge, edge, edge, edge), min_size=0, max_size=5)
+
+
+@settings(max_examples=300, deadline=None)
+@given(boxes_strategy, boxes_strategy)
+def test_iou_matrix_matches_the_pairwise_formula(a, b):
+    a = np.array(a, np.float64).reshape(-1, 4)
+    b = np.array(b, np.float64).reshape(-1, 4)
+    got = iou_matrix(a, b)
+    assert got.shape == (len(a), len(b))
+    finite = np.isfinite(a).all(1)[:, None] & np.isfinite(b).all(1)[None, :]
+    np.testing.assert_allclose(got[finite], _iou_reference(a, b)[finite], rtol=1e-12, atol=1e-15)
+    assert ((got >= 0) & (got <= 1 + 1e-12)).all()
