@@ -76,7 +76,8 @@ def _assign(iou: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
     """
     overlap = iou > 0
     if threshold > 0 and overlap.sum(axis=0).max() <= 1 and overlap.sum(axis=1).max() <= 1:
-        return np.nonzero(overlap)
+        rows, cols = np.nonzero(overlap)
+        return rows, cols
     from scipy.optimize import linear_sum_assignment  # lazy: keeps CLI start-up fast
 
     return linear_sum_assignment(-iou)
