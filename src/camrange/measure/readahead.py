@@ -13,12 +13,15 @@ lets the worker read one more item. That read then starts at the beginning of
 the serial window (the post-processing) instead of whenever the consumer takes
 an item (just before the next inference), where it would hold that inference
 up. OpenCV releases the GIL while it decodes, so the read really runs beside
-the Python work.
+the Python work; the end of a pause hands the GIL to the woken worker
+(``time.sleep(0)``), so that its read starts at once instead of at the caller's
+next blocking call.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -144,6 +147,11 @@ class ReadAhead(Generic[T]):
                 self._paused = False
                 self._credit = min(self._credit + 1, self._depth)
                 self._cond.notify_all()
+            # Hand the GIL to the worker just woken: otherwise it starts its read only
+            # when this thread next blocks or releases the GIL, often at the end of the
+            # serial window, and the next pause waits for it (0.5 ms per frame on
+            # 640x480 video, benchmarks/measure_pipeline.py).
+            time.sleep(0)
 
     def close(self, timeout_s: float = 10.0) -> None:
         """Stop the worker (after its read in flight) and close *items*."""
