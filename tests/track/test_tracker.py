@@ -169,3 +169,31 @@ def test_iou_matrix_matches_the_pairwise_formula(a, b):
     finite = np.isfinite(a).all(1)[:, None] & np.isfinite(b).all(1)[None, :]
     np.testing.assert_allclose(got[finite], _iou_reference(a, b)[finite], rtol=1e-12, atol=1e-15)
     assert ((got >= 0) & (got <= 1 + 1e-12)).all()
+
+
+def test_distance_filter_matches_the_matrix_form():
+    """The float filter is the textbook Kalman filter (F, Q, H = (1, 0)) in matrix form."""
+    rng = np.random.default_rng(5)
+    f = DistanceFilter(accel_sigma_m_s2=0.7)
+    x, p = None, None
+    for k in range(40):
+        dt = float(rng.uniform(0.02, 0.2))
+        z = 20.0 - 0.5 * k + float(rng.normal(0, 0.3)) if k % 7 else math.nan
+        sigma = float(rng.uniform(0.1, 1.0))
+        got = f.update(z, sigma, dt)
+        if x is None:
+            if math.isfinite(z):
+                x, p = np.array([z, 0.0]), np.diag([sigma**2, 25.0])
+            continue
+        fm = np.array([[1.0, dt], [0.0, 1.0]])
+        q = 0.49 * np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+        x, p = fm @ x, fm @ p @ fm.T + q
+        if math.isfinite(z):
+            h = np.array([1.0, 0.0])
+            gain = p @ h / (h @ p @ h + sigma**2)
+            x, p = x + gain * (z - h @ x), p - np.outer(gain, h @ p)
+        np.testing.assert_allclose(f.x, x, rtol=1e-12)
+        np.testing.assert_allclose(f.p, p, rtol=1e-10, atol=1e-12)
+        assert got.distance_m == pytest.approx(x[0], rel=1e-12)
+        assert got.sigma_m == pytest.approx(math.sqrt(p[0, 0]), rel=1e-10)
+    assert DistanceFilter().x is None and DistanceFilter().p.shape == (2, 2)

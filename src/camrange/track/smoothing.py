@@ -51,17 +51,32 @@ class DistanceFilter:
 
     def __init__(self, accel_sigma_m_s2: float = 1.0) -> None:
         self.accel_sigma_m_s2 = accel_sigma_m_s2
-        self.x: np.ndarray | None = None
-        self.p = np.eye(2)
+        # the state and its covariance as floats: a 2x2 filter in numpy is a dozen
+        # array calls per track and frame for a handful of multiplications
+        self._x: tuple[float, float] | None = None
+        self._p = (1.0, 0.0, 0.0, 1.0)  # p00, p01, p10, p11
+
+    @property
+    def x(self) -> np.ndarray | None:
+        """State ``(distance_m, rate_m_s)``; None before the first measurement."""
+        return None if self._x is None else np.array(self._x)
+
+    @property
+    def p(self) -> np.ndarray:
+        """State covariance, 2x2."""
+        return np.array(self._p).reshape(2, 2)
 
     def predict(self, dt_s: float) -> None:
-        """Advance the state by ``dt_s`` seconds."""
-        if self.x is None:
+        """Advance the state by ``dt_s`` seconds: ``x = F x``, ``P = F P F^T + Q``."""
+        if self._x is None:
             return
-        f = np.array([[1.0, dt_s], [0.0, 1.0]])
-        q = self.accel_sigma_m_s2**2 * np.array([[dt_s**4 / 4, dt_s**3 / 2], [dt_s**3 / 2, dt_s**2]])
-        self.x = f @ self.x
-        self.p = f @ self.p @ f.T + q
+        d, rate = self._x
+        p00, p01, p10, p11 = self._p
+        a2 = self.accel_sigma_m_s2**2
+        q00, q01, q11 = a2 * (dt_s**4 / 4), a2 * (dt_s**3 / 2), a2 * dt_s**2
+        self._x = (d + dt_s * rate, rate)
+        f00, f01 = p00 + dt_s * p10, p01 + dt_s * p11  # first row of F P
+        self._p = (f00 + dt_s * f01 + q00, f01 + q01, p10 + dt_s * p11 + q01, p11 + q11)
 
     def update(self, distance_m: float, sigma_m: float, dt_s: float) -> SmoothedDistance:
         """Predict ``dt_s`` ahead, then correct with a measurement (NaN skips the correction).
@@ -77,25 +92,27 @@ class DistanceFilter:
         """
         if not math.isfinite(sigma_m) or sigma_m <= 0:
             sigma_m = 0.1 * distance_m if math.isfinite(distance_m) else 1.0
-        if self.x is None:
+        if self._x is None:
             if math.isfinite(distance_m):
-                self.x = np.array([distance_m, 0.0])
-                self.p = np.diag([sigma_m**2, 25.0])
+                self._x = (float(distance_m), 0.0)
+                self._p = (sigma_m**2, 0.0, 0.0, 25.0)
             return self.state()
         self.predict(dt_s)
-        if math.isfinite(distance_m):
-            h = np.array([1.0, 0.0])
-            s = float(h @ self.p @ h) + sigma_m**2
-            k = self.p @ h / s
-            self.x = self.x + k * (distance_m - float(h @ self.x))
-            self.p = self.p - np.outer(k, h @ self.p)
+        if math.isfinite(distance_m):  # H = (1, 0): S = p00 + R, K = P H^T / S, P -= K H P
+            d, rate = self._x
+            p00, p01, p10, p11 = self._p
+            s = p00 + sigma_m**2
+            k0, k1 = p00 / s, p10 / s
+            innovation = distance_m - d
+            self._x = (d + k0 * innovation, rate + k1 * innovation)
+            self._p = (p00 - k0 * p00, p01 - k0 * p01, p10 - k1 * p00, p11 - k1 * p01)
         return self.state()
 
     def state(self) -> SmoothedDistance:
         """Current filtered distance, its sigma, closing speed and time to contact."""
-        if self.x is None:
+        if self._x is None:
             return SmoothedDistance(math.nan, math.nan, math.nan, math.nan)
-        d, rate = float(self.x[0]), float(self.x[1])
+        d, rate = self._x
         closing = -rate
         ttc = d / closing if closing > 1e-6 and d > 0 else math.inf
-        return SmoothedDistance(d, math.sqrt(max(float(self.p[0, 0]), 0.0)), closing, ttc)
+        return SmoothedDistance(d, math.sqrt(max(self._p[0], 0.0)), closing, ttc)
