@@ -160,3 +160,9 @@ def test_letterbox_can_leave_a_filled_border_alone():
     stale = np.full((1, 3, 416, 416), 7.0, np.float32)
     letterbox(second, (416, 416), out=stale, fill_border=False)
     assert (stale[0, :, :52] == 7.0).all() and (stale[0, :, 52:364] != 7.0).any()  # only the inside
+
+
+@pytest.mark.parametrize("backend", ["auto", "opencv", "numpy"])
+def test_nms_of_one_box_keeps_it(backend):
+    one = nms(np.array([[0.0, 0.0, 10.0, 10.0]]), np.array([0.3]), np.array([2]), backend=backend)
+    assert one.tolist() == [0] and one.dtype == np.int64

@@ -123,8 +123,8 @@ def nms(
     check_shape("xyxy", xyxy, (None, 4))
     score = np.asarray(score)
     class_id = np.asarray(class_id)
-    if len(score) == 0:
-        return np.zeros(0, np.int64)
+    if len(score) <= 1:  # nothing to suppress
+        return np.zeros(len(score), np.int64)
     use_cv = backend == "opencv" or (backend == "auto" and _has_batched_nms())
     if not use_cv:
         return nms_numpy(xyxy, score, class_id, iou_threshold, max_detections)
