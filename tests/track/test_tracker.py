@@ -156,7 +156,7 @@ def _iou_reference(a, b):
 edge = st.one_of(
     st.floats(-50.0, 150.0, allow_nan=False), st.sampled_from([0.0, 10.0, np.nan, np.inf, -np.inf])
 )
-boxes_strategy = st.lists(st.tuples(edge, edge, edge, edge), min_size=0, max_size=5)
+boxes_strategy = st.lists(st.tuples(edge, edge, edge, edge), min_size=0, max_size=7)  # <= 16 pairs: floats
 
 
 @settings(max_examples=300, deadline=None)
@@ -169,6 +169,15 @@ def test_iou_matrix_matches_the_pairwise_formula(a, b):
     finite = np.isfinite(a).all(1)[:, None] & np.isfinite(b).all(1)[None, :]
     np.testing.assert_allclose(got[finite], _iou_reference(a, b)[finite], rtol=1e-12, atol=1e-15)
     assert ((got >= 0) & (got <= 1 + 1e-12)).all()
+    if finite.all() and len(a) * len(b) <= 16:  # the float loop and the numpy path: the same values
+        from camrange.track import tracker
+
+        wide = tracker._SMALL_PAIRS
+        try:
+            tracker._SMALL_PAIRS = -1
+            np.testing.assert_array_equal(iou_matrix(a, b), got)
+        finally:
+            tracker._SMALL_PAIRS = wide
 
 
 def test_distance_filter_matches_the_matrix_form():

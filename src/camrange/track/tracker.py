@@ -14,6 +14,7 @@ and are reported only after ``min_hits`` matches.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,6 +43,10 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     a = np.asarray(a, dtype=np.float64).reshape(-1, 4)
     b = np.asarray(b, dtype=np.float64).reshape(-1, 4)
+    if len(a) * len(b) <= _SMALL_PAIRS:
+        small = _iou_small(a.tolist(), b.tolist())
+        if small is not None:
+            return np.array(small, dtype=np.float64).reshape(len(a), len(b))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite boxes: IoU 0
         wh = np.minimum(a[:, None, 2:], b[None, :, 2:]) - np.maximum(a[:, None, :2], b[None, :, :2])
         np.clip(wh, 0, None, out=wh)
@@ -52,6 +57,28 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         iou = np.where(union > 0, inter / union, 0.0)
     iou[np.isnan(iou)] = 0.0
     return iou
+
+
+#: Up to this many pairs, :func:`iou_matrix` loops over Python floats (a video frame's few
+#: boxes and tracks): ten numpy calls cost more than the arithmetic.
+_SMALL_PAIRS = 16
+
+
+def _iou_small(a: list[list[float]], b: list[list[float]]) -> list[list[float]] | None:
+    """:func:`iou_matrix` of finite boxes on floats, same operations; None if a box is not finite."""
+    if not all(math.isfinite(v) for box in (*a, *b) for v in box):
+        return None
+    areas_b = [max(x2 - x1, 0.0) * max(y2 - y1, 0.0) for x1, y1, x2, y2 in b]
+    out = []
+    for ax1, ay1, ax2, ay2 in a:
+        area_a = max(ax2 - ax1, 0.0) * max(ay2 - ay1, 0.0)
+        row = []
+        for (bx1, by1, bx2, by2), area_b in zip(b, areas_b, strict=True):
+            inter = max(min(ax2, bx2) - max(ax1, bx1), 0.0) * max(min(ay2, by2) - max(ay1, by1), 0.0)
+            union = area_a + area_b - inter
+            row.append(inter / union if union > 0 else 0.0)
+        out.append(row)
+    return out
 
 
 def _to_z(box: np.ndarray) -> np.ndarray:
