@@ -123,12 +123,11 @@ def test_darknet_scale_x_y_and_anchors_from_metadata(const_model):
     assert xywh[12 + 32 + 3] == pytest.approx([(1.1 * 0.75 - 0.05 + 3) * 16, (1.1 * 0.25 - 0.05) * 16, 10, 6])
 
 
-def test_random_conv_head_matches_numpy(tmp_path):
-    """A real (random-weight) convolution as the head: decoder vs a direct numpy decode."""
+def conv_head_detector(tmp_path, rng):
+    """A detector on one real (random-weight) 32x32 stride-32 convolution: a 2x2 darknet head."""
     onnx = pytest.importorskip("onnx")
     from onnx import TensorProto, helper, numpy_helper
 
-    rng = np.random.default_rng(0)
     weight = rng.normal(0, 0.05, (3 * 6, 3, 32, 32)).astype(np.float32)
     graph = helper.make_graph(
         [helper.make_node("Conv", ["images", "w"], ["head"], strides=[32, 32])],
@@ -140,7 +139,13 @@ def test_random_conv_head_matches_numpy(tmp_path):
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
     model.ir_version = 8
     onnx.save(model, str(tmp_path / "head.onnx"))
-    det = OnnxYoloDetector(tmp_path / "head.onnx", anchors_wh=[[(8, 8), (16, 16), (32, 32)]])
+    return OnnxYoloDetector(tmp_path / "head.onnx", anchors_wh=[[(8, 8), (16, 16), (32, 32)]])
+
+
+def test_random_conv_head_matches_numpy(tmp_path):
+    """A real (random-weight) convolution as the head: decoder vs a direct numpy decode."""
+    rng = np.random.default_rng(0)
+    det = conv_head_detector(tmp_path, rng)
     assert det.layout == "darknet" and det.class_names == ("0",)
     image = rng.integers(0, 255, (64, 64, 3), dtype=np.uint8)
     blob, _ = det.preprocess(image)
@@ -249,21 +254,7 @@ def test_input_format_from_metadata_or_argument(const_model):
 
 def test_detect_blob_borders_follow_the_image_size_and_pad(tmp_path):
     """The kept input buffer's borders are reused for frames of one size, rewritten otherwise."""
-    onnx = pytest.importorskip("onnx")
-    from onnx import TensorProto, helper, numpy_helper
-
-    weight = np.random.default_rng(0).normal(0, 0.05, (18, 3, 32, 32)).astype(np.float32)
-    graph = helper.make_graph(
-        [helper.make_node("Conv", ["images", "w"], ["head"], strides=[32, 32])],
-        "head",
-        [helper.make_tensor_value_info("images", TensorProto.FLOAT, [1, 3, 64, 64])],
-        [helper.make_tensor_value_info("head", TensorProto.FLOAT, [1, 18, 2, 2])],
-        [numpy_helper.from_array(weight, "w")],
-    )
-    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
-    model.ir_version = 8
-    onnx.save(model, str(tmp_path / "head.onnx"))
-    det = OnnxYoloDetector(tmp_path / "head.onnx", anchors_wh=[[(8, 8), (16, 16), (32, 32)]])
+    det = conv_head_detector(tmp_path, np.random.default_rng(0))
     seen = []
     infer = det.infer
 
