@@ -188,6 +188,15 @@ def main(argv: list[str] | None = None) -> int:
                     f"(frame interval - its own onnxruntime call): {100 * gap / ort:+.1f} % of "
                     f"onnxruntime alone; 10 % is {100 * ort:.2f} ms"
                 )
+        mean_ort = statistics.fmean(alone)
+        for kind, label in (("video", "video"), ("memory", "decoded frames")):
+            if between[kind]:  # the throughput view: host hiccups count, as they do in fps
+                mean, p90 = statistics.fmean(between[kind]), float(np.percentile(between[kind], 90))
+                print(
+                    f"between inferences         mean   {1000 * mean:6.2f} ms/frame on {label} "
+                    f"(p90 {1000 * p90:.2f} ms): {100 * mean / mean_ort:+.1f} % of onnxruntime "
+                    f"alone's mean ({1000 * mean_ort:.1f} ms)"
+                )
         rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
         print(
             f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "
