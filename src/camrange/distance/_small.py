@@ -4,9 +4,9 @@ The vectorised engine (``camrange.distance.estimate._vectorised_engine``) spends
 a hundred numpy calls on a batch. On a video frame with a handful of boxes, right
 after an inference that has pushed the interpreter's and numpy's working set out
 of the caches, each of those calls costs several microseconds: the batch of two
-boxes takes about 0.45 ms there, against 0.2 ms warm. The same arithmetic on
-Python floats, one box at a time, touches far less code and takes a fraction of
-that (``benchmarks/measure_pipeline.py``).
+boxes takes about 0.46 ms there, against 0.24 ms warm. The same arithmetic on
+Python floats, one box at a time, touches far less code: 0.14 ms there, 36 us warm
+(README, *Distance to detected objects*, Speed).
 
 :func:`engine` is that arithmetic for the configuration of most video runs (the
 ``"exact"`` position model, a pinhole camera without distortion, up to
