@@ -175,38 +175,12 @@ def test_label_mask_stays_label_valued(cli, tmp_path):
     labels = np.kron(blocks, np.ones((16, 16))).astype(np.uint8)
     src, out = tmp_path / "labels.png", tmp_path / "out.png"
     cv2.imwrite(str(src), labels)
-    code, _, _ = cli(
-        "convert",
-        src,
-        "--to",
-        "fisheye",
-        "--fov-deg",
-        "220",
-        "--interpolation",
-        "bicubic",
-        "--mask",
-        "--size",
-        "90x90",
-        "-o",
-        out,
-    )
+    args = ("convert", src, "--to", "fisheye", "--fov-deg", "220", "--interpolation", "bicubic")
+    code, _, _ = cli(*args, "--mask", "--size", "90x90", "-o", out)
     assert code == 0
     got = cv2.imread(str(out), cv2.IMREAD_UNCHANGED)
     assert got.ndim == 2 and set(np.unique(got).tolist()) <= {0, 1, 2, 4, 7}
-    code, _, _ = cli(
-        "convert",
-        src,
-        "--to",
-        "fisheye",
-        "--fov-deg",
-        "220",
-        "--interpolation",
-        "bicubic",
-        "--size",
-        "90x90",
-        "-o",
-        out,
-    )
+    code, _, _ = cli(*args, "--size", "90x90", "-o", out)
     assert not set(np.unique(cv2.imread(str(out), cv2.IMREAD_UNCHANGED)).tolist()) <= {0, 1, 2, 4, 7}
 
 

@@ -24,9 +24,7 @@ def to_jsonable(obj: Any) -> Any:
         return obj if math.isfinite(obj) else None
     if cls in _PLAIN:
         return obj
-    if cls is dict:
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, Mapping):
+    if cls is dict or isinstance(obj, Mapping):  # dict first: the ABC check is slow
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]

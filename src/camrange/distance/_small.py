@@ -27,6 +27,7 @@ import numpy as np
 from camrange.camera import Camera
 from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance import estimate as _est
+from camrange.distance.effective_range import camera_effective_range_m
 from camrange.distance.priors import _priors_table, _user_key
 from camrange.distance.result import DistanceResult
 from camrange.distance.size import _columns_are_vertical
@@ -155,8 +156,8 @@ def engine(
         level = _columns_are_vertical(camera, rot_np)
         vx, vy, vz = rot[2]
     nearest = poi == "nearest_corner"
-    u_centre = float(getattr(lens, "cx", (lens.width - 1) / 2.0))
-    near, far = _est._effective_range(camera, max_error_pct)
+    u_centre = _est._principal_column(camera)
+    near, far = camera_effective_range_m(camera, max_error_pct)
 
     values: list[tuple[float, ...]] = []
     status: list[str] = []

@@ -472,7 +472,7 @@ def _vectorised_engine(
         forward = dist * np.cos(bearing)
         lateral = dist * np.sin(bearing)
 
-    near, far = _effective_range(camera, max_error_pct)
+    near, far = camera_effective_range_m(camera, max_error_pct)
     with np.errstate(invalid="ignore"):
         in_range = np.isfinite(dist) & (dist >= near) & (dist <= far)
     return DistanceResult(
@@ -489,11 +489,6 @@ def _vectorised_engine(
         in_range=in_range,
         method=method,
     )
-
-
-def _effective_range(camera: Camera, max_error_pct: float) -> tuple[float, float]:
-    """The effective range for ``in_range`` (cached: the frames of a run share it)."""
-    return camera_effective_range_m(camera, max_error_pct)
 
 
 def _bearing(camera: Camera, uv: np.ndarray, model: PositionModel) -> np.ndarray:
