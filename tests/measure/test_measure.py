@@ -294,3 +294,73 @@ def test_video_that_does_not_fit_the_camera_stops_with_one_error(tmp_path, cli):
     save_camera(CAM, camera_file)
     code, _, err = cli("measure", str(video), "--camera", str(camera_file), "--detector", "synth:")
     assert code == 2 and err.count("aspect ratio") == 1 and "Traceback" not in err
+
+
+def _camera_on_a_file(monkeypatch, video: Path) -> list[int]:
+    """Make ``camera:N`` open *video* through OpenCV's real capture (CI has no camera device).
+
+    Only the device index is redirected: frames are decoded by the real
+    ``cv2.VideoCapture``, and camrange's camera branch (``kind == "camera"``: no
+    read-ahead, tracking on, times from the capture's fps) runs unchanged.
+    """
+    real, opened = cv2.VideoCapture, []
+
+    def capture(target, *args):
+        if isinstance(target, int):
+            opened.append(target)
+            return real(str(video), *args)
+        return real(target, *args)
+
+    monkeypatch.setattr(cv2, "VideoCapture", capture)
+    return opened
+
+
+def _mjpg(path: Path, n: int, fps: float = 10.0) -> Path:
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (320, 240))
+    for i in range(n):
+        writer.write(np.full((240, 320, 3), 10 * i, np.uint8))
+    writer.release()
+    return path
+
+
+def test_live_camera_is_read_synchronously_tracked_and_ctrl_c_keeps_rows(tmp_path, monkeypatch):
+    opened = _camera_on_a_file(monkeypatch, _mjpg(tmp_path / "device.avi", 12))
+    source = open_source("camera:3")
+    assert (source.kind, source.n_frames, source.fps) == ("camera", None, 10.0)
+    threads: list[set[str]] = []
+
+    class Watching(FixedBoxes):
+        def __call__(self, image, source_path=None):
+            import threading
+
+            threads.append({t.name for t in threading.enumerate()})
+            return super().__call__(image, source_path)
+
+    path = tmp_path / "rows.jsonl"
+    writer = open_writer(path)
+    summary = measure_source(source, CAM, Watching(interrupt_at=8), writer)
+    writer.close()
+    assert opened == [3, 3]  # probed by open_source, then opened for reading
+    assert summary.interrupted and summary.n_frames == 8
+    assert not any("camrange-readahead" in names for names in threads)  # a queued frame would be stale
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    assert [r["frame"] for r in rows] == list(range(8))
+    assert [r["time_s"] for r in rows] == pytest.approx([i / 10.0 for i in range(8)])
+    assert rows[0]["source"] == "camera:3#0"
+    # tracked by default: the fixed box is confirmed after the tracker's first hits
+    assert rows[-1]["track_id"] == 1 and np.isfinite(rows[-1]["distance_smoothed_m"])
+
+
+def test_cli_measure_camera_writes_videos_and_summary(tmp_path, monkeypatch, cli):
+    _camera_on_a_file(monkeypatch, _mjpg(tmp_path / "device.avi", 6))
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    out = tmp_path / "out"
+    code, _, err = cli("measure", "camera:0", "--camera", camera_file, "--detector", "synth:", "--out", out)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["n_frames"] == 6 and summary["n_failed"] == 0
+    for name in ("annotated.mp4", "birdseye.mp4"):
+        capture = cv2.VideoCapture(str(out / name))
+        assert capture.isOpened() and int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 6, name
+        capture.release()
