@@ -12,7 +12,10 @@
    idles between inferences, so decoding is mostly off the critical path; the
    same pipeline on frames already in memory is printed too. The drift-free
    figure is "between inferences": per frame, the frame's interval minus its
-   own onnxruntime call, as a share of onnxruntime alone.
+   own onnxruntime call, as a share of onnxruntime alone. What that leaves out,
+   whether the pipeline's work slows the next inference, is measured paired too
+   (each frame's own call against the same frame run as onnxruntime alone runs
+   it), and the two add up to the drift-free overhead.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -162,7 +165,33 @@ def main(argv: list[str] | None = None) -> int:
                     break
                 decode.append(time.perf_counter() - t0)
             cap.release()
-        detector.infer = infer  # type: ignore[attr-defined]
+        # "between inferences" leaves one thing out: whether the pipeline's work between two
+        # inferences slows the next one (caches, woken threads). Paired per frame, so drift
+        # cancels: the pipeline's own call, then the same frame letterboxed again and run as
+        # onnxruntime alone runs it (preprocess, then run), both inside the reader's pause.
+        frame_image: list[np.ndarray] = []
+        detect = detector.detect  # type: ignore[attr-defined]
+
+        def noting_detect(image: np.ndarray, guard: object = None) -> object:
+            frame_image[:] = [image]
+            return detect(image, guard)
+
+        slowdown: list[float] = []
+
+        def paired_infer(blob: np.ndarray) -> list[np.ndarray]:
+            t0 = time.perf_counter()
+            out = infer(blob)
+            t1 = time.perf_counter()
+            again, _ = detector.preprocess(frame_image[0])  # type: ignore[attr-defined]
+            t2 = time.perf_counter()
+            session.run(None, {input_name: again})
+            slowdown.append((t1 - t0) - (time.perf_counter() - t2))
+            return out
+
+        detector.detect, detector.infer = noting_detect, paired_infer  # type: ignore[attr-defined]
+        for _ in range(2):
+            measure_source(open_source(video), camera, detector, None, MeasureOptions())
+        detector.detect, detector.infer = detect, infer  # type: ignore[attr-defined]
         ort, e2e, ort_in, dec = med(alone), med(per_frame), med(in_pipeline), med(decode)
         decoded = med(in_memory)
         load = os.getloadavg()[0]
@@ -197,6 +226,17 @@ def main(argv: list[str] | None = None) -> int:
                     f"(p90 {1000 * p90:.2f} ms): {100 * mean / mean_ort:+.1f} % of onnxruntime "
                     f"alone's mean ({1000 * mean_ort:.1f} ms)"
                 )
+        slower = med(slowdown[5:])
+        print(
+            f"inference after the work   median {1000 * slower:+6.2f} ms/frame against the same frame "
+            f"run as onnxruntime alone runs it (paired, {len(slowdown[5:])} frames)"
+        )
+        if between["video"]:
+            total = med(between["video"]) + slower
+            print(
+                f"overhead, drift-free       {1000 * total:6.2f} ms/frame (between inferences on video + "
+                f"that slowdown): {100 * total / ort:+.1f} % of onnxruntime alone (target < 10 %)"
+            )
         rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
         print(
             f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections.abc import Iterator
@@ -105,3 +106,27 @@ def test_close_mid_iteration_stops_the_worker_and_closes_the_items():
 def test_depth_must_be_positive():
     with pytest.raises(ValueError, match="depth"):
         ReadAhead(iter(()), depth=0)
+
+
+def _worker_affinity(pin: bool) -> list[set[int]]:
+    seen: list[set[int]] = []
+
+    def items() -> Iterator[int]:
+        for i in range(3):
+            seen.append(os.sched_getaffinity(0))  # runs in the worker thread
+            yield i
+
+    assert list(ReadAhead(items(), pin=pin)) == [0, 1, 2]
+    return seen
+
+
+@pytest.mark.skipif(
+    not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
+    reason="needs Linux thread affinity and two or more CPUs",
+)
+def test_worker_is_pinned_to_the_last_cpu_after_its_first_read_and_the_consumer_is_not():
+    allowed = os.sched_getaffinity(0)
+    # the first read runs unpinned: threads it starts (a decoder's) inherit every CPU
+    assert _worker_affinity(pin=True) == [allowed, {max(allowed)}, {max(allowed)}]
+    assert _worker_affinity(pin=False) == [allowed] * 3
+    assert os.sched_getaffinity(0) == allowed  # the consumer's thread keeps every CPU

@@ -16,10 +16,20 @@ up. OpenCV releases the GIL while it decodes, so the read really runs beside
 the Python work; the end of a pause hands the GIL to the woken worker
 (``time.sleep(0)``), so that its read starts at once instead of at the caller's
 next blocking call.
+
+After its first read the worker is pinned to one CPU, the last one the
+process may use (Linux; threads the first read starts, such as FFmpeg's decoder
+threads, keep every CPU):
+otherwise the scheduler often wakes it on the consumer's CPU, which then
+queues behind the decode for about 1.5 ms before it moves (13-18 % of the
+windows on 640x480 video; the p90 time between inferences fell from 3.2 to
+2.7 ms when pinned, ``benchmarks/measure_pipeline.py``). The inference is
+not affected: the worker is held back while it runs.
 """
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections import deque
@@ -32,6 +42,20 @@ __all__ = ["ReadAhead"]
 T = TypeVar("T")
 
 _END = object()
+
+
+def _pin_to_last_cpu() -> None:
+    """Pin the calling thread to the last CPU the process may use (two or more; Linux)."""
+    getaffinity = getattr(os, "sched_getaffinity", None)
+    setaffinity = getattr(os, "sched_setaffinity", None)
+    if getaffinity is None or setaffinity is None:
+        return
+    try:
+        allowed = getaffinity(0)
+        if len(allowed) >= 2:
+            setaffinity(0, {max(allowed)})  # pid 0: this thread only
+    except OSError:  # a sandbox that forbids it: unpinned, only slower
+        pass
 
 
 class _Failure:
@@ -48,6 +72,9 @@ class ReadAhead(Generic[T]):
         Consumed only by the worker thread (a generator is not thread-safe).
     depth : int
         How many read items may wait ahead of the consumer (>= 1).
+    pin : bool
+        After the first read, pin the worker thread to the last CPU the process
+        may use, when it may use two or more (Linux; elsewhere a no-op).
 
     Notes
     -----
@@ -68,7 +95,7 @@ class ReadAhead(Generic[T]):
     ['a', 'b']
     """
 
-    def __init__(self, items: Iterator[T], depth: int = 2) -> None:
+    def __init__(self, items: Iterator[T], depth: int = 2, pin: bool = True) -> None:
         if depth < 1:
             raise ValueError(f"depth must be >= 1, got {depth}")
         self._items = items
@@ -81,6 +108,7 @@ class ReadAhead(Generic[T]):
         self._paced = False  # set by the first pause: from then on one read per pause ended
         self._credit = self._depth
         self._waiting = False  # the consumer waits in next()
+        self._pin = pin
         self._worker = threading.Thread(target=self._run, name="camrange-readahead", daemon=True)
         self._worker.start()
 
@@ -92,6 +120,9 @@ class ReadAhead(Generic[T]):
         return not self._paced or self._credit > 0 or self._waiting
 
     def _run(self) -> None:
+        # pinned after its first read: threads that read starts (FFmpeg's decoder
+        # threads, OpenCV's pool) inherit the affinity of the thread that starts them
+        unpinned = self._pin
         while True:
             with self._cond:
                 self._cond.wait_for(self._may_read)
@@ -112,6 +143,9 @@ class ReadAhead(Generic[T]):
                 self._cond.notify_all()
             if item is _END or isinstance(item, _Failure):
                 return
+            if unpinned:
+                _pin_to_last_cpu()
+                unpinned = False
 
     def __iter__(self) -> ReadAhead[T]:
         return self
