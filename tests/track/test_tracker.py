@@ -135,6 +135,30 @@ def test_kalman_update_matches_the_textbook_form():
     np.testing.assert_allclose(track.p, (np.eye(7) - k @ h) @ p, rtol=1e-9, atol=1e-9)
 
 
+def test_kalman_update_of_the_trackers_own_states_matches_the_textbook_form():
+    """On the tracker's states S is diagonal (the model never couples the box components):
+    the division it then uses gives the textbook update, step after step."""
+    from camrange.track.tracker import _P0, _R, TrackState, _to_z
+
+    rng = np.random.default_rng(4)
+    track = TrackState(1, 0, np.array([100.0, 80.0, 900.0, 0.5, 0.0, 0.0, 0.0]), _P0.copy())
+    h = np.eye(4, 7)
+    for _ in range(40):
+        track.predict()
+        x, p = track.x.copy(), track.p.copy()
+        s = h @ p @ h.T + _R
+        assert np.count_nonzero(s - np.diag(np.diagonal(s))) == 0  # the branch under test
+        cx, cy = rng.uniform(50, 150, 2)
+        w, hh = rng.uniform(10, 60, 2)
+        box = np.array([cx - w / 2, cy - hh / 2, cx + w / 2, cy + hh / 2])
+        track.update(box)
+        k = p @ h.T @ np.linalg.inv(s)
+        # atol: the area's velocity is a difference of ~1e3 px^2 terms (the reference
+        # rounds at ~1e-10 there); a wrong gain moves it by far more
+        np.testing.assert_allclose(track.x, x + k @ (_to_z(box) - h @ x), rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(track.p, (np.eye(7) - k @ h) @ p, rtol=1e-9, atol=1e-9)
+
+
 def _iou_reference(a, b):
     """The textbook pairwise IoU, one pair at a time (0 for degenerate or non-finite boxes)."""
     out = np.zeros((len(a), len(b)))

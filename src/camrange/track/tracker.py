@@ -149,7 +149,14 @@ class TrackState:
         # H = [I 0] picks the first four state components: H x = x[:4], H P = P[:4]
         y = _to_z(box) - self.x[:4]
         s = self.p[:4, :4] + _R
-        k = np.linalg.solve(s, self.p[:4]).T  # P H^T S^-1, with S and P symmetric
+        d = np.diagonal(s)
+        if np.count_nonzero(s) == np.count_nonzero(d) == 4:
+            # S is diagonal: F, Q, R and P0 never couple (cx, vx), (cy, vy), (s, vs) and r,
+            # so P keeps that block structure; dividing skips np.linalg.solve's wrapper
+            # (about 50 us right after an inference, for the same K to an ulp)
+            k = (self.p[:4] / d[:, None]).T
+        else:  # a state given from outside, with its own covariance
+            k = np.linalg.solve(s, self.p[:4]).T  # P H^T S^-1, with S and P symmetric
         self.x = self.x + k @ y
         self.p = self.p - k @ self.p[:4]  # (I - K H) P
         self.hits += 1
