@@ -86,6 +86,36 @@ def test_letterbox_round_trip(w, h):
     assert lb.to_image(to_input) == pytest.approx(xyxy)
 
 
+coord = st.one_of(
+    st.floats(-500.0, 1500.0, allow_nan=False),
+    st.sampled_from([0.0, -0.0, 52.0, 640.0, np.nan, np.inf, -np.inf]),
+)
+
+
+@given(
+    st.lists(st.tuples(coord, coord, coord, coord), min_size=0, max_size=9),
+    st.floats(0.05, 4.0),
+    st.floats(0.05, 4.0),
+    st.integers(0, 80),
+    st.integers(0, 80),
+)
+@settings(max_examples=300, deadline=None)
+def test_to_image_float_path_is_bit_identical_to_numpy(boxes, sx, sy, px, py):
+    """Up to 8 finite boxes map on Python floats: the same values and signs as the numpy form."""
+    lb = Letterbox((sx, sy), (px, py), (640, 480), (416, 416))
+    xyxy = np.array(boxes, np.float64).reshape(-1, 4)
+    with np.errstate(invalid="ignore"):
+        ref = np.clip(
+            (xyxy - np.array([px, py, px, py], np.float64)) / np.array([sx, sy, sx, sy]),
+            0.0,
+            np.array([640.0, 480.0, 640.0, 480.0]),
+        )
+        got = lb.to_image(xyxy)
+    assert got.dtype == np.float64 and got.shape == ref.shape
+    np.testing.assert_array_equal(got, ref)  # NaN where NaN
+    assert np.array_equal(np.signbit(got), np.signbit(ref))
+
+
 def test_letterbox_grey_and_bgra_and_bad_input():
     assert letterbox(np.zeros((20, 30), np.uint8), (32, 32))[0].shape == (1, 3, 32, 32)
     assert letterbox(np.zeros((20, 30, 4), np.uint8), (32, 32))[0].shape == (1, 3, 32, 32)

@@ -12,6 +12,7 @@ go back to image pixels.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
@@ -74,6 +75,10 @@ class Letterbox:
         """
         xyxy = np.asarray(xyxy_input, np.float64)
         check_shape("xyxy_input", xyxy, (None, 4))
+        if clip and len(xyxy) <= _SMALL_BOXES:
+            small = self._to_image_small(xyxy.tolist())
+            if small is not None:
+                return np.array(small, np.float64).reshape(-1, 4)
         scale = np.array(self.scale_xy * 2)
         pad = np.array(self.pad_xy_px * 2, np.float64)
         out = (xyxy - pad) / scale
@@ -81,6 +86,28 @@ class Letterbox:
             w, h = self.image_size_wh
             out = np.clip(out, 0.0, np.array([w, h, w, h], np.float64))
         return out
+
+    def _to_image_small(self, boxes: list[list[float]]) -> list[list[float]] | None:
+        """:meth:`to_image` (clipped) of finite boxes on floats, same operations; None if not finite."""
+        if not all(math.isfinite(v) for box in boxes for v in box):
+            return None
+        (sx, sy), (px, py), (w, h) = self.scale_xy, self.pad_xy_px, self.image_size_wh
+        # max(0.0, v) first: np.clip turns -0.0 into 0.0, as this does
+        return [
+            [
+                min(max(0.0, (x1 - px) / sx), w),
+                min(max(0.0, (y1 - py) / sy), h),
+                min(max(0.0, (x2 - px) / sx), w),
+                min(max(0.0, (y2 - py) / sy), h),
+            ]
+            for x1, y1, x2, y2 in boxes
+        ]
+
+
+#: Up to this many boxes, :meth:`Letterbox.to_image` maps them on Python floats (a video
+#: frame's few detections): right after an inference its eight numpy calls cost 0.17 ms,
+#: the float loop 0.06 ms.
+_SMALL_BOXES = 8
 
 
 def letterbox(
