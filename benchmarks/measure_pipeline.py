@@ -15,7 +15,10 @@
    own onnxruntime call, as a share of onnxruntime alone. What that leaves out,
    whether the pipeline's work slows the next inference, is measured paired too
    (each frame's own call against the same frame run as onnxruntime alone runs
-   it), and the two add up to the drift-free overhead.
+   it), and the two add up to the drift-free overhead. The same interleaving
+   gives end to end over onnxruntime alone frame by frame ("end to end,
+   paired": each frame's interval less the inserted work, against the
+   inserted run), the drift-free form of the ratio of medians.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -176,7 +179,12 @@ def main(argv: list[str] | None = None) -> int:
             frame_image[:] = [image]
             return detect(image, guard)
 
+        # The same interleaving gives end to end against onnxruntime alone without drift:
+        # per frame, its interval less the inserted work, against the inserted run.
         slowdown: list[float] = []
+        inserted: list[float] = []  # (letterbox + run) inserted into each frame
+        alone_paired: list[float] = []
+        intervals: list[float] = []
 
         def paired_infer(blob: np.ndarray) -> list[np.ndarray]:
             t0 = time.perf_counter()
@@ -185,12 +193,28 @@ def main(argv: list[str] | None = None) -> int:
             again, _ = detector.preprocess(frame_image[0])  # type: ignore[attr-defined]
             t2 = time.perf_counter()
             session.run(None, {input_name: again})
-            slowdown.append((t1 - t0) - (time.perf_counter() - t2))
+            t3 = time.perf_counter()
+            slowdown.append((t1 - t0) - (t3 - t2))
+            inserted.append(t3 - t1)
+            alone_paired.append(t3 - t2)
             return out
 
+        def paired_tick(_result: object) -> None:
+            now = time.perf_counter()
+            intervals.append(now - last[0])
+            last[0] = now
+
         detector.detect, detector.infer = noting_detect, paired_infer  # type: ignore[attr-defined]
+        e2e_paired: list[float] = []
+        alone_kept: list[float] = []
         for _ in range(2):
-            measure_source(open_source(video), camera, detector, None, MeasureOptions())
+            n0, m0 = len(intervals), len(inserted)
+            last[0] = time.perf_counter()
+            measure_source(open_source(video), camera, detector, None, MeasureOptions(), on_frame=paired_tick)
+            got, ins = intervals[n0:], inserted[m0:]
+            if len(got) == len(ins):  # one inference per frame
+                e2e_paired += [i - x for i, x in zip(got[5:], ins[5:], strict=True)]
+                alone_kept += alone_paired[m0 + 5 :]
         detector.detect, detector.infer = detect, infer  # type: ignore[attr-defined]
         ort, e2e, ort_in, dec = med(alone), med(per_frame), med(in_pipeline), med(decode)
         decoded = med(in_memory)
@@ -236,6 +260,14 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"overhead, drift-free       {1000 * total:6.2f} ms/frame (between inferences on video + "
                 f"that slowdown): {100 * total / ort:+.1f} % of onnxruntime alone (target < 10 %)"
+            )
+        if e2e_paired:
+            print(
+                f"end to end, paired         median {1000 * med(e2e_paired):6.2f} ms/frame against "
+                f"{1000 * med(alone_kept):.2f} ms onnxruntime alone in the same frames: "
+                f"{100 * (med(e2e_paired) / med(alone_kept) - 1):+.1f} %; means "
+                f"{100 * (statistics.fmean(e2e_paired) / statistics.fmean(alone_kept) - 1):+.1f} % "
+                "(target < 10 %)"
             )
         rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
         print(
