@@ -18,13 +18,12 @@ the Python work; the end of a pause hands the GIL to the woken worker
 next blocking call.
 
 After its first read the worker is pinned to one CPU, the last one the
-process may use (Linux; threads the first read starts, such as FFmpeg's decoder
-threads, keep every CPU):
-otherwise the scheduler often wakes it on the consumer's CPU, which then
-queues behind the decode for about 1.5 ms before it moves (13-18 % of the
-windows on 640x480 video; the p90 time between inferences fell from 3.2 to
-2.7 ms when pinned, ``benchmarks/measure_pipeline.py``). The inference is
-not affected: the worker is held back while it runs.
+process may use (Linux; threads that first read starts, such as FFmpeg's
+decoder threads, keep every CPU). Unpinned, the scheduler often woke it on the
+consumer's CPU, and the consumer then queued behind the decode for about
+1.5 ms (10-18 % of the windows between inferences on 640x480 MJPG video, 3 %
+pinned; the p90 window fell from 3.0 to 2.2-2.5 ms). The inference is not
+affected: the worker is held back while it runs.
 """
 
 from __future__ import annotations
