@@ -126,6 +126,10 @@ def _worker_affinity(pin: bool) -> list[set[int]]:
 )
 def test_worker_is_pinned_to_the_last_cpu_after_its_first_read_and_the_consumer_is_not():
     allowed = os.sched_getaffinity(0)
+    try:
+        os.sched_setaffinity(0, allowed)  # unchanged: only whether this sandbox allows it
+    except OSError as exc:
+        pytest.skip(f"thread affinity cannot be set here ({exc}); ReadAhead then runs unpinned")
     # the first read runs unpinned: threads it starts (a decoder's) inherit every CPU
     assert _worker_affinity(pin=True) == [allowed, {max(allowed)}, {max(allowed)}]
     assert _worker_affinity(pin=False) == [allowed] * 3
