@@ -61,7 +61,7 @@ class _TimedItems:
 
 
 class TimedReadAhead(readahead.ReadAhead[Any]):
-    """:class:`ReadAhead` with timestamps at the pause's steps (same logic)."""
+    """:class:`ReadAhead` with timestamps around its pause (the pause itself unchanged)."""
 
     def __init__(self, items: Iterator[Any], depth: int = 2, pin: bool = True) -> None:
         super().__init__(_TimedItems(items), depth, pin)  # type: ignore[arg-type]
@@ -69,20 +69,11 @@ class TimedReadAhead(readahead.ReadAhead[Any]):
     @contextmanager
     def paused(self) -> Iterator[None]:
         EVENTS.append(("main_arrives", time.perf_counter()))
-        with self._cond:
-            self._paused = self._paced = True
-            self._cond.wait_for(lambda: not self._busy)
-        EVENTS.append(("inference_starts", time.perf_counter()))
-        try:
+        with super().paused():  # waits for the read in flight; at its end, the GIL hand-off
+            EVENTS.append(("inference_starts", time.perf_counter()))
             yield
-        finally:
-            with self._cond:
-                self._paused = False
-                self._credit = min(self._credit + 1, self._depth)
-                self._cond.notify_all()
             EVENTS.append(("inference_ended", time.perf_counter()))
-            time.sleep(0)
-            EVENTS.append(("main_back", time.perf_counter()))
+        EVENTS.append(("main_back", time.perf_counter()))
 
 
 def windows() -> list[dict[str, float]]:

@@ -121,7 +121,7 @@ class ReadAhead(Generic[T]):
     def _run(self) -> None:
         # pinned after its first read: threads that read starts (FFmpeg's decoder
         # threads, OpenCV's pool) inherit the affinity of the thread that starts them
-        unpinned = self._pin
+        pin_pending = self._pin
         while True:
             with self._cond:
                 self._cond.wait_for(self._may_read)
@@ -142,9 +142,9 @@ class ReadAhead(Generic[T]):
                 self._cond.notify_all()
             if item is _END or isinstance(item, _Failure):
                 return
-            if unpinned:
+            if pin_pending:
                 _pin_to_last_cpu()
-                unpinned = False
+                pin_pending = False
 
     def __iter__(self) -> ReadAhead[T]:
         return self
