@@ -1,6 +1,7 @@
 """End-to-end throughput and memory of ``camrange measure`` on 640x480 video.
 
     python benchmarks/measure_pipeline.py [--frames 200] [--memory-frames 1000] [--rounds 3]
+                                          [--paired-frames 400]
 
 1. Throughput: the default YOLOv3-tiny at 416 on a 640x480 video (a KITTI
    frame resized and panned, so every frame differs), through the whole
@@ -18,7 +19,11 @@
    it), and the two add up to the drift-free overhead. The same interleaving
    gives end to end over onnxruntime alone frame by frame ("end to end,
    paired": each frame's interval less the inserted work, against the
-   inserted run), the drift-free form of the ratio of medians.
+   inserted run), the drift-free form of the ratio of medians, printed with
+   95 % bootstrap intervals (blocks of frames, as the host drifts over
+   seconds) of the paired mean (the throughput view) and of the median of
+   the per-frame differences (``--paired-frames``, default 400; 2000 gives
+   intervals about +-1 % wide here).
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -32,7 +37,7 @@ import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,11 +87,72 @@ def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+BLOCK_FRAMES = 25  # the host's speed drifts over seconds: resample blocks, not frames
+
+
+def block_interval(
+    stat: Callable[..., np.ndarray], *series: np.ndarray, n_boot: int = 2000, seed: int = 0
+) -> tuple[float, float]:
+    """95 % moving-block bootstrap interval of ``stat(*series)``.
+
+    Parameters
+    ----------
+    stat : callable
+        Takes one array per series, shape (B, N), and reduces along axis 1.
+    *series : numpy.ndarray, shape (N,)
+        Per-frame series, resampled together (pairs stay paired) in blocks of
+        ``BLOCK_FRAMES`` consecutive frames.
+
+    Returns
+    -------
+    (low, high) : float
+        The 2.5th and 97.5th percentiles of the bootstrap distribution.
+    """
+    n = len(series[0])
+    block = min(BLOCK_FRAMES, n)
+    rng = np.random.default_rng(seed)
+    starts = rng.integers(0, n - block + 1, (n_boot, -(-n // block)))
+    index = (starts[:, :, None] + np.arange(block)).reshape(n_boot, -1)[:, :n]
+    low, high = np.percentile(stat(*(s[index] for s in series)), [2.5, 97.5])
+    return float(low), float(high)
+
+
+def paired_overhead(
+    e2e_s: np.ndarray, alone_s: np.ndarray, stat: Callable[..., np.ndarray]
+) -> tuple[float, float, float]:
+    """Paired overhead ``stat(e2e - alone) / stat(alone)`` with its 95 % interval.
+
+    Parameters
+    ----------
+    e2e_s, alone_s : numpy.ndarray, shape (N,), seconds
+        Per frame, the pipeline's interval (less the inserted work) and
+        onnxruntime alone on the same frame.
+    stat : callable
+        ``numpy.mean`` (throughput: fps is one over the mean interval) or
+        ``numpy.median`` (of the per-frame differences, robust to host hiccups).
+
+    Returns
+    -------
+    (point, low, high) : float
+        Overhead as a fraction of onnxruntime alone, and its interval
+        (:func:`block_interval`).
+    """
+    diff = e2e_s - alone_s
+    low, high = block_interval(lambda d, a: stat(d, axis=1) / stat(a, axis=1), diff, alone_s)
+    return float(stat(diff) / stat(alone_s)), low, high
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=200)
     parser.add_argument("--memory-frames", type=int, default=1000)
     parser.add_argument("--rounds", type=int, default=3, help="alternations of the three timings")
+    parser.add_argument(
+        "--paired-frames",
+        type=int,
+        default=400,
+        help="frames in the paired end-to-end run (passes over the video)",
+    )
     args = parser.parse_args(argv)
     try:
         detector = make_detector(None)
@@ -207,7 +273,7 @@ def main(argv: list[str] | None = None) -> int:
         detector.detect, detector.infer = noting_detect, paired_infer  # type: ignore[attr-defined]
         e2e_paired: list[float] = []
         alone_kept: list[float] = []
-        for _ in range(2):
+        for _ in range(max(1, -(-args.paired_frames // args.frames))):
             n0, m0 = len(intervals), len(inserted)
             last[0] = time.perf_counter()
             measure_source(open_source(video), camera, detector, None, MeasureOptions(), on_frame=paired_tick)
@@ -251,9 +317,13 @@ def main(argv: list[str] | None = None) -> int:
                     f"alone's mean ({1000 * mean_ort:.1f} ms)"
                 )
         slower = med(slowdown[5:])
+        slow_a = np.asarray(slowdown[5:])
+        low, high = block_interval(lambda x: x.mean(axis=1), slow_a)
         print(
             f"inference after the work   median {1000 * slower:+6.2f} ms/frame against the same frame "
-            f"run as onnxruntime alone runs it (paired, {len(slowdown[5:])} frames)"
+            f"run as onnxruntime alone runs it (paired, {len(slow_a)} frames); mean "
+            f"{1000 * slow_a.mean():+.2f} ms (95 % CI {1000 * low:+.2f} to {1000 * high:+.2f}: the "
+            "host's noise, which the paired mean below carries)"
         )
         if between["video"]:
             total = med(between["video"]) + slower
@@ -269,6 +339,15 @@ def main(argv: list[str] | None = None) -> int:
                 f"{100 * (statistics.fmean(e2e_paired) / statistics.fmean(alone_kept) - 1):+.1f} % "
                 "(target < 10 %)"
             )
+            e2e_a, alone_a = np.asarray(e2e_paired), np.asarray(alone_kept)
+            for name, (point, low, high) in (
+                ("mean", paired_overhead(e2e_a, alone_a, np.mean)),
+                ("median of differences", paired_overhead(e2e_a, alone_a, np.median)),
+            ):
+                print(
+                    f"end to end, paired {name:<22} {100 * point:+.1f} % (95 % CI {100 * low:+.1f} to "
+                    f"{100 * high:+.1f} %, {len(e2e_a)} frames, blocks of {BLOCK_FRAMES}; target < 10 %)"
+                )
         rounds = ", ".join(f"{100 * (r - 1):+.1f}" for r in round_ratios)
         print(
             f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "
