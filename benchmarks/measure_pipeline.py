@@ -1,7 +1,7 @@
 """End-to-end throughput and memory of ``camrange measure`` on 640x480 video.
 
     python benchmarks/measure_pipeline.py [--frames 200] [--memory-frames 1000] [--rounds 3]
-                                          [--paired-frames 400]
+                                          [--paired-frames 400] [--video FILE]
 
 1. Throughput: the default YOLOv3-tiny at 416 on a 640x480 video (a KITTI
    frame resized and panned, so every frame differs), through the whole
@@ -24,6 +24,8 @@
    seconds) of the paired mean (the throughput view) and of the median of
    the per-frame differences (``--paired-frames``, default 400; 2000 gives
    intervals about +-1 % wide here).
+   ``--video FILE`` times a video of your own instead (its first ``--frames``
+   frames; another codec, e.g. H.264, costs more to decode: see the README).
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -31,6 +33,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import itertools
 import os
 import resource
 import statistics
@@ -81,6 +85,34 @@ class InMemory(FrameSource):
     def frames(self) -> Iterator[Frame]:
         for i, image in enumerate(self.images):
             yield Frame(i, i / 10.0, f"memory#{i}", image)
+
+
+def describe(video: Path) -> str:
+    """The video's codec as FFmpeg names its FourCC (``MJPG``, ``avc1``, ``h264``, ...)."""
+    cap = cv2.VideoCapture(str(video))
+    fourcc = int(cap.get(cv2.CAP_PROP_FOURCC))
+    cap.release()
+    return "".join(chr((fourcc >> (8 * k)) & 0xFF) for k in range(4)).strip("\0 ") or "?"
+
+
+@dataclass(frozen=True)
+class Head(FrameSource):
+    """The first ``n_frames`` frames of a video, read as the video is (ahead, by OpenCV)."""
+
+    video: Path = Path()
+
+    def frames(self) -> Iterator[Frame]:
+        with contextlib.closing(open_source(self.video).frames()) as frames:
+            yield from itertools.islice(frames, self.n_frames)
+
+
+def head(video: Path, n: int) -> Head:
+    """The first *n* frames of *video*; ``CamrangeError`` when it is not a video."""
+    source = open_source(video)
+    if source.kind != "video":
+        raise CamrangeError(f"not a video: {video}")
+    n = min(n, source.n_frames or n)
+    return Head("video", source.name, n, source.fps, video)
 
 
 def rss_mb() -> float:
@@ -153,17 +185,36 @@ def main(argv: list[str] | None = None) -> int:
         default=400,
         help="frames in the paired end-to-end run (passes over the video)",
     )
+    parser.add_argument(
+        "--video",
+        type=Path,
+        help="time this video instead of the generated MJPG (its first --frames frames; "
+        "the memory check still uses a generated one)",
+    )
     args = parser.parse_args(argv)
     try:
         detector = make_detector(None)
     except CamrangeError as exc:
         print(f"measure_pipeline: {exc}", file=sys.stderr)
         return 2
-    camera = Camera(Pinhole(520.0, 520.0, 319.5, 239.5, 640, 480), Pose(1.5))
     with tempfile.TemporaryDirectory() as tmp:
         video = Path(tmp) / "pan.avi"
-        write_video(video, args.frames)
-        frames = [f.image for f in open_source(video).frames() if f.image is not None]
+        if args.video is None:
+            write_video(video, args.frames)
+        else:
+            video = args.video
+        try:
+            clip = head(video, args.frames)
+        except CamrangeError as exc:
+            print(f"measure_pipeline: {exc}", file=sys.stderr)
+            return 2
+        frames = [f.image for f in clip.frames() if f.image is not None]
+        if not frames:
+            print(f"measure_pipeline: no frame decoded from {video}", file=sys.stderr)
+            return 2
+        h, w = frames[0].shape[:2]  # the 640x480 camera, scaled to the video's width
+        camera = Camera(Pinhole(520.0 * w / 640, 520.0 * w / 640, (w - 1) / 2, (h - 1) / 2, w, h), Pose(1.5))
+        codec = describe(video)
         for image in frames[:10]:  # warm-up
             detector(image)
         session = detector.session  # type: ignore[attr-defined]
@@ -221,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 session.run(None, {input_name: blob})
                 alone.append(time.perf_counter() - t0)
-            summary = run(open_source(video), per_frame)
+            summary = run(clip, per_frame)
             round_ratios.append(med(per_frame[n_e2e:]) / med(alone[n_alone:]))
             n_ort = len(in_pipeline)
             run(InMemory("video", "memory", len(frames), 10.0, tuple(frames)), in_memory)
@@ -276,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(max(1, -(-args.paired_frames // args.frames))):
             n0, m0 = len(intervals), len(inserted)
             last[0] = time.perf_counter()
-            measure_source(open_source(video), camera, detector, None, MeasureOptions(), on_frame=paired_tick)
+            measure_source(clip, camera, detector, None, MeasureOptions(), on_frame=paired_tick)
             got, ins = intervals[n0:], inserted[m0:]
             if len(got) == len(ins):  # one inference per frame
                 e2e_paired += [i - x for i, x in zip(got[5:], ins[5:], strict=True)]
@@ -286,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
         decoded = med(in_memory)
         load = os.getloadavg()[0]
         print(
-            f"frames: {summary.n_frames} x 640x480 MJPG, objects: {summary.n_objects}/run, "
+            f"frames: {summary.n_frames} x {w}x{h} {codec}, objects: {summary.n_objects}/run, "
             f"{args.rounds} rounds, load avg {load:.1f}"
         )
         print(f"onnxruntime alone          median {1000 * ort:6.1f} ms/frame  ({1 / ort:5.1f} fps)")
@@ -322,8 +373,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"inference after the work   median {1000 * slower:+6.2f} ms/frame against the same frame "
             f"run as onnxruntime alone runs it (paired, {len(slow_a)} frames); mean "
-            f"{1000 * slow_a.mean():+.2f} ms (95 % CI {1000 * low:+.2f} to {1000 * high:+.2f}: the "
-            "host's noise, which the paired mean below carries)"
+            f"{1000 * slow_a.mean():+.2f} ms (95 % CI {1000 * low:+.2f} to {1000 * high:+.2f})"
         )
         if between["video"]:
             total = med(between["video"]) + slower
