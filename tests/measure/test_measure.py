@@ -220,6 +220,18 @@ def test_cli_measure_image_json_and_bad_input(tmp_path, cli, data):
     assert code == 1 and "bad.png" in err
 
 
+def test_cli_measure_refuses_an_unknown_class_before_the_first_frame(tmp_path, cli):
+    folder = tmp_path / "in"
+    _images(folder, 3)
+    cam = save_camera(CAM, tmp_path / "cam.json")
+    args = ("measure", folder, "--camera", cam, "--detector", "synth:", "--json", "--out", tmp_path / "out")
+    code, out, err = cli(*args, "--classes", "person,unicorn")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "'unicorn'" in err, err
+    assert not (tmp_path / "out" / "results.jsonl").exists()  # nothing measured
+    code, out, err = cli(*args, "--classes", "person")
+    assert code == 0, err
+
+
 class _InferenceWatch:
     """A video source whose reads note whether the detector's network was running meanwhile."""
 

@@ -3,7 +3,11 @@
 One entry point, sub-commands grouped by domain, each in its own module that
 exposes a :class:`typer.Typer` named ``app`` (a group) or a function
 registered as a single command. A user's mistake (:class:`CamrangeError`)
-becomes one line on stderr and exit code 2, never a traceback.
+becomes one line on stderr and exit code 2, never a traceback; so does a file
+the system refuses (an ``OSError``: ``--out`` naming a file where a folder is
+needed, a full disk, no permission). A reader that closes the pipe early
+(``camrange measure DIR --json | head``) ends the run quietly with exit code 1
+(click's handling of ``EPIPE``; rows already in ``--out`` are kept).
 """
 
 from __future__ import annotations
@@ -96,7 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 for a user's mistake, 130 on Ctrl-C.
+        0 on success, 1 when items of a batch failed, 2 for a user's mistake
+        (or a file the system refuses), 130 on Ctrl-C.
     """
     args = list(sys.argv[1:] if argv is None else argv)
     try:
@@ -119,6 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         typer.echo("camrange: interrupted", err=True)
         return 130
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        typer.echo(f"camrange: error: {where}{exc.strerror or exc}", err=True)
+        return EXIT_USER_ERROR
     return int(result) if isinstance(result, int) else 0
 
 

@@ -176,6 +176,8 @@ def demo(
     as_json: Annotated[bool, typer.Option("--json", help="Print results.json instead of tables.")] = False,
 ) -> None:
     """Run the whole pipeline on a synthetic street and score it (no network, no model)."""
+    if out.exists() and not out.is_dir():
+        raise CamrangeError(f"--out {out}: exists and is not a folder")
     cam = camera_from_spec(camera, "paper")
     try:
         run = run_demo(

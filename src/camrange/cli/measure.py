@@ -70,6 +70,7 @@ def measure(
     """Detect objects and measure their distances, writing results frame by frame."""
     from camrange.camera import load_camera
     from camrange.detect import make_detector
+    from camrange.detect.detections import class_ids_for
     from camrange.measure.run import MeasureOptions, measure_source
     from camrange.measure.sources import open_source
     from camrange.measure.writers import FanoutWriter, RowWriter, open_writer
@@ -87,9 +88,14 @@ def measure(
         classes=tuple(c.strip() for c in classes.split(",") if c.strip()) if classes else (),
         track=track,
     )
+    if out is not None and out.exists() and not out.is_dir():
+        raise CamrangeError(f"--out {out}: exists and is not a folder")
     cam = load_camera(camera)
     source = open_source(input)
     det = make_detector(detector, confidence=confidence, input_size=_input_size(input_size))
+    names = getattr(det, "class_names", None)
+    if options.classes and names:  # a misspelt class fails here, not on every frame
+        class_ids_for(options.classes, names)
 
     single = source.kind == "image"
     writers: list[RowWriter] = []

@@ -181,6 +181,11 @@ class _Filtered:
     confidence: float
     classes: tuple[str, ...] | None
 
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        """Class names in class-id order (the wrapped detector's)."""
+        return self.detector.class_names
+
     def __call__(self, image_bgr: np.ndarray, source_path: str | Path | None = None) -> Detections:
         found = self.detector(image_bgr)
         found = found[found.confidence >= self.confidence]

@@ -1,0 +1,37 @@
+"""The CLI's last line of defence: files the system refuses, and a reader that goes away."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+from camrange.cli import main
+
+CAMERA_NEW = ("camera", "new", "--model", "pinhole", "--size", "640x480", "--horizontal-fov-deg", "60")
+
+
+def test_an_out_path_under_a_file_is_one_line_and_exit_2(tmp_path, cli):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    code, _, err = cli(*CAMERA_NEW, "--height-m", "1.5", "--out", blocker / "cam.json")
+    assert code == 2, err
+    assert err.startswith("camrange: error: ") and err.count("\n") == 1 and "Traceback" not in err
+    assert "a_file" in err  # names the path the system refused
+    for command in (("demo",), ("measure", blocker, "--camera", tmp_path / "cam.json")):
+        code, _, err = cli(*command, "--out", blocker)  # refused before any work
+        assert code == 2 and err.count("\n") == 1 and "--out" in err and "not a folder" in err, err
+
+
+def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path, monkeypatch, capfd):
+    camera = tmp_path / "cam.json"
+    assert main([*CAMERA_NEW, "--height-m", "1.5", "--out", str(camera)]) == 0
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader went away, as `| head` does once it has its lines
+    monkeypatch.setattr(sys, "stdout", os.fdopen(write_end, "w"))
+    capfd.readouterr()
+    with pytest.raises(SystemExit) as stopped:  # click's EPIPE handling: exit 1, no traceback
+        main(["camera", "show", str(camera)])
+    assert stopped.value.code == 1
+    assert "Traceback" not in capfd.readouterr().err
