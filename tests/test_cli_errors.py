@@ -1,10 +1,13 @@
-"""The CLI's last line of defence: files the system refuses, and a reader that goes away."""
+"""The CLI's last line of defence: refused files, a reader that goes away, libraries' own warnings."""
 
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 
+import cv2
+import numpy as np
 import pytest
 
 from camrange.cli import main
@@ -35,3 +38,40 @@ def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path, monkeypatch, capfd):
         main(["camera", "show", str(camera)])
     assert stopped.value.code == 1
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_library_warnings_stay_off_stderr_and_the_cli_names_the_problem(tmp_path):
+    # a real process: FFmpeg reads its log level when the first capture opens
+    video = tmp_path / "v.avi"
+    out = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        out.write(rng.integers(0, 255, (240, 320, 3), dtype=np.uint8))
+    out.release()
+    data = video.read_bytes()
+    video.write_bytes(data[: len(data) // 2 + 1000])  # cut inside a frame
+    camera = tmp_path / "cam.json"
+    assert main([*CAMERA_NEW[:5], "320x240", *CAMERA_NEW[6:], "--height-m", "1.5", "--out", str(camera)]) == 0
+    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_")}
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "camrange",
+            "measure",
+            str(video),
+            "--camera",
+            str(camera),
+            "--detector",
+            "synth:",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert run.returncode == 1, run.stderr  # frames measured, the cut reported
+    lines = run.stderr.splitlines()
+    assert lines and all(line.startswith("camrange: ") for line in lines), run.stderr
+    assert any("could not be decoded" in line for line in lines)
+    assert all(line.count(str(video)) == 1 for line in lines)  # the file named once

@@ -12,6 +12,7 @@ needed, a full disk, no permission). A reader that closes the pipe early
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
 
@@ -89,6 +90,22 @@ def _register() -> None:
 _register()
 
 
+def _quiet_libraries() -> None:
+    """Keep OpenCV's and FFmpeg's own warnings off stderr: the CLI names the problem itself.
+
+    ``camrange measure`` on a truncated video says ``skipped v.avi#6: frame 6 of
+    300 could not be decoded`` once, without FFmpeg's ``[mjpeg @ 0x...] overread
+    8`` before it, and ``camera:7`` without OpenCV's V4L2 warnings. OpenCV's
+    errors still print. ``OPENCV_LOG_LEVEL`` or ``OPENCV_FFMPEG_LOGLEVEL`` set by
+    the user win (``OPENCV_LOG_LEVEL=INFO`` shows everything).
+    """
+    import cv2
+
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "8")  # AV_LOG_FATAL; read when a capture opens
+    if "OPENCV_LOG_LEVEL" not in os.environ:
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (``camrange`` console script).
 
@@ -104,6 +121,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         (or a file the system refuses), 130 on Ctrl-C.
     """
     args = list(sys.argv[1:] if argv is None else argv)
+    _quiet_libraries()
     try:
         result = app(args=args, prog_name="camrange", standalone_mode=False)
     except CamrangeError as exc:

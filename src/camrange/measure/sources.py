@@ -112,7 +112,7 @@ class _Video(FrameSource):
                             index / fps,
                             f"{self.name}#{index}",
                             None,
-                            f"{self.name}: frame {index} of {self.n_frames} could not be decoded "
+                            f"frame {index} of {self.n_frames} could not be decoded "  # source names the file
                             "(truncated video?); stopping there",
                         )
                     return
