@@ -171,6 +171,27 @@ def test_circle_partly_off_the_image_counts_unseen_as_not_sky():
     assert r.svf_by_method["pixel"] == pytest.approx(1.0)
 
 
+@pytest.mark.parametrize("projection", PROJECTIONS)
+def test_observed_fraction_of_a_cut_circle(projection):
+    # closed forms: a whole circle sees all of its view; the border through the
+    # centre (a half-plane through the zenith) half; a corner at the centre a quarter
+    n = 401
+    circle = ImageCircle(200.0, 200.0, 200.5)
+    lens = Lens(projection)
+    whole = sky_view_factor(np.ones((n, n), bool), lens, circle)
+    assert whole.observed_fraction == pytest.approx(1.0, abs=0.005)
+    for crop, share in (((slice(200, None), slice(None)), 0.5), ((slice(200, None), slice(200, None)), 0.25)):
+        rows, cols = crop
+        mask = np.ones((n, n), bool)[rows, cols]
+        c = ImageCircle(200.0 - (cols.start or 0), 200.0 - (rows.start or 0), 200.5)
+        r = sky_view_factor(mask, lens, c)
+        # the centre row and column are kept whole: half a pixel's strip more than the share
+        assert r.observed_fraction == pytest.approx(share, abs=0.01), (projection, share)
+        assert r.svf == pytest.approx(share, abs=0.01)  # all sky: cosine SVF is the observed share
+        assert r.svf_by_method["pixel"] == 1.0  # the paper's fraction averages over the image
+    assert whole.to_dict()["observed_fraction"] == whole.observed_fraction
+
+
 def test_gap_fraction_rings_and_sectors():
     # sky only in the right half of the image (dx > 0): sectors 0-90 and 270-360 sky
     n = 300

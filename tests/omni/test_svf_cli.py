@@ -67,6 +67,20 @@ def test_binary_mask_and_text_output(cli, tmp_path):
     assert "openness" in out and "ring_deg" in out
 
 
+def test_a_circle_cut_by_the_border_is_warned_about(cli, tmp_path):
+    zen = _zenith_image()
+    sky = np.where(np.nan_to_num(zen, nan=9.0) <= math.radians(45.0), 255, 0).astype(np.uint8)
+    whole, half = tmp_path / "whole.png", tmp_path / "half.png"
+    cv2.imwrite(str(whole), sky)
+    cv2.imwrite(str(half), sky[N // 2 :])  # the image's top edge through the circle's centre
+    c = (N - 1) / 2
+    code, out, err = cli("svf", "--mask", whole, "--circle", c, c, N / 2, "--json")
+    assert code == 0 and err == "" and json.loads(out)["observed_fraction"] > 0.99
+    code, out, err = cli("svf", "--mask", half, "--circle", c, 0, N / 2, "--json")
+    assert code == 0 and err.startswith("camrange: warning: the image border cuts the image circle: 50 %")
+    assert err.count("\n") == 1 and json.loads(out)["observed_fraction"] == pytest.approx(0.5, abs=0.01)
+
+
 def test_photo_classified_with_pictures(cli, tmp_path):
     zen = _zenith_image()
     inside = np.isfinite(zen)

@@ -12,6 +12,7 @@ One classification for the module (fixture), vectorised binning.
 from __future__ import annotations
 
 import itertools
+import json
 
 import cv2
 import numpy as np
@@ -110,3 +111,34 @@ def test_outer_ring_of_the_published_circle_is_black_so_find_circle_cannot_see_i
     assert np.percentile(ring, 99) <= 3 and np.median(ring) == 0
     found = find_circle(image)
     assert 650 < found.radius_px < 700  # the lit region, not the lens circle
+
+
+def test_a_full_frame_photo_sees_part_of_its_circle_and_the_cli_says_so(cli):
+    # the beech photo (D90 + 10.5 mm full-frame fisheye): hemispheR's full-frame
+    # convention puts the horizon at the frame's corners, so the frame holds only
+    # part of the hemisphere; the published chestnut circle is whole
+    beech = data_path("fisheye", "beech_fullframe_d90_nikkor10.5.jpg")
+    code, out, err = cli("svf", beech, "--json")
+    assert code == 0
+    doc = json.loads(out)
+    h, w = cv2.imread(str(beech), cv2.IMREAD_GRAYSCALE).shape
+    c = doc["circle"]
+    assert c["radius_px"] == pytest.approx(np.hypot(w, h) / 2, abs=0.5)
+    # independent reference: the cosine-weighted share of an equidistant view whose
+    # rim passes through the frame's corners, integrated on a fine polar grid
+    n_t, n_p = 1500, 3000
+    t = (np.arange(n_t) + 0.5) * (np.pi / 2) / n_t
+    p = (np.arange(n_p) + 0.5) * 2 * np.pi / n_p
+    rho = c["radius_px"] * t / (np.pi / 2)
+    x = c["x_px"] + rho[:, None] * np.cos(p)
+    y = c["y_px"] + rho[:, None] * np.sin(p)
+    inside = (x >= -0.5) & (x <= w - 0.5) & (y >= -0.5) & (y <= h - 0.5)
+    share = np.sum(inside * (np.cos(t) * np.sin(t))[:, None]) * (np.pi / 2 / n_t) * (2 * np.pi / n_p) / np.pi
+    assert doc["observed_fraction"] == pytest.approx(share, abs=0.003)
+    assert 0.75 < share < 0.9
+    assert (
+        err.startswith("camrange: warning: the image border cuts the image circle") and err.count("\n") == 1
+    )
+    chestnut_path = data_path("fisheye", "chestnut_coolpix4500_fc-e8.jpg")
+    code, out, err = cli("svf", chestnut_path, "--lens", "fc-e8", "--circle", 1135.5, 851.5, 754, "--json")
+    assert code == 0 and err == "" and json.loads(out)["observed_fraction"] > 0.99

@@ -30,6 +30,8 @@ from camrange.semantic import LABEL_IDS, label_mask
 
 __all__ = ["read_sky_mask", "svf", "svf_report"]
 
+OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one is 0.996+ at 50 px)
+
 
 def _read(path: Path, what: str) -> np.ndarray:
     img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
@@ -264,6 +266,13 @@ def svf(
         from camrange.viz.svf_plots import polar_sky_plot
 
         polar_sky_plot(result, polar_picture)
+    if result.observed_fraction < OBSERVED_WARN:
+        typer.echo(
+            f"camrange: warning: the image border cuts the image circle: "
+            f"{100 * result.observed_fraction:.0f} % of its view above the horizon is on the image "
+            "(cosine-weighted); the cosine and solid-angle SVF count the rest as obstructed",
+            err=True,
+        )
     if json_out:
         echo_json(doc)
         return

@@ -365,6 +365,13 @@ class SvfResult:
         Of those, the sky pixels.
     svf_by_method : dict of str to float
         Every method's SVF, for comparison.
+    observed_fraction : float
+        Share of the image circle's view above the horizon that lies on the
+        image, by projected (cosine-weighted) solid angle, in [0, 1]: the cosine
+        SVF of an all-sky mask. 1 (to a pixel's discretisation) for a whole
+        circle, less where the image border cuts it. The part off the
+        image counts as obstructed in the cosine and solid-angle SVF; the pixel
+        and Steyn methods average over what is on the image.
     circle : ImageCircle
     lens : str
         :attr:`Lens.name`.
@@ -382,6 +389,7 @@ class SvfResult:
     n_pixels: int
     n_sky_pixels: int
     svf_by_method: dict[str, float]
+    observed_fraction: float
     circle: ImageCircle
     lens: str
     azimuth_origin_deg: float
@@ -400,6 +408,7 @@ class SvfResult:
             "n_pixels": self.n_pixels,
             "n_sky_pixels": self.n_sky_pixels,
             "svf_by_method": dict(self.svf_by_method),
+            "observed_fraction": self.observed_fraction,
             "circle": dict(zip(("x_px", "y_px", "radius_px"), self.circle.as_tuple(), strict=True)),
             "lens": self.lens,
             "azimuth_origin_deg": self.azimuth_origin_deg,
@@ -508,6 +517,10 @@ def sky_view_factor(
         ring, sector = bins(geometry, lens, ring_edges, sectors, azimuth_origin_deg, azimuth_clockwise)
         gap = _gap_fraction(sky, ring, sector, rings, sectors)
     above = geometry.above_horizon
+    # cosine-weighted, as the default SVF weighs directions (and exact to a pixel for every
+    # lens: plain solid angle loses 2 % at an orthographic lens's horizon, squeezed into the rim)
+    cap_sr = math.pi * math.sin(math.radians(min(lens.max_zenith_deg, 90.0))) ** 2
+    observed = float(np.clip(np.sum(geometry.projected_solid_angle_sr[above]) / cap_sr, 0.0, 1.0))
     return SvfResult(
         svf=by_method[method],
         method=method,
@@ -518,6 +531,7 @@ def sky_view_factor(
         n_pixels=int(above.sum()),
         n_sky_pixels=int((sky & above).sum()),
         svf_by_method=by_method,
+        observed_fraction=observed,
         circle=circle,
         lens=lens.name,
         azimuth_origin_deg=float(azimuth_origin_deg),
