@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import cv2
 import numpy as np
@@ -75,6 +76,24 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
         assert str(path) in err  # a warning line each on stderr
     code, out, _ = cli("calibrate", "chessboard", *args)
     assert code == 0 and f"{blank}  rejected: board not found" in out and "4 of 8 images used" in out
+
+
+def test_a_folder_stands_for_its_images(cli, images, tmp_path):
+    folder = tmp_path / "boards"
+    folder.mkdir()
+    for path in images[:4]:
+        shutil.copy(path, folder / path.name)
+    (folder / "notes.txt").write_text("not an image: skipped by suffix")
+    code, out, err = cli("calibrate", "chessboard", folder, "--json")
+    assert code == 0, err
+    by_folder = json.loads(out)
+    code, out, _ = cli("calibrate", "chessboard", *sorted(folder.glob("*.jpg")), "--json")
+    by_files = json.loads(out)
+    assert by_folder["fx"] == by_files["fx"] and len(by_folder["per_image_rms_px"]) == 4
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, _, err = cli("calibrate", "chessboard", empty)
+    assert code == 2 and "no images in folder" in err and err.count("\n") == 1
 
 
 def test_too_few_boards_exit_2_naming_the_problem(cli, images, tmp_path):

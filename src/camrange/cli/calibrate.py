@@ -182,7 +182,9 @@ def _parse_board(text: str) -> tuple[int, int]:
 
 @app.command("chessboard")
 def chessboard(
-    images: Annotated[list[Path], typer.Argument(help="Photos of the chessboard (all the same size).")],
+    images: Annotated[
+        list[Path], typer.Argument(help="Photos of the chessboard (all the same size), or folders of them.")
+    ],
     board: Annotated[str, typer.Option("--board", help="Inner corners per row x per column.")] = "9x6",
     square_m: Annotated[float, typer.Option("--square-m", help="Side of a square (m).")] = 0.025,
     fix_aspect_ratio: Annotated[
@@ -195,8 +197,11 @@ def chessboard(
     roll_deg: RollOpt = 0.0,
 ) -> None:
     """Pinhole intrinsics and distortion from chessboard photos (OpenCV)."""
+    from camrange.measure.sources import images_in
+
     pattern = _parse_board(board)
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    images = [p for path in images for p in (images_in(path) if path.is_dir() else (path,))]
     result = calibrate_chessboard(images, pattern, square_m, fix_aspect_ratio)
     for r in result.rejected:
         typer.echo(f"camrange: warning: {r.image}: {r.reason}", err=True)

@@ -20,7 +20,15 @@ import numpy as np
 
 from camrange.errors import CamrangeError
 
-__all__ = ["IMAGE_SUFFIXES", "VIDEO_SUFFIXES", "Frame", "FrameSource", "open_source", "read_image"]
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "VIDEO_SUFFIXES",
+    "Frame",
+    "FrameSource",
+    "images_in",
+    "open_source",
+    "read_image",
+]
 
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm"})
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv"})
@@ -122,6 +130,21 @@ class _Video(FrameSource):
             cap.release()
 
 
+def images_in(folder: Path) -> tuple[Path, ...]:
+    """The image files of *folder* (by suffix, :data:`IMAGE_SUFFIXES`), sorted by name.
+
+    Raises
+    ------
+    CamrangeError
+        When it holds none, naming the suffixes looked for.
+    """
+    paths = tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES))
+    if not paths:
+        looked = ", ".join(sorted(IMAGE_SUFFIXES))
+        raise CamrangeError(f"no images in folder {folder} (looked for {looked})")
+    return paths
+
+
 def open_source(spec: str | Path) -> FrameSource:
     """Open an image, a folder of images, a video file or ``camera:N``.
 
@@ -150,10 +173,7 @@ def open_source(spec: str | Path) -> FrameSource:
     if not path.exists():
         raise CamrangeError(f"input not found: {path}")
     if path.is_dir():
-        paths = tuple(sorted(p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES))
-        if not paths:
-            looked = ", ".join(sorted(IMAGE_SUFFIXES))
-            raise CamrangeError(f"no images in folder {path} (looked for {looked})")
+        paths = images_in(path)
         return _Images("folder", str(path), len(paths), math.nan, paths)
     suffix = path.suffix.lower()
     if suffix in IMAGE_SUFFIXES:
