@@ -90,6 +90,8 @@ def test_bad_input_exits_2_with_one_line(cli, zone2, tmp_path):
     cv2.imwrite(str(square), np.zeros((64, 64, 3), np.uint8))
     small_mask = tmp_path / "small.png"
     cv2.imwrite(str(small_mask), np.zeros((256, 512), np.uint8))
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((256, 512, 3), 120, np.uint8))
     cases = [
         (("layout", square, "--camera-height-m", "1.6"), ("2:1",)),
         (
@@ -98,8 +100,11 @@ def test_bad_input_exits_2_with_one_line(cli, zone2, tmp_path):
         ),
         (
             ("layout", zone2 / "pano.png", "--camera-height-m", "nan", "--mask", zone2 / "labels.png"),
-            ("camera_height_m",),
+            ("--camera-height-m must be a positive number",),
         ),
+        # checked before the panorama is searched (a blank one has no boundary to find)
+        (("layout", blank, "--camera-height-m", "-1"), ("--camera-height-m must be a positive number",)),
+        (("layout", blank, "--room-height-m", "0"), ("--room-height-m must be a positive number",)),
         (("layout", zone2 / "pano.png"), ("--camera-height-m",)),
         (("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--room-height-m", "2.7"), ("not both",)),
         (

@@ -13,6 +13,7 @@ plus ``source`` and ``boundary_points``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
@@ -104,6 +105,9 @@ def layout(
         raise CamrangeError("give --camera-height-m (or --room-height-m to solve the camera height)")
     if camera_height_m is not None and room_height_m is not None:
         raise CamrangeError("give --camera-height-m or --room-height-m, not both")
+    for flag, value in (("--camera-height-m", camera_height_m), ("--room-height-m", room_height_m)):
+        if value is not None and not (math.isfinite(value) and value > 0):  # before any image work
+            raise CamrangeError(f"{flag} must be a positive number of metres, got {value}")
     image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)
     if image.shape[1] != 2 * image.shape[0]:
         raise CamrangeError(
