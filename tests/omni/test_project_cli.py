@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
-from camrange.camera import Camera, Equirectangular, Fisheye, Pose, save_camera
+from camrange.camera import Camera, Equirectangular, Fisheye, Pose, load_camera, save_camera
 
 ENTRY = "import sys; from camrange.cli import main; sys.exit(main())"
 
@@ -204,6 +204,25 @@ def test_label_mask_stays_label_valued(cli, tmp_path):
         (["SQUARE", "--from", "perspective", "--from-camera", "CAMERA"], "not a perspective"),
         (["PANO", "--to", "fisheye", "--out-ext"], "image type"),
         (["PANO", "--to", "fisheye", "--fill", "300"], "fill"),
+        (["PANO", "--to", "perspective", "--camera-out", "c.json"], "--height-m"),
+        (["PANO", "--to", "perspective", "--height-m", "1.6"], "--camera-out"),
+        (["PANO", "--to", "cube", "--camera-out", "c.json", "--height-m", "1.6"], "six cameras"),
+        (["SQUARE", "--from", "fisheye", "--camera-out", "c.json", "--height-m", "1.6"], "--from equirect"),
+        (["PANO", "--to", "perspective", "--camera-out", "c.json", "--height-m", "-1"], "height_m"),
+        (
+            [
+                "PANO",
+                "--to",
+                "perspective",
+                "--camera-out",
+                "c.json",
+                "--height-m",
+                "1",
+                "--pitch-deg",
+                "120",
+            ],
+            "pitch",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line(cli, tmp_path, pano_path, args, needle):
@@ -225,6 +244,65 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path, pano_path, args, needle)
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], err
     assert not out.exists()
+
+
+def test_pose_of_a_view_is_the_panoramas_angles():
+    # the frame change from the panorama (x right, y down, z forward) to the ground
+    # frame (x right, y forward, z up), times the view's rotation, is the pose's
+    from camrange.omni.project import view_rotation
+
+    to_ground = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    rng = np.random.default_rng(0)
+    for yaw, pitch, roll in zip(
+        rng.uniform(-180, 180, 50), rng.uniform(-90, 90, 50), rng.uniform(-90, 90, 50), strict=True
+    ):
+        np.testing.assert_allclose(
+            Pose(1.0, pitch, roll, yaw).rotation, to_ground @ view_rotation(yaw, pitch, roll), atol=1e-12
+        )
+
+
+@pytest.mark.parametrize(
+    ("to", "extra"), [("perspective", ["--fov-deg", "90"]), ("fisheye", ["--fov-deg", "180"])]
+)
+def test_camera_out_measures_a_ground_point_in_the_view(cli, tmp_path, to, extra):
+    # a level panorama from 1.6 m shows a marker on the ground 1 m right, 6 m ahead:
+    # its direction is (1, 1.6, 6) in the panorama frame (y down), i.e. azimuth
+    # atan(1/6) and elevation -atan(1.6 / hypot(1, 6)); the view looks 25 deg down
+    # and 15 deg right, its camera file must put the marker back at (1, 6) m
+    lon = math.degrees(math.atan2(1.0, 6.0))
+    lat = -math.degrees(math.atan2(1.6, math.hypot(1.0, 6.0)))
+    src, out, cam_file = tmp_path / "m.png", tmp_path / "v.png", tmp_path / "view.json"
+    cv2.imwrite(str(src), marker_image(lon, lat, h=1024))
+    args = [
+        "--to",
+        to,
+        *extra,
+        "--size",
+        "641x481",
+        "--yaw-deg",
+        "15",
+        "--pitch-deg",
+        "25",
+        "--roll-deg",
+        "3",
+    ]
+    code, stdout, err = cli(
+        "convert", src, *args, "--camera-out", cam_file, "--height-m", "1.6", "-o", out, "--json"
+    )
+    assert code == 0, err
+    assert json.loads(stdout)["camera_out"] == str(cam_file)
+    camera = load_camera(cam_file)
+    assert (camera.pose.height_m, camera.pose.yaw_deg, camera.pose.pitch_deg, camera.pose.roll_deg) == (
+        1.6,
+        15,
+        25,
+        3,
+    )
+    v = cv2.imread(str(out), cv2.IMREAD_UNCHANGED).astype(float)
+    yy, xx = np.mgrid[: v.shape[0], : v.shape[1]]
+    centroid = np.array([(xx * v).sum() / v.sum(), (yy * v).sum() / v.sum()])
+    lateral, forward = camera.ground_point(centroid)
+    assert lateral == pytest.approx(1.0, abs=0.03) and forward == pytest.approx(6.0, rel=0.01)
 
 
 def test_subprocess(tmp_path, pano_path):

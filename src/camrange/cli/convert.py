@@ -35,14 +35,17 @@ import numpy as np
 import typer
 
 from camrange.camera import (
+    Camera,
     Equirectangular,
     Fisheye,
     FisheyeProjection,
     FovLinear,
     Pinhole,
+    Pose,
     load_camera,
     pinhole_from_fov,
     radius_of_angle,
+    save_camera,
 )
 from camrange.camera.base import CameraModel, model_name
 from camrange.cli._output import echo_json
@@ -179,6 +182,42 @@ def _target(
     return pinhole_from_fov(fov, None, *size)
 
 
+def _view_pose(
+    camera_out: Path | None,
+    height_m: float | None,
+    from_: str,
+    to: str,
+    yaw_deg: float,
+    pitch_deg: float,
+    roll_deg: float,
+) -> Pose | None:
+    """The output view's pose for ``--camera-out``, checked before any work; None without it.
+
+    A level panorama's frame is the ground frame turned upright (x right, y down,
+    z forward at heading 0), so a view at (yaw, pitch, roll) in it is a camera
+    with ``Pose(height_m, pitch, roll, yaw)``: ``Pose.rotation`` equals the
+    frame change times :func:`~camrange.omni.project.view_rotation` (tested).
+    """
+    if camera_out is None:
+        if height_m is not None:
+            raise CamrangeError("--height-m is for --camera-out")
+        return None
+    if from_ != "equirect":
+        raise CamrangeError(
+            "--camera-out needs --from equirect: a level panorama is what gives the view its pose"
+        )
+    if to == "cube":
+        raise CamrangeError(
+            "--camera-out: a cube map is six cameras; convert each face with --to perspective"
+        )
+    if height_m is None:
+        raise CamrangeError("--camera-out needs --height-m (the camera's height above the ground)")
+    try:
+        return Pose(height_m, pitch_deg, roll_deg, yaw_deg)
+    except ValueError as exc:
+        raise CamrangeError(f"--camera-out: {exc}") from None
+
+
 def _check_writable(path: Path) -> None:
     if not cv2.haveImageWriter(str(path)):
         raise CamrangeError(f"cannot write {path}: unknown image type {path.suffix!r} (.png, .jpg, .tif)")
@@ -227,6 +266,17 @@ def convert(
     valid_out: Annotated[
         Path | None, typer.Option(help="Also write where the input sees the output (255) as an image.")
     ] = None,
+    camera_out: Annotated[
+        Path | None,
+        typer.Option(
+            "--camera-out",
+            help="Also write the output's camera file, posed by the angles (--from equirect, a level "
+            "panorama; needs --height-m): measure distances in the view.",
+        ),
+    ] = None,
+    height_m: Annotated[
+        float | None, typer.Option("--height-m", help="Camera height above the ground (m), for --camera-out.")
+    ] = None,
     json_: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
 ) -> None:
     """Reproject IMAGE (equirect, fisheye, perspective, cube map) into another camera."""
@@ -243,6 +293,7 @@ def convert(
     for path in (output, valid_out):
         if path is not None:
             _check_writable(path)
+    pose = _view_pose(camera_out, height_m, from_, to, yaw_deg, pitch_deg, roll_deg)
     img = _read_image(image)
     try:
         src, src_img = _source(img, image, from_, from_projection, from_fov_deg, from_camera)
@@ -270,6 +321,9 @@ def convert(
             out = join_cube(split_cube(out, "strip"), layout, fill_value)
     assert isinstance(out, np.ndarray)
     _write(output, out)
+    if camera_out is not None and pose is not None:
+        assert not isinstance(dst, CubeMap)
+        save_camera(Camera(dst, pose), camera_out)
     valid = valid_mask(src, dst, rotation) if (json_ or valid_out is not None) else None
     if valid_out is not None and valid is not None:
         picture = valid.astype(np.uint8) * 255
@@ -294,5 +348,6 @@ def convert(
                 "interpolation": "nearest" if mask else interpolation,
                 "mask": mask,
                 "valid_fraction": float(valid.mean()),
+                "camera_out": camera_out,
             }
         )
