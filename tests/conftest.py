@@ -24,6 +24,25 @@ def data_path(*parts: str) -> Path:
     return path
 
 
+def write_cut_video(path: Path, n_frames: int = 20, keep_bytes: int = 0) -> Path:
+    """A 320x240 MJPG video of random frames, cut after half its bytes plus *keep_bytes*.
+
+    A real truncated file for OpenCV's real decoder: its container may still
+    claim *n_frames* frames.
+    """
+    import cv2
+    import numpy as np
+
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
+    rng = np.random.default_rng(0)
+    for _ in range(n_frames):
+        out.write(rng.integers(0, 255, (240, 320, 3), dtype=np.uint8))
+    out.release()
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2 + keep_bytes])
+    return path
+
+
 @pytest.fixture
 def data():
     """Fixture form of :func:`data_path`."""

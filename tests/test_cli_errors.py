@@ -6,11 +6,10 @@ import os
 import subprocess
 import sys
 
-import cv2
-import numpy as np
 import pytest
 
 from camrange.cli import main
+from tests.conftest import write_cut_video
 
 CAMERA_NEW = ("camera", "new", "--model", "pinhole", "--size", "640x480", "--horizontal-fov-deg", "60")
 
@@ -42,14 +41,7 @@ def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path, monkeypatch, capfd):
 
 def test_library_warnings_stay_off_stderr_and_the_cli_names_the_problem(tmp_path):
     # a real process: FFmpeg reads its log level when the first capture opens
-    video = tmp_path / "v.avi"
-    out = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        out.write(rng.integers(0, 255, (240, 320, 3), dtype=np.uint8))
-    out.release()
-    data = video.read_bytes()
-    video.write_bytes(data[: len(data) // 2 + 1000])  # cut inside a frame
+    video = write_cut_video(tmp_path / "v.avi", keep_bytes=1000)  # cut inside a frame
     camera = tmp_path / "cam.json"
     assert main([*CAMERA_NEW[:5], "320x240", *CAMERA_NEW[6:], "--height-m", "1.5", "--out", str(camera)]) == 0
     env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_")}

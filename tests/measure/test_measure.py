@@ -18,6 +18,7 @@ from camrange.errors import CamrangeError
 from camrange.measure.run import MeasureOptions, camera_for_frame, measure_source
 from camrange.measure.sources import open_source
 from camrange.measure.writers import open_writer
+from tests.conftest import write_cut_video
 
 CAM = Camera(Pinhole(300.0, 300.0, 159.5, 119.5, 320, 240), Pose(1.5))
 
@@ -183,14 +184,7 @@ def test_video_tracking_smooths_kitti_distances(tmp_path, data):
 
 
 def test_truncated_video_reports_the_missing_frames(tmp_path):
-    video = tmp_path / "v.avi"
-    out = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        out.write(rng.integers(0, 255, (240, 320, 3), dtype=np.uint8))
-    out.release()
-    data = video.read_bytes()
-    video.write_bytes(data[: len(data) // 2])
+    video = write_cut_video(tmp_path / "v.avi")
     source = open_source(video)
     summary = measure_source(source, CAM, FixedBoxes())
     assert 0 < summary.n_frames < 20
