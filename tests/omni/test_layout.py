@@ -6,6 +6,7 @@ import csv
 import json
 import math
 
+import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -343,3 +344,20 @@ def test_nan_boundary_points_are_ignored():
     lay = estimate_layout(Boundaries(floor, ceiling, 1024, 512), 1.6)
     assert lay.width_m == pytest.approx(2.0, rel=1e-3) and lay.height_m == pytest.approx(3.0, rel=1e-3)
     assert not lay.floor_inliers[::7].any()  # a NaN point is never an inlier
+
+
+@pytest.mark.parametrize(
+    ("pano", "camera_height_m", "true_height_m"),
+    [(("layoutmp3d_example", "example.jpg"), 2.8, 4.88), (("lgt_demo", "demo.png"), 1.6, 2.98)],
+)
+def test_automatic_finder_is_unsure_where_it_is_wrong_on_real_rooms(pano, camera_height_m, true_height_m):
+    # the finder assumes walls plainer than their boundaries (README, Limits); on the
+    # two annotated real rooms (cluttered) its room height is off, and then its
+    # confidence must say so: a wrong size never comes with a confident score
+    image = cv2.imread(str(data_path("pano", *pano)))
+    try:
+        lay = estimate_layout(find_boundaries(image, camera_height_m), camera_height_m)
+    except CamrangeError:  # no wall fitted at all is an equally honest answer
+        return
+    if abs(lay.height_m / true_height_m - 1) > 0.05:
+        assert lay.confidence < 0.3, (lay.height_m, lay.confidence)
