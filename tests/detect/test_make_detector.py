@@ -2,6 +2,7 @@
 
 import json
 
+import cv2
 import numpy as np
 import pytest
 
@@ -117,3 +118,25 @@ def test_labels_detector_on_kitti():
 def test_synth_prefix_is_registered():
     det = make_detector("synth:")
     assert len(det(np.zeros((32, 32, 3), np.uint8))) == 0
+
+
+def test_input_size_auto_takes_the_frames_aspect_at_the_models_pixel_count(const_model, cli, tmp_path):
+    from camrange.camera import Camera, Pinhole, Pose, save_camera
+
+    image = tmp_path / "wide.png"
+    cv2.imwrite(str(image), np.zeros((64, 128, 3), np.uint8))  # 2:1 frames, a 64x64 model
+    cam = save_camera(Camera(Pinhole(100.0, 100.0, 63.5, 31.5, 128, 64), Pose(1.5)), tmp_path / "cam.json")
+    meta = {"names": '["a", "b"]', "input_size": "64,64"}
+    free = const_model([V5_ROWS[None]], input_shape=(1, 3, "height", "width"), metadata=meta)
+    args = ("measure", image, "--camera", cam, "--json", "--detector")
+    code, out, err = cli(*args, free)
+    assert code == 0, err
+    assert json.loads(out)["summary"]["input_size_wh"] == [64, 64]  # the model's own
+    code, out, err = cli(*args, free, "--input-size", "auto")
+    assert code == 0, err
+    assert json.loads(out)["summary"]["input_size_wh"] == [64, 32]  # aspect_input_size((128, 64), (64, 64))
+    fixed = const_model([V5_ROWS[None]], metadata=meta)
+    code, _, err = cli(*args, fixed, "--input-size", "auto")
+    assert code == 2 and "fixed at 64x64" in err and err.count("\n") == 1
+    code, _, err = cli(*args, f"labels:{tmp_path}", "--input-size", "auto")  # no network: nothing to size
+    assert code == 0, err

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from camrange.detect.letterbox import Letterbox, letterbox
+from camrange.detect.letterbox import Letterbox, aspect_input_size, letterbox
 from camrange.detect.nms import box_iou, nms, nms_numpy
 
 
@@ -196,3 +196,20 @@ def test_letterbox_can_leave_a_filled_border_alone():
 def test_nms_of_one_box_keeps_it(backend):
     one = nms(np.array([[0.0, 0.0, 10.0, 10.0]]), np.array([0.3]), np.array([2]), backend=backend)
     assert one.tolist() == [0] and one.dtype == np.int64
+
+
+@given(
+    st.integers(16, 8000),
+    st.integers(16, 8000),
+    st.sampled_from([(416, 416), (640, 640), (320, 256)]),
+)
+def test_aspect_input_size_keeps_the_budget_and_the_aspect(w, h, nominal):
+    in_w, in_h = aspect_input_size((w, h), nominal)
+    assert in_w % 32 == 0 and in_h % 32 == 0 and in_w >= 32 and in_h >= 32
+    budget = nominal[0] * nominal[1]
+    # the width is rounded to a stride at most half a stride above the budget's
+    assert in_w * in_h <= budget + 16 * in_h or in_w == 32
+    if min(in_w, in_h) > 32:  # no side clamped at one stride
+        ratio = (in_w / in_h) / (w / h)  # the height's rounding costs aspect only via the budget cap
+        assert abs(ratio - 1) <= (1 + 16 / in_h) ** 2 - 1 + 16 / in_w + 1e-12
+    assert aspect_input_size(nominal, nominal) == nominal  # the model's own aspect: its own size

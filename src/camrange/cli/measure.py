@@ -52,7 +52,11 @@ def measure(
     confidence: Annotated[float, typer.Option("--confidence", help="Minimum detector confidence.")] = 0.25,
     input_size: Annotated[
         str | None,
-        typer.Option("--input-size", help="Network input WxH or N (default: the model's own, else 416)."),
+        typer.Option(
+            "--input-size",
+            help="Network input WxH or N (default: the model's own, else 416), or auto: the camera "
+            "file's aspect ratio at the model's pixel count (models with a free input size).",
+        ),
     ] = None,
     max_error_pct: Annotated[
         float, typer.Option("--max-error-pct", help="Tolerated error defining the effective range (%).")
@@ -92,7 +96,10 @@ def measure(
         raise CamrangeError(f"--out {out}: exists and is not a folder")
     cam = load_camera(camera)
     source = open_source(input)
-    det = make_detector(detector, confidence=confidence, input_size=_input_size(input_size))
+    auto = input_size is not None and input_size.strip().lower() == "auto"
+    det = make_detector(detector, confidence=confidence, input_size=None if auto else _input_size(input_size))
+    if auto:
+        det = _aspect_detector(det, detector, confidence, (cam.model.width, cam.model.height))
     names = getattr(det, "class_names", None)
     if options.classes and names:  # a misspelt class fails here, not on every frame
         class_ids_for(options.classes, names)
@@ -138,6 +145,27 @@ def measure(
     return 1 if summary.failures else 0
 
 
+def _aspect_detector(det: Any, spec: str | None, confidence: float, frame_wh: tuple[int, int]) -> Any:
+    """``--input-size auto``: the detector again at :func:`aspect_input_size` of the frames.
+
+    Detectors without a network input (``labels:``, ``synth:``) are returned as
+    they are; a model whose input size is fixed is refused.
+    """
+    from camrange.detect import make_detector
+    from camrange.detect.letterbox import aspect_input_size
+
+    nominal = getattr(det, "input_size_wh", None)
+    if nominal is None:
+        return det
+    if not getattr(det, "dynamic_input", False):
+        raise CamrangeError(
+            f"--input-size auto needs a model whose input size is free; this one is fixed at "
+            f"{nominal[0]}x{nominal[1]}"
+        )
+    wanted = aspect_input_size(frame_wh, nominal)
+    return det if wanted == tuple(nominal) else make_detector(spec, confidence=confidence, input_size=wanted)
+
+
 def _input_size(text: str | None) -> tuple[int, int] | None:
     """``"416"`` -> (416, 416); ``"1248x384"`` -> (1248, 384) (width x height)."""
     if text is None:
@@ -148,7 +176,7 @@ def _input_size(text: str | None) -> tuple[int, int] | None:
     except ValueError:
         values = []
     if len(values) not in (1, 2) or min(values, default=0) <= 0 or any(v % 32 for v in values):
-        raise CamrangeError(f"--input-size must be N or WxH, multiples of 32, got {text!r}")
+        raise CamrangeError(f"--input-size must be N, WxH (multiples of 32) or auto, got {text!r}")
     return (values[0], values[-1])
 
 

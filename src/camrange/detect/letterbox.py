@@ -21,7 +21,7 @@ import numpy as np
 
 from camrange.errors import check_shape
 
-__all__ = ["INPUT_FORMATS", "InputFormat", "Letterbox", "letterbox"]
+__all__ = ["INPUT_FORMATS", "InputFormat", "Letterbox", "aspect_input_size", "letterbox"]
 
 InputFormat = Literal["rgb01", "bgr255"]
 #: Pixel formats of a network input: RGB scaled to [0, 1], or BGR in [0, 255].
@@ -108,6 +108,48 @@ class Letterbox:
 #: frame's few detections): right after an inference its eight numpy calls cost 0.17 ms,
 #: the float loop 0.06 ms.
 _SMALL_BOXES = 8
+
+
+def aspect_input_size(
+    image_wh: tuple[int, int], nominal_wh: tuple[int, int], stride: int = 32
+) -> tuple[int, int]:
+    """A network input of the image's aspect ratio and about the nominal input's pixel count.
+
+    For a model whose input height and width are free: a 1242x375 KITTI frame
+    letterboxed into 416x416 is 416x126 of image and 290 rows of border; at
+    736x224, about the same compute, it is 736x222 of image, 1.8x the resolution.
+
+    Parameters
+    ----------
+    image_wh : (int, int)
+        Frame width and height, pixels.
+    nominal_wh : (int, int)
+        The model's own input size (its pixel budget), pixels.
+    stride : int
+        Both sides are multiples of it (YOLO's 32), at least one stride.
+
+    Returns
+    -------
+    (int, int)
+        Input width and height: ``w * h`` within a stride's rounding of
+        ``nominal_w * nominal_h``, ``w / h`` the nearest the stride allows to the
+        image's.
+
+    Examples
+    --------
+    >>> aspect_input_size((1242, 375), (416, 416)), aspect_input_size((640, 480), (416, 416))
+    ((736, 224), (480, 352))
+    >>> aspect_input_size((1000, 1000), (416, 416))
+    (416, 416)
+    """
+    w, h = (int(v) for v in image_wh)
+    if w <= 0 or h <= 0:
+        raise ValueError(f"image_wh must be positive, got {image_wh}")
+    area = float(nominal_wh[0]) * float(nominal_wh[1])
+    aspect = w / h
+    in_h = max(stride, stride * round(min(math.sqrt(area / aspect), area / stride) / stride))
+    in_w = max(stride, stride * round(min(in_h * aspect, area / in_h) / stride))  # the budget caps it
+    return in_w, in_h
 
 
 def letterbox(

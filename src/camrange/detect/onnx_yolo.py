@@ -230,6 +230,8 @@ class OnnxYoloDetector:
         self.input_name = inputs[0].name
         default_size = _parse_size(meta.get("input_size"))
         self.input_size_wh = _input_size(path, inputs[0].shape, input_size, default_size)
+        #: whether the model takes any input height and width (``--input-size auto`` needs it)
+        self.dynamic_input = _dim(inputs[0].shape[2]) is None and _dim(inputs[0].shape[3]) is None
         pixels = input_format or meta.get("input_format", "rgb01")
         if pixels not in INPUT_FORMATS:
             raise CamrangeError(f"{path}: unknown input_format {pixels!r}; expected one of {INPUT_FORMATS}")

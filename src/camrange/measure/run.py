@@ -74,6 +74,7 @@ class MeasureSummary:
     elapsed_s: float = 0.0
     interrupted: bool = False
     warnings: list[str] = field(default_factory=list)
+    input_size_wh: tuple[int, int] | None = None  # the detector's network input, when it has one
 
     @property
     def fps(self) -> float:
@@ -91,6 +92,7 @@ class MeasureSummary:
             "fps": self.fps,
             "interrupted": self.interrupted,
             "warnings": self.warnings,
+            "input_size_wh": list(self.input_size_wh) if self.input_size_wh is not None else None,
         }
 
 
@@ -259,7 +261,8 @@ def measure_source(
     videos: dict[str, _VideoOut] = {}
     if out is not None and is_stream:
         videos = {k: _VideoOut(out / f"{k}.mp4", source.fps) for k in ("annotated", "birdseye")}
-    summary = MeasureSummary()
+    size = getattr(detector, "input_size_wh", None)
+    summary = MeasureSummary(input_size_wh=(int(size[0]), int(size[1])) if size is not None else None)
     trackers: dict[tuple[int, int], TrackedDistances] = {}
     cameras: dict[tuple[int, int], Camera] = {}
     # per frame size: the bird's-eye view's field of view and effective range (the rows'
