@@ -16,7 +16,7 @@ from camrange.detect import Detections
 from camrange.distance import estimate_distances
 from camrange.errors import CamrangeError
 from camrange.measure.run import MeasureOptions, camera_for_frame, measure_source
-from camrange.measure.sources import open_source
+from camrange.measure.sources import FrameClock, open_source
 from camrange.measure.writers import open_writer
 from tests.conftest import write_cut_video
 
@@ -190,6 +190,35 @@ def test_truncated_video_reports_the_missing_frames(tmp_path):
     assert 0 < summary.n_frames < 20
     if source.n_frames == 20:  # the container still claims 20 frames: the cut is reported
         assert summary.failures and "could not be decoded" in summary.failures[0][1]
+
+
+FIXTURES = Path(__file__).resolve().parents[1] / "data"  # written by tests/data/make_vfr.py
+VFR_TIMES_S = [0.0, 0.1, 0.15, 0.4, 0.433, 1.0, 1.01, 1.5]
+
+
+@pytest.mark.parametrize("name", ["vfr.mkv", "vfr.mp4"])
+def test_variable_frame_rate_keeps_the_containers_times(name):
+    source = open_source(FIXTURES / name)
+    frames = list(source.frames())
+    assert [f.error for f in frames] == [""] * 8  # the MKV claims 46 frames: an estimate, not a cut
+    assert [f.time_s for f in frames] == pytest.approx(VFR_TIMES_S, abs=1e-9)
+    if name.endswith(".mkv"):
+        assert source.n_frames == 46  # duration x nominal 30 fps: why the count alone cannot tell
+
+
+def test_frame_clock_falls_back_one_interval_or_on_the_wall_clock():
+    clock = FrameClock(10.0)
+    # starts at 0 whatever the first timestamp; a stalled, missing or backward one is +1/fps
+    times = [clock(t) for t in (40.0, 140.0, 140.0, float("nan"), -1.0, 90.0, 700.0)]
+    assert times == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.66])
+    live = FrameClock(10.0, live=True)  # a camera whose driver gives no timestamps
+    live(0.0)
+    time.sleep(0.05)
+    assert 0.04 < live(0.0) < 1.0  # the wall clock, not 0.1
+    # a capture that ends short of its claimed count: a cut only if its time is short too
+    assert clock.ended_early(7, 8) is False  # 0.66 s + 2.5 intervals >= 0.8 s
+    assert clock.ended_early(7, 20) is True  # 2 s claimed
+    assert clock.ended_early(8, 8) is False and FrameClock(10.0).ended_early(0, 5) is True
 
 
 def test_cli_measure_image_json_and_bad_input(tmp_path, cli, data):

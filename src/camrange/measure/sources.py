@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "VIDEO_SUFFIXES",
     "Frame",
+    "FrameClock",
     "FrameSource",
     "images_in",
     "open_source",
@@ -43,7 +45,8 @@ class Frame:
     index : int
         Position in the source (0-based).
     time_s : float
-        Timestamp (s) for video and cameras; NaN for still images.
+        Video and cameras: seconds since the first frame, by the container's
+        timestamps (:class:`FrameClock`); NaN for still images.
     source : str
         File name (images) or ``"video.mp4#index"``.
     image : numpy.ndarray or None
@@ -100,6 +103,61 @@ class _Images(FrameSource):
                 yield Frame(i, math.nan, str(path), None, str(exc))
 
 
+class FrameClock:
+    """Timestamps of a capture's frames, in seconds since its first frame.
+
+    The container's own presentation times (``CAP_PROP_POS_MSEC`` after each
+    read) where they advance, so variable frame rates (phone videos, MKV
+    recordings) keep their real spacing, which tracking's closing speed and
+    time to contact divide by. Where a timestamp is missing or does not
+    advance, the frame is one interval after the previous one: ``1 / fps`` for
+    files, the wall clock's for a live camera whose driver gives none.
+
+    Parameters
+    ----------
+    fps : float
+        Nominal frame rate (frames/s), > 0.
+    live : bool
+        A camera: fall back on the wall clock rather than on ``1 / fps``.
+    """
+
+    def __init__(self, fps: float, live: bool = False) -> None:
+        self.fps, self.live = float(fps), live
+        self.origin_ms: float | None = None
+        self.last_s: float | None = None
+        self.started = time.monotonic()
+
+    def __call__(self, position_ms: float) -> float:
+        """The time (s) of the frame just read, given the capture's ``CAP_PROP_POS_MSEC``."""
+        usable = math.isfinite(position_ms) and position_ms >= 0
+        if self.origin_ms is None:
+            self.origin_ms = position_ms if usable else 0.0
+            self.last_s = 0.0
+            return 0.0
+        assert self.last_s is not None
+        t = (position_ms - self.origin_ms) / 1000.0 if usable else math.nan
+        if not t > self.last_s:  # missing or not advancing (NaN fails too)
+            t = time.monotonic() - self.started if self.live else self.last_s + 1.0 / self.fps
+            t = max(t, self.last_s + 1e-6)
+        self.last_s = t
+        return t
+
+    def ended_early(self, n_read: int, n_claimed: int) -> bool:
+        """Whether a capture that stopped after *n_read* frames is short of its *n_claimed*.
+
+        ``CAP_PROP_FRAME_COUNT`` is exact where the container has an index (AVI,
+        MP4) and an estimate, duration x fps, where it has none (MKV, WebM): a
+        variable-rate MKV can claim 46 frames and hold 8. So a shortfall counts
+        only when the last frame's time is also short of the claimed duration
+        (by more than 2.5 frame intervals).
+        """
+        if n_read >= n_claimed:
+            return False
+        if self.last_s is None:
+            return True
+        return self.last_s + 2.5 / self.fps < n_claimed / self.fps
+
+
 @dataclass(frozen=True)
 class _Video(FrameSource):
     target: str | int = ""
@@ -109,22 +167,24 @@ class _Video(FrameSource):
         if not cap.isOpened():
             raise CamrangeError(f"cannot open {self.name}")
         fps = self.fps if self.fps > 0 else 30.0
+        clock = FrameClock(fps, live=self.kind == "camera")
         try:
             index = 0
             while True:
                 ok, image = cap.read()
                 if not ok or image is None:
-                    if self.n_frames is not None and index < self.n_frames:
+                    if self.n_frames is not None and clock.ended_early(index, self.n_frames):
+                        last = clock.last_s if clock.last_s is not None else -1.0 / fps
                         yield Frame(
                             index,
-                            index / fps,
+                            last + 1.0 / fps,
                             f"{self.name}#{index}",
                             None,
                             f"frame {index} of {self.n_frames} could not be decoded "  # source names the file
                             "(truncated video?); stopping there",
                         )
                     return
-                yield Frame(index, index / fps, f"{self.name}#{index}", image)
+                yield Frame(index, clock(cap.get(cv2.CAP_PROP_POS_MSEC)), f"{self.name}#{index}", image)
                 index += 1
         finally:
             cap.release()
