@@ -95,6 +95,8 @@ def test_camera_size_mismatch_scales_or_refuses():
     assert camera_for_frame(CAM, 320, 240) == (CAM, "")
     with pytest.raises(CamrangeError, match="aspect ratio"):
         camera_for_frame(CAM, 320, 320)
+    with pytest.raises(CamrangeError, match="turned 90 degrees"):  # a 320x240 camera's video played upright
+        camera_for_frame(CAM, 480, 640)
 
 
 def test_mismatched_frame_is_a_failed_item_not_a_crash(tmp_path):

@@ -113,9 +113,15 @@ def camera_for_frame(camera: Camera, width: int, height: int) -> tuple[Camera, s
     if (width, height) == (camera.width, camera.height):
         return camera, ""
     if abs(width / height - camera.width / camera.height) > 0.01 * camera.width / camera.height:
+        turned = abs(height / width - camera.width / camera.height) <= 0.01 * camera.width / camera.height
+        why = (
+            "the camera's image turned 90 degrees (a phone video played upright?): give a camera "
+            "file for this orientation"
+            if turned and width != height
+            else "different aspect ratio: calibrate this camera or pass its own camera file"
+        )
         raise CamrangeError(
-            f"frame size {width}x{height} does not match the camera's {camera.width}x{camera.height} "
-            "(different aspect ratio: calibrate this camera or pass its own camera file)"
+            f"frame size {width}x{height} does not match the camera's {camera.width}x{camera.height} ({why})"
         )
     return camera.scaled(width, height), (
         f"frames are {width}x{height}, the camera file is {camera.width}x{camera.height}: "
