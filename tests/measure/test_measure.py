@@ -338,7 +338,7 @@ def _camera_on_a_file(monkeypatch, video: Path) -> list[int]:
 
     Only the device index is redirected: frames are decoded by the real
     ``cv2.VideoCapture``, and camrange's camera branch (``kind == "camera"``: no
-    read-ahead, tracking on, times from the capture's fps) runs unchanged.
+    read-ahead, tracking on, times from the capture's timestamps) runs unchanged.
     """
     real, opened = cv2.VideoCapture, []
 
