@@ -194,6 +194,18 @@ def test_truncated_video_reports_the_missing_frames(tmp_path):
         assert summary.failures and "could not be decoded" in summary.failures[0][1]
 
 
+def test_a_video_with_no_frame_is_a_failed_item(tmp_path, cli):
+    video = tmp_path / "empty.avi"
+    cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240)).release()  # header only
+    summary = measure_source(open_source(video), CAM, FixedBoxes())
+    assert summary.n_frames == 0 and summary.failures == [
+        (f"{video}#0", "no frame could be decoded (empty or unreadable?)")
+    ]
+    cam = save_camera(CAM, tmp_path / "cam.json")
+    code, _, err = cli("measure", video, "--camera", cam, "--detector", "synth:")
+    assert code == 1 and "no frame could be decoded" in err  # was: "0 frame(s)" and exit 0
+
+
 FIXTURES = Path(__file__).resolve().parents[1] / "data"  # written by tests/data/make_vfr.py
 VFR_TIMES_S = [0.0, 0.1, 0.15, 0.4, 0.433, 1.0, 1.01, 1.5]
 

@@ -173,11 +173,17 @@ class _Video(FrameSource):
             while True:
                 ok, image = cap.read()
                 if not ok or image is None:
-                    if self.n_frames is not None and clock.ended_early(index, self.n_frames):
-                        last = clock.last_s if clock.last_s is not None else -1.0 / fps
+                    if index == 0:  # nothing at all: an empty file, or a camera that sends nothing
+                        why = (
+                            "the camera sent no frame"
+                            if self.kind == "camera"
+                            else "no frame could be decoded"
+                        )
+                        yield Frame(0, 0.0, f"{self.name}#0", None, why + " (empty or unreadable?)")
+                    elif self.n_frames is not None and clock.ended_early(index, self.n_frames):
                         yield Frame(
                             index,
-                            last + 1.0 / fps,
+                            (clock.last_s or 0.0) + 1.0 / fps,
                             f"{self.name}#{index}",
                             None,
                             f"frame {index} of {self.n_frames} could not be decoded "  # source names the file
