@@ -128,7 +128,20 @@ class FrameClock:
         self.started = time.monotonic()
 
     def __call__(self, position_ms: float) -> float:
-        """The time (s) of the frame just read, given the capture's ``CAP_PROP_POS_MSEC``."""
+        """The time of the frame just read.
+
+        Parameters
+        ----------
+        position_ms : float
+            The capture's ``CAP_PROP_POS_MSEC`` right after the read (ms; NaN or
+            negative when it has none).
+
+        Returns
+        -------
+        float
+            Seconds since the first frame; 0 for the first, and always more
+            than the previous frame's.
+        """
         usable = math.isfinite(position_ms) and position_ms >= 0
         if self.origin_ms is None:
             self.origin_ms = position_ms if usable else 0.0
@@ -150,6 +163,18 @@ class FrameClock:
         variable-rate MKV can claim 46 frames and hold 8. So a shortfall counts
         only when the last frame's time is also short of the claimed duration
         (by more than 2.5 frame intervals).
+
+        Parameters
+        ----------
+        n_read : int
+            Frames decoded before the capture stopped.
+        n_claimed : int
+            ``CAP_PROP_FRAME_COUNT`` of the capture.
+
+        Returns
+        -------
+        bool
+            True for a video that is cut (or unreadable) before its end.
         """
         if n_read >= n_claimed:
             return False
@@ -198,6 +223,16 @@ class _Video(FrameSource):
 
 def images_in(folder: Path) -> tuple[Path, ...]:
     """The image files of *folder* (by suffix, :data:`IMAGE_SUFFIXES`), sorted by name.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        An existing folder; its sub-folders are not searched.
+
+    Returns
+    -------
+    tuple of pathlib.Path
+        At least one path.
 
     Raises
     ------
