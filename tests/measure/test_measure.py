@@ -254,7 +254,7 @@ def test_cli_measure_image_json_and_bad_input(tmp_path, cli, data):
     bad = tmp_path / "bad.png"
     bad.write_bytes(b"\x89PNG broken")
     code, out, err = cli("measure", bad, "--camera", cam, "--detector", f"labels:{root / 'label_2'}")
-    assert code == 1 and "bad.png" in err
+    assert code == 1 and err.count("bad.png") == 1 and "not a decodable image" in err  # named once
 
 
 def test_cli_measure_refuses_an_unknown_class_before_the_first_frame(tmp_path, cli):

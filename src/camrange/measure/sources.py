@@ -67,14 +67,21 @@ def read_image(path: str | Path) -> np.ndarray:
 
     Grey images are expanded to three channels and alpha is dropped.
     """
-    path = Path(path)
+    image, problem = _decode(Path(path))
+    if image is None:
+        raise CamrangeError(f"cannot read image {path}: {problem}")
+    return image
+
+
+def _decode(path: Path) -> tuple[np.ndarray | None, str]:
+    """The image at *path*, or None and why not (without the path: the caller names it)."""
     data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else None
     if data is None:
-        raise CamrangeError(f"cannot read image {path}: no such file")
+        return None, "no such file"
     image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if image is None:
-        raise CamrangeError(f"cannot read image {path}: not a decodable image (truncated or wrong format)")
-    return image
+        return None, "not a decodable image (truncated or wrong format)"
+    return image, ""
 
 
 @dataclass(frozen=True)
@@ -96,11 +103,9 @@ class _Images(FrameSource):
     paths: tuple[Path, ...] = ()
 
     def frames(self) -> Iterator[Frame]:
-        for i, path in enumerate(self.paths):
-            try:
-                yield Frame(i, math.nan, str(path), read_image(path))
-            except CamrangeError as exc:
-                yield Frame(i, math.nan, str(path), None, str(exc))
+        for i, path in enumerate(self.paths):  # the frame's source names the file
+            image, problem = _decode(path)
+            yield Frame(i, math.nan, str(path), image, "" if image is not None else f"cannot read: {problem}")
 
 
 class FrameClock:
