@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -81,15 +84,56 @@ def test_a_circle_cut_by_the_border_is_warned_about(cli, tmp_path):
     assert err.count("\n") == 1 and json.loads(out)["observed_fraction"] == pytest.approx(0.5, abs=0.01)
 
 
-def test_photo_classified_with_pictures(cli, tmp_path):
+def _photo(sky_zenith_deg: float = 50.0, seed: int = 1) -> np.ndarray:
+    """A classified-looking fisheye photo: bright sky within *sky_zenith_deg*, dark canopy, black outside."""
     zen = _zenith_image()
     inside = np.isfinite(zen)
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(seed)
     img = np.zeros((N, N, 3), np.uint8)
-    sky = inside & (zen <= math.radians(50.0))
+    sky = inside & (zen <= math.radians(sky_zenith_deg))
     img[sky] = (230, 200, 170)
     img[inside & ~sky] = (40, 70, 50)
-    img = np.clip(img + rng.normal(0, 3, img.shape) * inside[..., None], 0, 255).astype(np.uint8)
+    return np.clip(img + rng.normal(0, 3, img.shape) * inside[..., None], 0, 255).astype(np.uint8)
+
+
+def test_a_folder_gives_one_row_per_photo_and_goes_past_a_bad_one(cli, tmp_path):
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    for name, zenith_deg in (("a.png", 30.0), ("b.png", 50.0), ("c.png", 70.0)):
+        cv2.imwrite(str(folder / name), _photo(zenith_deg))
+    (folder / "b2.jpg").write_bytes(b"not a jpeg")
+    circle = ("--circle", "150", "150", "150.5")
+    code, out, err = cli("svf", folder, *circle)
+    assert code == 1  # one bad file
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [Path(r["image"]).name for r in rows] == ["a.png", "b.png", "c.png"]
+    for row, zenith_deg in zip(rows, (30.0, 50.0, 70.0), strict=True):  # cos^2 of the sky's elevation
+        assert float(row["svf"]) == pytest.approx(math.sin(math.radians(zenith_deg)) ** 2, abs=0.01)
+    assert "b2.jpg" in err and err.count("b2.jpg") == 1 and "3 of 4 image(s) measured, 1 failed" in err
+    # the same numbers as one image at a time (the folder shares one geometry)
+    code, one, _ = cli("svf", folder / "b.png", *circle, "--json")
+    assert float(rows[1]["svf_solid_angle"]) == pytest.approx(
+        json.loads(one)["svf_by_method"]["solid-angle"], abs=1e-12
+    )
+    code, out, _ = cli("svf", folder, *circle, "--json")  # JSON Lines: each image's whole document
+    docs = [json.loads(line) for line in out.splitlines()]
+    assert len(docs) == 3 and docs[1]["gap_fraction"] == json.loads(one)["gap_fraction"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [(["--rings", "0"], "rings"), (["--threshold", "high"], "--threshold"), (["--mask", "m.png"], "--mask")],
+)
+def test_a_folder_checks_its_options_before_the_first_photo(cli, tmp_path, extra, message):
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "a.png"), _photo())
+    code, out, err = cli("svf", folder, *extra)
+    assert code == 2 and out == "" and err.count("\n") == 1 and message in err, err
+
+
+def test_photo_classified_with_pictures(cli, tmp_path):
+    img = _photo()
     photo = tmp_path / "photo.png"
     cv2.imwrite(str(photo), img)
     pic, polar = tmp_path / "pic.png", tmp_path / "polar.png"

@@ -8,7 +8,9 @@ circle is ``--circle X Y R`` (camrange pixel coordinates: column, row from the
 top-left pixel centre), or found in the photo, or the non-void region of a
 label mask, or the centred inscribed circle. ``--json`` prints one document
 with the keys of :class:`camrange.omni.svf.SvfResult` plus ``image``, ``mask``,
-``sky``, ``channel``, ``gamma`` and ``threshold``.
+``sky``, ``channel``, ``gamma`` and ``threshold``. IMAGE may be a folder of
+photos: one CSV row per photo (:data:`FOLDER_COLUMNS`), or with ``--json``
+one document per line, written as each photo is done.
 """
 
 from __future__ import annotations
@@ -21,11 +23,18 @@ import cv2
 import numpy as np
 import typer
 
-from camrange.cli._output import echo_json
+from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
 from camrange.omni.lens import ImageCircle, parse_lens
-from camrange.omni.svf import Binning, SvfMethod, SvfResult, sky_view_factor
+from camrange.omni.svf import (
+    Binning,
+    HemisphereGeometry,
+    SvfMethod,
+    SvfResult,
+    hemisphere_geometry,
+    sky_view_factor,
+)
 from camrange.semantic import LABEL_IDS, label_mask
 
 __all__ = ["read_sky_mask", "svf", "svf_report"]
@@ -88,6 +97,17 @@ def _circle_of_labels(labels: np.ndarray) -> ImageCircle:
     return find_circle(np.where(labels > 0, 255, 0).astype(np.uint8), black_level=0.0)
 
 
+def _threshold(text: str) -> str | float:
+    """``--threshold``: ``"otsu"`` or a grey level."""
+    th = text.strip().lower()
+    if th == "otsu":
+        return th
+    try:
+        return float(th)
+    except ValueError:
+        raise CamrangeError(f"--threshold must be 'otsu' or a grey level, got {text!r}") from None
+
+
 def svf_report(
     image_path: Path | None,
     mask_path: Path | None = None,
@@ -105,8 +125,13 @@ def svf_report(
     channel: Channel = "blue",
     gamma: float = 2.2,
     threshold: str = "otsu",
+    geometry_cache: dict[Any, HemisphereGeometry] | None = None,
 ) -> tuple[dict[str, Any], SvfResult, np.ndarray, np.ndarray | None]:
     """Compute what ``camrange svf`` prints.
+
+    *geometry_cache*, a dict kept across calls (a folder's images), reuses the
+    per-pixel geometry of images that share their size, circle and lens: most
+    of the work for a photo.
 
     Returns
     -------
@@ -131,12 +156,7 @@ def svf_report(
     the_lens = parse_lens(lens, max_zenith_deg)
     image = _read(image_path, "image") if image_path is not None else None
     given = ImageCircle(*circle) if circle is not None else None
-    th: str | float = threshold.strip().lower()
-    if th != "otsu":
-        try:
-            th = float(th)
-        except ValueError:
-            raise CamrangeError(f"--threshold must be 'otsu' or a grey level, got {threshold!r}") from None
+    th = _threshold(threshold)
 
     threshold_used: float | None = None
     if mask_path is not None:
@@ -161,6 +181,13 @@ def svf_report(
         classified = classify_sky(image, channel, gamma, th, given)  # type: ignore[arg-type]
         sky_mask, the_circle, threshold_used = classified.sky_mask, classified.circle, classified.threshold
 
+    geometry = None
+    if geometry_cache is not None:
+        key = (sky_mask.shape, the_circle.as_tuple(), the_lens)
+        if key not in geometry_cache:
+            geometry_cache.clear()  # a folder's photos share one camera: keep the latest only
+            geometry_cache[key] = hemisphere_geometry(sky_mask.shape, the_circle, the_lens)
+        geometry = geometry_cache[key]
     result = sky_view_factor(
         sky_mask,
         the_lens,
@@ -172,6 +199,7 @@ def svf_report(
         binning,
         azimuth_origin_deg,
         azimuth_clockwise,
+        geometry=geometry,
     )
     doc = {
         "image": image_path,
@@ -187,7 +215,8 @@ def svf_report(
 
 def svf(
     image: Annotated[
-        Path | None, typer.Argument(help="Hemispherical photo (classified unless --mask is given).")
+        Path | None,
+        typer.Argument(help="Hemispherical photo (classified unless --mask is given), or a folder of them."),
     ] = None,
     mask: Annotated[
         Path | None, typer.Option("--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255.")
@@ -237,25 +266,28 @@ def svf(
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON document.")] = False,
 ) -> None:
     """Sky view factor of a hemispherical (upward fisheye) image, with gap fractions and openness."""
-    names = tuple(s.strip() for s in sky.split(",") if s.strip())
-    doc, result, sky_mask, img = svf_report(
-        image,
-        mask,
-        names,
-        lens,
-        circle,
-        max_zenith_deg,
-        method,
-        rings,
-        sectors,
-        ring_max_deg,
-        binning,
-        azimuth_origin_deg,
-        azimuth_clockwise,
-        channel,
-        gamma,
-        threshold,
-    )
+    options: dict[str, Any] = {
+        "sky": tuple(s.strip() for s in sky.split(",") if s.strip()),
+        "lens": lens,
+        "circle": circle,
+        "max_zenith_deg": max_zenith_deg,
+        "method": method,
+        "rings": rings,
+        "sectors": sectors,
+        "ring_max_deg": ring_max_deg,
+        "binning": binning,
+        "azimuth_origin_deg": azimuth_origin_deg,
+        "azimuth_clockwise": azimuth_clockwise,
+        "channel": channel,
+        "gamma": gamma,
+        "threshold": threshold,
+    }
+    if image is not None and image.is_dir():
+        for flag, value in (("--mask", mask), ("--picture", picture), ("--polar-picture", polar_picture)):
+            if value is not None:
+                raise CamrangeError(f"{flag} is for one image, not a folder ({image})")
+        raise typer.Exit(_svf_folder(image, options, json_out))
+    doc, result, sky_mask, img = svf_report(image, mask, **options)
     if picture is not None:
         from camrange.viz.svf_plots import svf_picture
 
@@ -289,3 +321,91 @@ def svf(
     for i, row in enumerate(result.gap_fraction):
         lo, hi = result.ring_edges_deg[i], result.ring_edges_deg[i + 1]
         typer.echo(f"{lo:>3.0f}-{hi:<4.0f} " + " ".join(f"{v:>10.4f}" for v in row))
+
+
+#: Columns of ``camrange svf FOLDER`` (CSV; ``--json`` prints each image's whole document).
+FOLDER_COLUMNS: tuple[str, ...] = (
+    "image",
+    "method",
+    "svf",
+    *(f"svf_{m.replace('-', '_')}" for m in ("cosine", "solid-angle", "pixel", "steyn")),
+    "openness",
+    "observed_fraction",
+    "threshold",
+    "n_pixels",
+    "n_sky_pixels",
+    "circle_x_px",
+    "circle_y_px",
+    "circle_radius_px",
+)
+
+
+def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
+    """One row per image of *folder* on stdout, flushed as each is done; 1 if any image failed.
+
+    *options* are :func:`svf_report`'s keywords. They are checked once, on a
+    3x3 mask, before the first image, so that a bad ``--rings`` is one line and
+    exit 2, not a failure per image. An image that cannot be read or measured
+    is reported on stderr and skipped. Images of one size, circle and lens
+    share their geometry.
+    """
+    import csv
+    import sys
+
+    from camrange.measure.sources import images_in
+
+    paths = images_in(folder)
+    for name in ("max_zenith_deg", "gamma"):
+        if not math.isfinite(options[name]):
+            raise CamrangeError(f"--{name.replace('_', '-')} must be a finite number, got {options[name]}")
+    _threshold(options["threshold"])
+    sky_view_factor(  # the SVF's own checks of rings, sectors, ring_max_deg, binning, azimuths
+        np.zeros((3, 3), bool),
+        parse_lens(options["lens"], options["max_zenith_deg"]),
+        ImageCircle(1.0, 1.0, 1.5),
+        options["method"],
+        options["rings"],
+        options["sectors"],
+        options["ring_max_deg"],
+        options["binning"],
+        options["azimuth_origin_deg"],
+        options["azimuth_clockwise"],
+    )
+    writer = None if json_out else csv.DictWriter(sys.stdout, FOLDER_COLUMNS, lineterminator="\n")
+    if writer is not None:
+        writer.writeheader()
+    cache: dict[Any, HemisphereGeometry] = {}
+    failed = 0
+    for path in paths:
+        try:
+            doc, result, _, _ = svf_report(path, None, **options, geometry_cache=cache)
+        except CamrangeError as exc:
+            failed += 1
+            where = "" if str(path) in str(exc) else f" {path}"  # the file named once
+            typer.echo(f"camrange: skipped{where}: {exc}", err=True)
+            continue
+        if result.observed_fraction < OBSERVED_WARN:
+            typer.echo(
+                f"camrange: warning: {path}: the image border cuts the image circle "
+                f"({100 * result.observed_fraction:.0f} % of its view on the image)",
+                err=True,
+            )
+        if writer is None:
+            typer.echo(dump_json(doc, indent=None))
+        else:
+            c = result.circle
+            by = {f"svf_{k.replace('-', '_')}": v for k, v in result.svf_by_method.items()}
+            writer.writerow(
+                {"image": str(path), "method": result.method, "svf": result.svf, **by}
+                | {"openness": result.openness, "observed_fraction": result.observed_fraction}
+                | {
+                    "threshold": doc["threshold"],
+                    "n_pixels": result.n_pixels,
+                    "n_sky_pixels": result.n_sky_pixels,
+                }
+                | {"circle_x_px": c.x_px, "circle_y_px": c.y_px, "circle_radius_px": c.radius_px}
+            )
+        sys.stdout.flush()
+    n = len(paths) - failed
+    typer.echo(f"camrange: {n} of {len(paths)} image(s) measured, {failed} failed", err=True)
+    return 1 if failed else 0
