@@ -9,12 +9,14 @@ videos and a crash or Ctrl-C loses at most the frame in flight.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -196,23 +198,82 @@ def _rows(
     return rows
 
 
-class _VideoOut:
-    """Lazily opened mp4 writer (size known at the first frame)."""
+VideoEncoder = Literal["auto", "pyav", "opencv"]
 
-    def __init__(self, path: Path, fps: float) -> None:
-        self.path, self.fps = path, fps
-        self.writer: cv2.VideoWriter | None = None
 
-    def write(self, image: np.ndarray) -> None:
-        if self.writer is None:
+class VideoOut:
+    """A video file written frame by frame, opened at the first frame (its size).
+
+    H.264 (``libx264``, ``yuv420p``) through PyAV when it is installed
+    (``pip install 'camrange[video]'``): it plays in browsers, and each frame
+    keeps its own time, so a variable-frame-rate input gives an output that
+    plays at the input's pace. Without PyAV, OpenCV's MPEG-4 Part 2 (``mp4v``;
+    desktop players, not browsers) at the nominal rate: this OpenCV build has
+    no H.264 encoder.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The ``.mp4`` to write (its folder is created).
+    fps : float
+        Nominal frame rate (frames/s): OpenCV's rate, PyAV's stream rate.
+    encoder : {"auto", "pyav", "opencv"}
+        ``"auto"``: PyAV if importable, else OpenCV.
+    """
+
+    def __init__(self, path: Path, fps: float, encoder: VideoEncoder = "auto") -> None:
+        if encoder not in ("auto", "pyav", "opencv"):
+            raise ValueError(f"encoder must be auto, pyav or opencv, got {encoder!r}")
+        if encoder == "auto":
+            encoder = "pyav" if importlib.util.find_spec("av") is not None else "opencv"
+        self.path, self.fps, self.encoder = path, float(fps) if fps > 0 else 30.0, encoder
+        self._cv: cv2.VideoWriter | None = None
+        self._av: Any = None
+        self._stream: Any = None
+        self._last_pts = -1
+
+    def write(self, image: np.ndarray, time_s: float) -> None:
+        """Append one BGR ``uint8`` frame (H, W, 3) shown at *time_s* (s since the first)."""
+        if self.encoder == "opencv":
+            if self._cv is None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                h, w = image.shape[:2]
+                self._cv = cv2.VideoWriter(str(self.path), cv2.VideoWriter.fourcc(*"mp4v"), self.fps, (w, h))
+            self._cv.write(image)
+            return
+        import av
+
+        h, w = image.shape[:2]
+        if self._av is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            h, w = image.shape[:2]
-            self.writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter.fourcc(*"mp4v"), self.fps, (w, h))
-        self.writer.write(image)
+            self._av = av.open(str(self.path), "w")
+            self._stream = self._av.add_stream("libx264", rate=Fraction(self.fps).limit_denominator(1001))
+            # yuv420p needs even sides: an odd row or column is padded by repeating the last one
+            self._stream.width, self._stream.height = w + w % 2, h + h % 2
+            self._stream.pix_fmt = "yuv420p"
+            # ultrafast: 2.7 ms per 640x480 frame here, as OpenCV's mp4v (2.0-2.5); veryfast is 7.2-7.5
+            self._stream.options = {"crf": "23", "preset": "ultrafast"}
+            self._stream.codec_context.time_base = Fraction(1, 1000)
+        if w % 2 or h % 2:
+            image = cv2.copyMakeBorder(image, 0, h % 2, 0, w % 2, cv2.BORDER_REPLICATE)
+        frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
+        pts = round(1000.0 * time_s) if math.isfinite(time_s) else self._last_pts + 1
+        frame.pts = max(pts, self._last_pts + 1)  # strictly increasing, in ms
+        frame.time_base = Fraction(1, 1000)
+        self._last_pts = frame.pts
+        for packet in self._stream.encode(frame):
+            self._av.mux(packet)
 
     def close(self) -> None:
-        if self.writer is not None:
-            self.writer.release()
+        """Finish the file (an unfinished MP4 does not play)."""
+        if self._cv is not None:
+            self._cv.release()
+            self._cv = None
+        if self._av is not None:
+            for packet in self._stream.encode():
+                self._av.mux(packet)
+            self._av.close()
+            self._av = None
 
 
 #: Frames decoded ahead of the one being measured (video files and folders).
@@ -264,9 +325,9 @@ def measure_source(
     is_stream = source.kind in ("video", "camera")
     track = is_stream if options.track is None else options.track
     out = Path(out_dir) if out_dir is not None else None
-    videos: dict[str, _VideoOut] = {}
+    videos: dict[str, VideoOut] = {}
     if out is not None and is_stream:
-        videos = {k: _VideoOut(out / f"{k}.mp4", source.fps) for k in ("annotated", "birdseye")}
+        videos = {k: VideoOut(out / f"{k}.mp4", source.fps) for k in ("annotated", "birdseye")}
     size = getattr(detector, "input_size_wh", None)
     summary = MeasureSummary(input_size_wh=(int(size[0]), int(size[1])) if size is not None else None)
     trackers: dict[tuple[int, int], TrackedDistances] = {}
@@ -366,8 +427,8 @@ def measure_source(
                     effective_range_m=view_range_m,
                 )
                 if is_stream:
-                    videos["annotated"].write(annotated)
-                    videos["birdseye"].write(bird)
+                    videos["annotated"].write(annotated, frame.time_s)
+                    videos["birdseye"].write(bird, frame.time_s)
                 else:
                     stem = Path(frame.source).stem
                     for sub, picture in (("annotated", annotated), ("birdseye", bird)):
