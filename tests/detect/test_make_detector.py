@@ -140,3 +140,23 @@ def test_input_size_auto_takes_the_frames_aspect_at_the_models_pixel_count(const
     assert code == 2 and "fixed at 64x64" in err and err.count("\n") == 1
     code, _, err = cli(*args, f"labels:{tmp_path}", "--input-size", "auto")  # no network: nothing to size
     assert code == 0, err
+
+
+def test_kitti_label_folder_knows_its_classes_up_front(cli, tmp_path):
+    from camrange.camera import Camera, Pinhole, Pose, save_camera
+    from camrange.detect.labels.kitti import KITTI_CLASSES
+
+    labels, images = tmp_path / "label_2", tmp_path / "image_2"
+    labels.mkdir()
+    images.mkdir()
+    (labels / "000000.txt").write_text(
+        "Car 0.00 0 -1.57 100.0 60.0 160.0 110.0 1.5 1.6 3.9 0.0 1.65 10.0 0.0\n"
+    )
+    cv2.imwrite(str(images / "000000.png"), np.zeros((120, 320, 3), np.uint8))
+    assert LabelsDetector(labels).class_names == KITTI_CLASSES  # no names file needed
+    cam = save_camera(Camera(Pinhole(300.0, 300.0, 159.5, 59.5, 320, 120), Pose(1.65)), tmp_path / "cam.json")
+    args = ("measure", images, "--camera", cam, "--detector", f"labels:{labels}", "--json")
+    code, out, err = cli(*args, "--classes", "Car,Unicorn")
+    assert code == 2 and out == "" and "'Unicorn'" in err and err.count("\n") == 1  # before the first frame
+    code, out, err = cli(*args, "--classes", "Car")
+    assert code == 0 and json.loads(out.splitlines()[0])["class_name"] == "Car", err

@@ -115,9 +115,26 @@ class LabelsDetector:
             self._coco = read_coco_json(self.source)
             self._coco_stems = {Path(k).stem: v for k, v in self._coco.items()}
         self.class_names = tuple(class_names) if class_names is not None else self._names_file()
+        if self.class_names is None and self._kitti_folder():  # KITTI's names are fixed: known up front
+            self.class_names = KITTI_CLASSES
 
     def __repr__(self) -> str:
         return f"LabelsDetector({str(self.source)!r}, label_format={self.label_format!r})"
+
+    def _kitti_folder(self) -> bool:
+        """Whether the folder's first non-empty label file is KITTI label_2 (a cheap sniff of one file)."""
+        if self.label_format not in ("auto", "kitti") or not self.source.is_dir():
+            return False
+        if self.label_format == "kitti":
+            return True
+        for path in sorted(self.source.glob("*.txt")):
+            try:
+                kind = sniff_label_format(path)
+            except CamrangeError:
+                return False  # reported when that image is measured
+            if kind is not None:
+                return kind == "kitti"
+        return False
 
     def _names_file(self) -> tuple[str, ...] | None:
         if not self.source.is_dir():
