@@ -65,12 +65,16 @@ class Columns:
         return f"{self.path}:{int(self.lines[row])}"
 
 
-def _parse(text: str | None, where: str, column: str, missing: Collection[str]) -> float:
+def _parse(
+    text: str | None, where: str, column: str, missing: Collection[str], decimal_comma: bool = False
+) -> float:
     cell = (text or "").strip()
     if cell.lower() in missing:
         return float("nan")
     if not cell:
         raise CamrangeError(f"{where}: column {column!r} is empty")
+    if decimal_comma and cell.count(",") == 1 and "." not in cell:
+        cell = cell.replace(",", ".")  # "1,5" in a semicolon file: European spreadsheets
     try:
         value = float(cell)
     except ValueError:
@@ -94,7 +98,9 @@ def read_columns(
     path : str or Path
         A comma-, semicolon- or tab-separated file whose first non-blank,
         non-comment line is the header. Header names are compared after
-        stripping spaces; a UTF-8 byte-order mark is accepted.
+        stripping spaces; a UTF-8 byte-order mark is accepted. In a
+        semicolon-separated file a decimal comma (``1,5``, as European
+        spreadsheets export) reads as a decimal point.
     names : sequence of str
         Columns to read; others are ignored.
     missing : collection of str
@@ -159,7 +165,8 @@ def read_columns(
         if not ragged and len(row) != len(header):
             raise CamrangeError(f"{where}: expected {len(header)} cells, got {len(row)}")
         for name, col in index.items():
-            values[name].append(_parse(row[col] if col < len(row) else None, where, name, tokens))
+            cell = row[col] if col < len(row) else None
+            values[name].append(_parse(cell, where, name, tokens, decimal_comma=delimiter == ";"))
     return Columns(
         path=path,
         columns={name: np.asarray(v, dtype=np.float64) for name, v in values.items()},

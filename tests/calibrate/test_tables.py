@@ -72,6 +72,16 @@ def test_semicolon_and_tab_separators(tmp_path):
     assert read_columns(write(tmp_path, "a\tb\n1\t2\n"), ["a", "b"])["a"].tolist() == [1.0]
 
 
+def test_a_semicolon_file_reads_decimal_commas(tmp_path):
+    # what a European spreadsheet exports: ';' between cells, ',' before the decimals
+    table = read_columns(write(tmp_path, "a;b\n1,5;2\n-0,25;3.5\n"), ["a", "b"])
+    assert table["a"].tolist() == [1.5, -0.25] and table["b"].tolist() == [2.0, 3.5]
+    with pytest.raises(CamrangeError, match=r"'1,000,5' is not a number"):  # two commas: no guess
+        read_columns(write(tmp_path, "a;b\n1,000,5;2\n"), ["a"])
+    with pytest.raises(CamrangeError, match=r"'1,5' is not a number"):  # a comma file: no guess
+        read_columns(write(tmp_path, 'a,b\n"1,5",2\n'), ["a"])
+
+
 def test_missing_tokens_read_as_nan_and_ragged_rows_can_be_refused(tmp_path):
     path = write(tmp_path, "a,b\n1,N\n2,\n3\n4,-\n")
     table = read_columns(path, ["a", "b"], missing=MISSING_CELLS)
