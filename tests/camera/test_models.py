@@ -23,6 +23,7 @@ from camrange.camera import (
     pinhole_from_fov,
     read_opencv_yaml,
 )
+from camrange.errors import CamrangeError
 
 # OpenCV's own calibration of its left*.jpg sample (shared/data/chessboard/reference_left_intrinsics.yml)
 OPENCV_LEFT = Pinhole(
@@ -281,6 +282,27 @@ def test_scaled_keeps_field_of_view():
 def test_read_opencv_yaml_reference(data):
     cam = read_opencv_yaml(data("chessboard", "reference_left_intrinsics.yml"))
     assert cam == OPENCV_LEFT
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        (
+            "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1, 2 ]\n",
+            "well-formed",
+        ),
+        (
+            "camera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 1, 0, 0, 1 ]\n",
+            "3x3",
+        ),
+        ("image_width: 640\n", "camera_matrix is missing"),
+    ],
+)
+def test_read_opencv_yaml_refuses_malformed_files_in_one_line(tmp_path, body, match):
+    path = tmp_path / "cam.yml"
+    path.write_text("%YAML:1.0\n" + body)
+    with pytest.raises(CamrangeError, match=match):  # was a cv2.error traceback for the first
+        read_opencv_yaml(path)
 
 
 def test_blind_area_of_steep_and_fisheye_cameras():

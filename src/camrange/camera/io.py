@@ -190,6 +190,16 @@ def save_camera(camera: Camera, path: str | Path) -> Path:
     return path
 
 
+def _yaml_matrix(fs: Any, name: str, path: Path) -> np.ndarray | None:
+    """Matrix *name* of an open ``cv2.FileStorage``; None when absent, one line when malformed."""
+    import cv2
+
+    try:
+        return fs.getNode(name).mat()
+    except cv2.error:  # e.g. rows x cols that its data does not fill
+        raise CamrangeError(f"{path}: {name} is not a well-formed opencv-matrix") from None
+
+
 def read_opencv_yaml(path: str | Path) -> Pinhole:
     """Read a :class:`Pinhole` from an OpenCV calibration file.
 
@@ -208,10 +218,10 @@ def read_opencv_yaml(path: str | Path) -> Pinhole:
     try:
         if not fs.isOpened():
             raise CamrangeError(f"{path}: not an OpenCV FileStorage file")
-        k = fs.getNode("camera_matrix").mat()
+        k = _yaml_matrix(fs, "camera_matrix", path)
         if k is None or k.shape != (3, 3):
             raise CamrangeError(f"{path}: camera_matrix is missing or not 3x3")
-        d = fs.getNode("distortion_coefficients").mat()
+        d = _yaml_matrix(fs, "distortion_coefficients", path)
         dist = np.zeros(5) if d is None else np.asarray(d, dtype=np.float64).ravel()
         if dist.size not in (4, 5, 8, 12, 14):
             raise CamrangeError(f"{path}: distortion_coefficients has {dist.size} values")
