@@ -251,8 +251,11 @@ class VideoOut:
             # yuv420p needs even sides: an odd row or column is padded by repeating the last one
             self._stream.width, self._stream.height = w + w % 2, h + h % 2
             self._stream.pix_fmt = "yuv420p"
-            # ultrafast: 2.7 ms per 640x480 frame here, as OpenCV's mp4v (2.0-2.5); veryfast is 7.2-7.5
-            self._stream.options = {"crf": "23", "preset": "ultrafast"}
+            # ultrafast: 2.7 ms per 640x480 frame alone, as OpenCV's mp4v (2.0-2.5; veryfast 7.2-7.5).
+            # One thread: x264's own threads would encode during the inferences (measured: a
+            # 640x480 video with --out, median of 15 runs, 43.3 ms per frame, 44.7 with x264's
+            # threads, 40.2 with mp4v)
+            self._stream.options = {"crf": "23", "preset": "ultrafast", "threads": "1"}
             self._stream.codec_context.time_base = Fraction(1, 1000)
         if w % 2 or h % 2:
             image = cv2.copyMakeBorder(image, 0, h % 2, 0, w % 2, cv2.BORDER_REPLICATE)
