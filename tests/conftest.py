@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+#: The repository's own small test files (tests/data/make_vfr.py writes the videos).
+FIXTURES = REPO / "tests" / "data"
 
 
 def data_root() -> Path:

@@ -18,7 +18,7 @@ from camrange.errors import CamrangeError
 from camrange.measure.run import MeasureOptions, camera_for_frame, measure_source
 from camrange.measure.sources import FrameClock, open_source
 from camrange.measure.writers import open_writer
-from tests.conftest import write_cut_video
+from tests.conftest import FIXTURES, write_cut_video
 
 CAM = Camera(Pinhole(300.0, 300.0, 159.5, 119.5, 320, 240), Pose(1.5))
 
@@ -206,7 +206,6 @@ def test_a_video_with_no_frame_is_a_failed_item(tmp_path, cli):
     assert code == 1 and "no frame could be decoded" in err  # was: "0 frame(s)" and exit 0
 
 
-FIXTURES = Path(__file__).resolve().parents[1] / "data"  # written by tests/data/make_vfr.py
 VFR_TIMES_S = [0.0, 0.1, 0.15, 0.4, 0.433, 1.0, 1.01, 1.5]
 
 

@@ -10,8 +10,7 @@ import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.measure.run import VideoOut
-
-FIXTURES = Path(__file__).resolve().parents[1] / "data"  # vfr.mkv: 8 frames at uneven times
+from tests.conftest import FIXTURES  # vfr.mkv: 8 frames at uneven times
 
 
 def _read(path: Path) -> tuple[str, list[float], list[np.ndarray]]:

@@ -15,7 +15,9 @@ one document per line, written as each photo is done.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -26,12 +28,13 @@ import typer
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
-from camrange.omni.lens import ImageCircle, parse_lens
+from camrange.omni.lens import ImageCircle, Lens, parse_lens
 from camrange.omni.svf import (
     Binning,
     HemisphereGeometry,
     SvfMethod,
     SvfResult,
+    check_svf_options,
     hemisphere_geometry,
     sky_view_factor,
 )
@@ -97,15 +100,32 @@ def _circle_of_labels(labels: np.ndarray) -> ImageCircle:
     return find_circle(np.where(labels > 0, 255, 0).astype(np.uint8), black_level=0.0)
 
 
-def _threshold(text: str) -> str | float:
-    """``--threshold``: ``"otsu"`` or a grey level."""
-    th = text.strip().lower()
+def _lens_and_threshold(
+    lens: str, max_zenith_deg: float, gamma: float, threshold: str
+) -> tuple[Lens, str | float]:
+    """The checked ``--lens`` (with ``--max-zenith-deg``, ``--gamma``) and ``--threshold``."""
+    for name, value in (("--max-zenith-deg", max_zenith_deg), ("--gamma", gamma)):
+        if not math.isfinite(value):
+            raise CamrangeError(f"{name} must be a finite number, got {value}")
+    th = threshold.strip().lower()
     if th == "otsu":
-        return th
+        return parse_lens(lens, max_zenith_deg), th
     try:
-        return float(th)
+        value = float(th)
     except ValueError:
-        raise CamrangeError(f"--threshold must be 'otsu' or a grey level, got {text!r}") from None
+        raise CamrangeError(f"--threshold must be 'otsu' or a grey level, got {threshold!r}") from None
+    return parse_lens(lens, max_zenith_deg), value
+
+
+def _warn_if_cut(result: SvfResult, path: Path | None = None) -> None:
+    """One warning line when the image border cuts the image circle (a folder's names the photo)."""
+    if result.observed_fraction < OBSERVED_WARN:
+        typer.echo(
+            f"camrange: warning: {f'{path}: ' if path is not None else ''}the image border cuts the "
+            f"image circle: {100 * result.observed_fraction:.0f} % of its view above the horizon is on "
+            "the image (cosine-weighted); the cosine and solid-angle SVF count the rest as obstructed",
+            err=True,
+        )
 
 
 def svf_report(
@@ -125,13 +145,13 @@ def svf_report(
     channel: Channel = "blue",
     gamma: float = 2.2,
     threshold: str = "otsu",
-    geometry_cache: dict[Any, HemisphereGeometry] | None = None,
+    geometry_of: Callable[[tuple[int, int], ImageCircle, Lens], HemisphereGeometry] | None = None,
 ) -> tuple[dict[str, Any], SvfResult, np.ndarray, np.ndarray | None]:
     """Compute what ``camrange svf`` prints.
 
-    *geometry_cache*, a dict kept across calls (a folder's images), reuses the
-    per-pixel geometry of images that share their size, circle and lens: most
-    of the work for a photo.
+    *geometry_of*, :func:`hemisphere_geometry` behind a cache kept across calls
+    (a folder's photos), reuses the per-pixel geometry of images that share
+    their size, circle and lens: most of the work for a photo.
 
     Returns
     -------
@@ -150,13 +170,9 @@ def svf_report(
     """
     if image_path is None and mask_path is None:
         raise CamrangeError("give an IMAGE to classify, or --mask MASK")
-    for name, value in (("--max-zenith-deg", max_zenith_deg), ("--gamma", gamma)):
-        if not math.isfinite(value):
-            raise CamrangeError(f"{name} must be a finite number, got {value}")
-    the_lens = parse_lens(lens, max_zenith_deg)
+    the_lens, th = _lens_and_threshold(lens, max_zenith_deg, gamma, threshold)
     image = _read(image_path, "image") if image_path is not None else None
     given = ImageCircle(*circle) if circle is not None else None
-    th = _threshold(threshold)
 
     threshold_used: float | None = None
     if mask_path is not None:
@@ -181,13 +197,7 @@ def svf_report(
         classified = classify_sky(image, channel, gamma, th, given)  # type: ignore[arg-type]
         sky_mask, the_circle, threshold_used = classified.sky_mask, classified.circle, classified.threshold
 
-    geometry = None
-    if geometry_cache is not None:
-        key = (sky_mask.shape, the_circle.as_tuple(), the_lens)
-        if key not in geometry_cache:
-            geometry_cache.clear()  # a folder's photos share one camera: keep the latest only
-            geometry_cache[key] = hemisphere_geometry(sky_mask.shape, the_circle, the_lens)
-        geometry = geometry_cache[key]
+    geometry = geometry_of(sky_mask.shape, the_circle, the_lens) if geometry_of is not None else None
     result = sky_view_factor(
         sky_mask,
         the_lens,
@@ -298,13 +308,7 @@ def svf(
         from camrange.viz.svf_plots import polar_sky_plot
 
         polar_sky_plot(result, polar_picture)
-    if result.observed_fraction < OBSERVED_WARN:
-        typer.echo(
-            f"camrange: warning: the image border cuts the image circle: "
-            f"{100 * result.observed_fraction:.0f} % of its view above the horizon is on the image "
-            "(cosine-weighted); the cosine and solid-angle SVF count the rest as obstructed",
-            err=True,
-        )
+    _warn_if_cut(result)
     if json_out:
         echo_json(doc)
         return
@@ -343,9 +347,9 @@ FOLDER_COLUMNS: tuple[str, ...] = (
 def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     """One row per image of *folder* on stdout, flushed as each is done; 1 if any image failed.
 
-    *options* are :func:`svf_report`'s keywords. They are checked once, on a
-    3x3 mask, before the first image, so that a bad ``--rings`` is one line and
-    exit 2, not a failure per image. An image that cannot be read or measured
+    *options* are :func:`svf_report`'s keywords. They are checked once, before
+    the first image (:func:`check_svf_options`), so that a bad ``--rings`` is
+    one line and exit 2, not a failure per image. An image that cannot be read or measured
     is reported on stderr and skipped. Images of one size, circle and lens
     share their geometry.
     """
@@ -355,41 +359,32 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     from camrange.measure.sources import images_in
 
     paths = images_in(folder)
-    for name in ("max_zenith_deg", "gamma"):
-        if not math.isfinite(options[name]):
-            raise CamrangeError(f"--{name.replace('_', '-')} must be a finite number, got {options[name]}")
-    _threshold(options["threshold"])
-    sky_view_factor(  # the SVF's own checks of rings, sectors, ring_max_deg, binning, azimuths
-        np.zeros((3, 3), bool),
-        parse_lens(options["lens"], options["max_zenith_deg"]),
-        ImageCircle(1.0, 1.0, 1.5),
+    the_lens, _ = _lens_and_threshold(
+        options["lens"], options["max_zenith_deg"], options["gamma"], options["threshold"]
+    )
+    check_svf_options(
+        the_lens,
         options["method"],
         options["rings"],
         options["sectors"],
         options["ring_max_deg"],
         options["binning"],
         options["azimuth_origin_deg"],
-        options["azimuth_clockwise"],
     )
     writer = None if json_out else csv.DictWriter(sys.stdout, FOLDER_COLUMNS, lineterminator="\n")
     if writer is not None:
         writer.writeheader()
-    cache: dict[Any, HemisphereGeometry] = {}
+    geometry_of = functools.lru_cache(maxsize=1)(hemisphere_geometry)  # photos of one camera share it
     failed = 0
     for path in paths:
         try:
-            doc, result, _, _ = svf_report(path, None, **options, geometry_cache=cache)
+            doc, result, _, _ = svf_report(path, None, **options, geometry_of=geometry_of)
         except CamrangeError as exc:
             failed += 1
             where = "" if str(path) in str(exc) else f" {path}"  # the file named once
             typer.echo(f"camrange: skipped{where}: {exc}", err=True)
             continue
-        if result.observed_fraction < OBSERVED_WARN:
-            typer.echo(
-                f"camrange: warning: {path}: the image border cuts the image circle "
-                f"({100 * result.observed_fraction:.0f} % of its view on the image)",
-                err=True,
-            )
+        _warn_if_cut(result, path)
         if writer is None:
             typer.echo(dump_json(doc, indent=None))
         else:

@@ -130,7 +130,7 @@ class FrameClock:
         self.fps, self.live = float(fps), live
         self.origin_ms: float | None = None
         self.last_s: float | None = None
-        self.started = time.monotonic()
+        self.started = 0.0  # the wall clock at the first frame
 
     def __call__(self, position_ms: float) -> float:
         """The time of the frame just read.
@@ -150,7 +150,7 @@ class FrameClock:
         usable = math.isfinite(position_ms) and position_ms >= 0
         if self.origin_ms is None:
             self.origin_ms = position_ms if usable else 0.0
-            self.last_s = 0.0
+            self.last_s, self.started = 0.0, time.monotonic()
             return 0.0
         assert self.last_s is not None
         t = (position_ms - self.origin_ms) / 1000.0 if usable else math.nan

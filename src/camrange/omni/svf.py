@@ -88,6 +88,7 @@ __all__ = [
     "HemisphereGeometry",
     "SvfMethod",
     "SvfResult",
+    "check_svf_options",
     "hemisphere_geometry",
     "sky_view_factor",
     "steyn_svf",
@@ -423,6 +424,46 @@ def _whole(name: str, value: int) -> int:
     return int(value)
 
 
+def check_svf_options(
+    lens: Lens,
+    method: str = "cosine",
+    rings: int = 7,
+    sectors: int = 8,
+    ring_max_deg: float | None = None,
+    binning: str = "exact",
+    azimuth_origin_deg: float = 0.0,
+) -> tuple[int, int, float]:
+    """Check :func:`sky_view_factor`'s options without an image (a batch checks them once).
+
+    Parameters
+    ----------
+    lens, method, rings, sectors, ring_max_deg, binning, azimuth_origin_deg
+        As :func:`sky_view_factor` takes them.
+
+    Returns
+    -------
+    rings, sectors : int
+    ring_max_deg : float
+        The outer ring edge (deg), its default resolved.
+
+    Raises
+    ------
+    CamrangeError
+        Naming the first bad option.
+    """
+    if method not in SVF_METHODS:
+        raise CamrangeError(f"method must be one of {', '.join(SVF_METHODS)}, got {method!r}")
+    if binning not in BINNINGS:
+        raise CamrangeError(f"binning must be one of {', '.join(BINNINGS)}, got {binning!r}")
+    rings, sectors = _whole("rings", rings), _whole("sectors", sectors)
+    if not math.isfinite(azimuth_origin_deg):
+        raise CamrangeError(f"azimuth_origin_deg must be finite, got {azimuth_origin_deg}")
+    top = min(lens.max_zenith_deg, 90.0) if ring_max_deg is None else float(ring_max_deg)
+    if not math.isfinite(top) or not 0.0 < top <= lens.max_zenith_deg + 1e-9:
+        raise CamrangeError(f"ring_max_deg must be in (0, {lens.max_zenith_deg:g}], got {ring_max_deg}")
+    return rings, sectors, top
+
+
 def sky_view_factor(
     sky_mask: np.ndarray,
     lens: Lens,
@@ -491,16 +532,9 @@ def sky_view_factor(
     mask = np.asarray(sky_mask)
     if mask.ndim != 2:
         raise CamrangeError(f"sky_mask must be a 2-D (H, W) mask, got shape {mask.shape}")
-    if method not in SVF_METHODS:
-        raise CamrangeError(f"method must be one of {', '.join(SVF_METHODS)}, got {method!r}")
-    if binning not in BINNINGS:
-        raise CamrangeError(f"binning must be one of {', '.join(BINNINGS)}, got {binning!r}")
-    rings, sectors = _whole("rings", rings), _whole("sectors", sectors)
-    if not math.isfinite(azimuth_origin_deg):
-        raise CamrangeError(f"azimuth_origin_deg must be finite, got {azimuth_origin_deg}")
-    top = min(lens.max_zenith_deg, 90.0) if ring_max_deg is None else float(ring_max_deg)
-    if not math.isfinite(top) or not 0.0 < top <= lens.max_zenith_deg + 1e-9:
-        raise CamrangeError(f"ring_max_deg must be in (0, {lens.max_zenith_deg:g}], got {ring_max_deg}")
+    rings, sectors, top = check_svf_options(
+        lens, method, rings, sectors, ring_max_deg, binning, azimuth_origin_deg
+    )
     if geometry is None:
         geometry = hemisphere_geometry(mask.shape, circle, lens)
     elif geometry.shape != mask.shape:
