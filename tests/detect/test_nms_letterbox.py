@@ -1,7 +1,7 @@
 import cv2
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from camrange.detect.letterbox import Letterbox, aspect_input_size, letterbox
@@ -203,6 +203,7 @@ def test_nms_of_one_box_keeps_it(backend):
     st.integers(16, 8000),
     st.sampled_from([(416, 416), (640, 640), (320, 256)]),
 )
+@example(16, 518, (640, 640))  # the case that showed the bound must be relative to the unrounded width
 def test_aspect_input_size_keeps_the_budget_and_the_aspect(w, h, nominal):
     in_w, in_h = aspect_input_size((w, h), nominal)
     assert in_w % 32 == 0 and in_h % 32 == 0 and in_w >= 32 and in_h >= 32
@@ -211,5 +212,7 @@ def test_aspect_input_size_keeps_the_budget_and_the_aspect(w, h, nominal):
     assert in_w * in_h <= budget + 16 * in_h or in_w == 32
     if min(in_w, in_h) > 32:  # no side clamped at one stride
         ratio = (in_w / in_h) / (w / h)  # the height's rounding costs aspect only via the budget cap
-        assert abs(ratio - 1) <= (1 + 16 / in_h) ** 2 - 1 + 16 / in_w + 1e-12
+        # the width is within half a stride of its unrounded value, so relative to that value
+        # (at least in_w - 16), not to in_w: w=16, h=518 at 640x640 gives 128 for 112.6
+        assert abs(ratio - 1) <= (1 + 16 / in_h) ** 2 - 1 + 16 / (in_w - 16) + 1e-12
     assert aspect_input_size(nominal, nominal) == nominal  # the model's own aspect: its own size
