@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from camrange.camera import Camera, Pinhole, Pose, PoseUncertainty
@@ -23,11 +23,30 @@ FLOAT_KEYS = [k for k in ROW_KEYS if k not in ("status", "in_range")]
 NAMES = ["person", "car", "pillar", "fence", "unknown thing", "Car "]
 
 
-def assert_same(small, ref):
+def assert_same(small, ref, boxes=None):
+    """Equal to rounding: 1e-12, scaled for boxes under a few pixels high.
+
+    The size model divides by the box height, the difference of two image rows:
+    for a box 0.01 px high its last digits are the rounding of rows of ~500 px,
+    amplified 500 / 0.01 times, and two correct orders of the same operations
+    differ there (hypothesis found 2.8e-12 on a 0.0117 px box with a 1 degree roll).
+    """
+    rtol = np.full(len(small.distance_m), 1e-12)
+    if boxes is not None and len(boxes):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            h = np.abs(boxes[:, 3] - boxes[:, 1])
+            cond = np.where(np.isfinite(h) & (h > 0), 2.0 * 640.0 / h, 1.0)
+        rtol *= np.maximum(cond, 1.0)
     for key in FLOAT_KEYS:
-        np.testing.assert_allclose(
-            getattr(small, key), getattr(ref, key), rtol=1e-12, atol=1e-12, err_msg=key
+        a, b = getattr(small, key), getattr(ref, key)
+        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=key)
+        both = ~np.isnan(a)
+        np.testing.assert_array_less(
+            np.abs(a - b)[both & np.isfinite(b)],
+            (1e-12 + rtol * np.abs(b))[both & np.isfinite(b)] + 1e-300,
+            err_msg=key,
         )
+        np.testing.assert_array_equal(a[~np.isfinite(b)], b[~np.isfinite(b)], err_msg=key)
         assert getattr(small, key).dtype == np.float64 and getattr(small, key).flags.c_contiguous
     np.testing.assert_array_equal(small.status, ref.status)
     np.testing.assert_array_equal(small.in_range, ref.in_range)
@@ -74,6 +93,19 @@ def scenes(draw):
 
 
 @settings(max_examples=300, deadline=None)
+@example(  # hypothesis, 12000 examples: a 0.0117 px high box, 1 degree of roll (see assert_same)
+    (
+        Camera(
+            Pinhole(200.0, 187.5, 250.0, 180.0, 640, 480),
+            Pose(1.0, roll_deg=1.0),
+            PoseUncertainty(0, 0, 0, 0),
+        ),
+        np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 9.0, 0.01171875]]),
+        ["person", "person"],
+    ),
+    "size",
+    "bottom_center",
+)
 @given(
     scenes(),
     st.sampled_from(["position", "size", "fused"]),
@@ -86,7 +118,7 @@ def test_small_engine_matches_the_vectorised_one(scene, method, poi):
         small = _small.engine(camera, boxes, names, poi, 5.0, method)
     except (ArithmeticError, ValueError):  # the engine falls back: then it is the vectorised result
         small = _engine(camera, boxes, names, "exact", poi, 5.0, method)
-    assert_same(small, ref)
+    assert_same(small, ref, boxes)
 
 
 def boxes_of_every_kind():
