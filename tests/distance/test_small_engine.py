@@ -33,18 +33,16 @@ def assert_same(small, ref, boxes=None):
     """
     rtol = np.full(len(small.distance_m), 1e-12)
     if boxes is not None and len(boxes):
-        with np.errstate(invalid="ignore", divide="ignore"):
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             h = np.abs(boxes[:, 3] - boxes[:, 1])
             cond = np.where(np.isfinite(h) & (h > 0), 2.0 * 640.0 / h, 1.0)
         rtol *= np.maximum(cond, 1.0)
     for key in FLOAT_KEYS:
         a, b = getattr(small, key), getattr(ref, key)
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=key)
-        both = ~np.isnan(a)
+        finite = ~np.isnan(a) & np.isfinite(b)
         np.testing.assert_array_less(
-            np.abs(a - b)[both & np.isfinite(b)],
-            (1e-12 + rtol * np.abs(b))[both & np.isfinite(b)] + 1e-300,
-            err_msg=key,
+            np.abs(a[finite] - b[finite]), 1e-12 + rtol[finite] * np.abs(b[finite]) + 1e-300, err_msg=key
         )
         np.testing.assert_array_equal(a[~np.isfinite(b)], b[~np.isfinite(b)], err_msg=key)
         assert getattr(small, key).dtype == np.float64 and getattr(small, key).flags.c_contiguous
