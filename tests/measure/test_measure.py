@@ -348,8 +348,10 @@ def _camera_on_a_file(monkeypatch, video: Path) -> list[int]:
     """Make ``camera:N`` open *video* through OpenCV's real capture (CI has no camera device).
 
     Only the device index is redirected: frames are decoded by the real
-    ``cv2.VideoCapture``, and camrange's camera branch (``kind == "camera"``: no
-    read-ahead, tracking on, times from the capture's timestamps) runs unchanged.
+    ``cv2.VideoCapture``, and camrange's camera branch (``kind == "camera"``:
+    tracking on, times from the capture's timestamps) runs unchanged. A file
+    is read faster than a camera sends, so these tests use ``every_frame``;
+    tests/measure/test_live.py reads a real paced stream for the default.
     """
     real, opened = cv2.VideoCapture, []
 
@@ -371,7 +373,7 @@ def _mjpg(path: Path, n: int, fps: float = 10.0) -> Path:
     return path
 
 
-def test_live_camera_is_read_synchronously_tracked_and_ctrl_c_keeps_rows(tmp_path, monkeypatch):
+def test_live_camera_every_frame_is_read_synchronously_tracked_and_ctrl_c_keeps_rows(tmp_path, monkeypatch):
     opened = _camera_on_a_file(monkeypatch, _mjpg(tmp_path / "device.avi", 12))
     source = open_source("camera:3")
     assert (source.kind, source.n_frames, source.fps) == ("camera", None, 10.0)
@@ -386,11 +388,11 @@ def test_live_camera_is_read_synchronously_tracked_and_ctrl_c_keeps_rows(tmp_pat
 
     path = tmp_path / "rows.jsonl"
     writer = open_writer(path)
-    summary = measure_source(source, CAM, Watching(interrupt_at=8), writer)
+    summary = measure_source(source, CAM, Watching(interrupt_at=8), writer, MeasureOptions(every_frame=True))
     writer.close()
     assert opened == [3, 3]  # probed by open_source, then opened for reading
     assert summary.interrupted and summary.n_frames == 8
-    assert not any("camrange-readahead" in names for names in threads)  # a queued frame would be stale
+    assert not any({"camrange-readahead", "camrange-latest-frame"} & names for names in threads)
     rows = [json.loads(line) for line in path.read_text().splitlines()]
     assert [r["frame"] for r in rows] == list(range(8))
     assert [r["time_s"] for r in rows] == pytest.approx([i / 10.0 for i in range(8)])
@@ -404,10 +406,16 @@ def test_cli_measure_camera_writes_videos_and_summary(tmp_path, monkeypatch, cli
     camera_file = tmp_path / "cam.json"
     save_camera(CAM, camera_file)
     out = tmp_path / "out"
-    code, _, err = cli("measure", "camera:0", "--camera", camera_file, "--detector", "synth:", "--out", out)
-    assert code == 0, err
+    code, stdout, err = cli(
+        "measure", "camera:0", "--camera", camera_file, "--detector", "synth:", "--every-frame", "--out", out
+    )
+    # the file ends: for a camera, that is the camera stopping (only Ctrl-C ends a live run on purpose)
+    assert code == 1 and err.strip() == (
+        "camrange: skipped camera:0#6: the camera stopped sending frames after 6 (disconnected?)"
+    )
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["n_frames"] == 6 and summary["n_failed"] == 0
+    assert summary["n_frames"] == 6 and summary["n_failed"] == 1 and summary["n_dropped"] == 0
+    assert "dropped" not in stdout  # --every-frame drops nothing
     for name in ("annotated.mp4", "birdseye.mp4"):
         capture = cv2.VideoCapture(str(out / name))
         assert capture.isOpened() and int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 6, name

@@ -37,7 +37,13 @@ def _choice(flag: str, value: str, choices: tuple[str, ...]) -> Any:
 
 
 def measure(
-    input: Annotated[str, typer.Argument(help="An image, a folder of images, a video file, or camera:N.")],
+    input: Annotated[
+        str,
+        typer.Argument(
+            help="An image, a folder of images, a video file, camera:N, or a stream URL "
+            "(rtsp://, http://, ...)."
+        ),
+    ],
     camera: Annotated[Path, typer.Option("--camera", help="Camera file (JSON, or OpenCV YAML).")],
     detector: Annotated[
         str | None,
@@ -65,6 +71,14 @@ def measure(
         bool | None,
         typer.Option("--track/--no-track", help="Track across frames (default: video and cameras)."),
     ] = None,
+    every_frame: Annotated[
+        bool,
+        typer.Option(
+            "--every-frame",
+            help="Cameras and streams: measure every frame in order (they lag when the pipeline is "
+            "slower than the camera) instead of the newest.",
+        ),
+    ] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Folder for results, pictures, summary.")] = None,
     json_output: Annotated[
         bool, typer.Option("--json", help="JSON on stdout (JSON Lines for batches).")
@@ -91,6 +105,7 @@ def measure(
         max_error_pct=max_error_pct,
         classes=tuple(c.strip() for c in classes.split(",") if c.strip()) if classes else (),
         track=track,
+        every_frame=every_frame,
     )
     if out is not None and out.exists() and not out.is_dir():
         raise CamrangeError(f"--out {out}: exists and is not a folder")
@@ -135,9 +150,14 @@ def measure(
         if single:
             _print_table(fanout.rows)
         where = f"; results in {out}" if out else ""
+        newest = (
+            f" (the newest each time: {summary.n_dropped} older frame(s) dropped)"
+            if source.kind == "camera" and not every_frame
+            else ""
+        )
         typer.echo(
-            f"{summary.n_frames} frame(s), {summary.n_objects} object(s), {len(summary.failures)} failed, "
-            f"{summary.fps:.1f} fps{where}"
+            f"{summary.n_frames} frame(s){newest}, {summary.n_objects} object(s), "
+            f"{len(summary.failures)} failed, {summary.fps:.1f} fps{where}"
         )
     if summary.interrupted:
         typer.echo("camrange: interrupted; every frame before the last is written", err=True)

@@ -1,5 +1,6 @@
 """The measure pipeline: frame sources, the per-frame core, incremental writers."""
 
+from camrange.measure.latest import LatestFrame
 from camrange.measure.run import (
     FrameResult,
     MeasureOptions,
@@ -8,7 +9,7 @@ from camrange.measure.run import (
     measure_frame,
     measure_source,
 )
-from camrange.measure.sources import Frame, FrameSource, open_source, read_image
+from camrange.measure.sources import Frame, FrameSource, open_source, read_image, redact_url
 from camrange.measure.writers import OBJECT_KEYS, FanoutWriter, RowWriter, open_writer
 
 __all__ = [
@@ -17,6 +18,7 @@ __all__ = [
     "Frame",
     "FrameResult",
     "FrameSource",
+    "LatestFrame",
     "MeasureOptions",
     "MeasureSummary",
     "RowWriter",
@@ -26,4 +28,5 @@ __all__ = [
     "open_source",
     "open_writer",
     "read_image",
+    "redact_url",
 ]

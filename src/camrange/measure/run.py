@@ -26,6 +26,7 @@ from camrange.detect import Detections, Detector, GuardedDetector
 from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, estimate_distances
 from camrange.distance.effective_range import camera_effective_range_m
 from camrange.errors import CamrangeError
+from camrange.measure.latest import LatestFrame
 from camrange.measure.readahead import ReadAhead
 from camrange.measure.sources import Frame, FrameSource
 from camrange.measure.writers import FanoutWriter, RowWriter
@@ -52,6 +53,7 @@ class MeasureOptions:
     classes: tuple[str, ...] = ()
     track: bool | None = None  # None: track videos and cameras, not image folders
     keep_frames: int = 30
+    every_frame: bool = False  # cameras: measure every frame in order, not the newest (stale when slower)
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,7 @@ class MeasureSummary:
     interrupted: bool = False
     warnings: list[str] = field(default_factory=list)
     input_size_wh: tuple[int, int] | None = None  # the detector's network input, when it has one
+    n_dropped: int = 0  # cameras: frames replaced by a newer one before they could be measured
 
     @property
     def fps(self) -> float:
@@ -95,6 +98,7 @@ class MeasureSummary:
             "interrupted": self.interrupted,
             "warnings": self.warnings,
             "input_size_wh": list(self.input_size_wh) if self.input_size_wh is not None else None,
+            "n_dropped": self.n_dropped,
         }
 
 
@@ -339,11 +343,14 @@ def measure_source(
     # in_range limits), looked up once rather than for every frame
     views: dict[tuple[int, int], tuple[float, tuple[float, float]]] = {}
     # video files and folders are decoded ahead on the core that idles between
-    # inferences; a live camera is not: a queued frame would be a stale one
-    reader: ReadAhead[Frame] | None = None
+    # inferences; a live camera is read continuously instead, and its newest frame
+    # measured: a frame that waited in a queue would be a stale one
+    reader: ReadAhead[Frame] | LatestFrame[Frame] | None = None
     frames: Iterator[Frame] = source.frames()
     detect: Detector = detector
-    if source.kind in ("video", "folder"):
+    if source.kind == "camera" and not options.every_frame:
+        frames = reader = LatestFrame(frames)
+    elif source.kind in ("video", "folder"):
         ahead = ReadAhead(frames, depth=READ_AHEAD)
         frames = reader = ahead
         if isinstance(detector, GuardedDetector):  # checked once, not per frame
@@ -447,6 +454,8 @@ def measure_source(
     finally:
         if reader is not None:
             reader.close()
+            if isinstance(reader, LatestFrame):
+                summary.n_dropped = reader.n_dropped
         for video in videos.values():
             video.close()
         summary.elapsed_s = time.perf_counter() - start

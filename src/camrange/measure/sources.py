@@ -15,6 +15,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import urlsplit, urlunsplit
 
 import cv2
 import numpy as np
@@ -30,6 +31,7 @@ __all__ = [
     "images_in",
     "open_source",
     "read_image",
+    "redact_url",
 ]
 
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm"})
@@ -88,7 +90,7 @@ def _decode(path: Path) -> tuple[np.ndarray | None, str]:
 class FrameSource(ABC):
     """An opened input: its kind, a human-readable name, and its frames."""
 
-    kind: str  # "image" | "folder" | "video" | "camera"
+    kind: str  # "image" | "folder" | "video" | "camera" (a device or a live network stream)
     name: str
     n_frames: int | None
     fps: float
@@ -124,10 +126,15 @@ class FrameClock:
         Nominal frame rate (frames/s), > 0.
     live : bool
         A camera: fall back on the wall clock rather than on ``1 / fps``.
+    timestamps : bool
+        Use the capture's timestamps. ``False`` for live network streams,
+        whose timestamps FFmpeg may make up from a nominal rate (an MJPEG
+        stream over HTTP advances 40 ms per frame whatever its real rate):
+        every frame then gets the wall clock at its arrival.
     """
 
-    def __init__(self, fps: float, live: bool = False) -> None:
-        self.fps, self.live = float(fps), live
+    def __init__(self, fps: float, live: bool = False, timestamps: bool = True) -> None:
+        self.fps, self.live, self.timestamps = float(fps), live, timestamps
         self.origin_ms: float | None = None
         self.last_s: float | None = None
         self.started = 0.0  # the wall clock at the first frame
@@ -147,7 +154,7 @@ class FrameClock:
             Seconds since the first frame; 0 for the first, and always more
             than the previous frame's.
         """
-        usable = math.isfinite(position_ms) and position_ms >= 0
+        usable = self.timestamps and math.isfinite(position_ms) and position_ms >= 0
         if self.origin_ms is None:
             self.origin_ms = position_ms if usable else 0.0
             self.last_s, self.started = 0.0, time.monotonic()
@@ -188,28 +195,67 @@ class FrameClock:
         return self.last_s + 2.5 / self.fps < n_claimed / self.fps
 
 
+#: Network streams: how long opening, and then each read, may wait (FFmpeg's own
+#: defaults can block a dead RTSP address for minutes).
+STREAM_OPEN_TIMEOUT_MS = 10_000
+STREAM_READ_TIMEOUT_MS = 10_000
+#: Schemes of the live network streams ``camrange measure`` reads (through FFmpeg).
+STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp", "srt")
+
+
+def redact_url(url: str) -> str:
+    """*url* with its password, if any, replaced by ``***`` (for names printed and saved).
+
+    Examples
+    --------
+    >>> redact_url("rtsp://admin:secret@192.168.1.20:554/stream1")
+    'rtsp://admin:***@192.168.1.20:554/stream1'
+    """
+    parts = urlsplit(url)
+    if parts.password is None:
+        return url
+    host = parts.netloc.rpartition("@")[2]
+    return urlunsplit(parts._replace(netloc=f"{parts.username or ''}:***@{host}"))
+
+
+def _capture(target: str | int, network: bool) -> cv2.VideoCapture:
+    if not network:
+        return cv2.VideoCapture(target)
+    timeouts = [cv2.CAP_PROP_OPEN_TIMEOUT_MSEC, STREAM_OPEN_TIMEOUT_MS]
+    timeouts += [cv2.CAP_PROP_READ_TIMEOUT_MSEC, STREAM_READ_TIMEOUT_MS]
+    return cv2.VideoCapture(str(target), cv2.CAP_FFMPEG, timeouts)
+
+
 @dataclass(frozen=True)
 class _Video(FrameSource):
     target: str | int = ""
+    network: bool = False  # a URL, opened through FFmpeg with timeouts
 
     def frames(self) -> Iterator[Frame]:
-        cap = cv2.VideoCapture(self.target)
+        cap = _capture(self.target, self.network)
         if not cap.isOpened():
             raise CamrangeError(f"cannot open {self.name}")
         fps = self.fps if self.fps > 0 else 30.0
-        clock = FrameClock(fps, live=self.kind == "camera")
+        live = self.kind == "camera"
+        clock = FrameClock(fps, live=live, timestamps=not (live and self.network))
         try:
             index = 0
             while True:
                 ok, image = cap.read()
                 if not ok or image is None:
                     if index == 0:  # nothing at all: an empty file, or a camera that sends nothing
-                        why = (
-                            "the camera sent no frame"
-                            if self.kind == "camera"
-                            else "no frame could be decoded"
-                        )
+                        why = "the camera sent no frame" if live else "no frame could be decoded"
                         yield Frame(0, 0.0, f"{self.name}#0", None, why + " (empty or unreadable?)")
+                    elif live:  # only Ctrl-C ends a live run on purpose
+                        quiet_s = STREAM_READ_TIMEOUT_MS // 1000
+                        waited = f", or nothing for {quiet_s} s" if self.network else ""
+                        yield Frame(
+                            index,
+                            clock(math.nan),
+                            f"{self.name}#{index}",
+                            None,
+                            f"the camera stopped sending frames after {index} (disconnected{waited}?)",
+                        )
                     elif self.n_frames is not None and clock.ended_early(index, self.n_frames):
                         yield Frame(
                             index,
@@ -251,21 +297,45 @@ def images_in(folder: Path) -> tuple[Path, ...]:
     return paths
 
 
+def _open_stream(url: str) -> FrameSource:
+    """A network URL: a live stream (kind ``"camera"``), or a video file when it has a length."""
+    name = redact_url(url)
+    cap = _capture(url, network=True)
+    opened = cap.isOpened()
+    n = cap.get(cv2.CAP_PROP_FRAME_COUNT) if opened else 0.0
+    fps = float(cap.get(cv2.CAP_PROP_FPS)) if opened else 0.0
+    cap.release()
+    if not opened:
+        raise CamrangeError(
+            f"cannot open stream {name} (unreachable, refused, not a video, or nothing within "
+            f"{STREAM_OPEN_TIMEOUT_MS // 1000} s?)"
+        )
+    if 0 < n < 2**53:  # a file served over the network: every frame, in order
+        return _Video("video", name, int(n), fps or 30.0, url, network=True)
+    return _Video("camera", name, None, fps or 30.0, url, network=True)
+
+
 def open_source(spec: str | Path) -> FrameSource:
-    """Open an image, a folder of images, a video file or ``camera:N``.
+    """Open an image, a folder of images, a video file, ``camera:N`` or a stream URL.
 
     Parameters
     ----------
     spec : str or Path
-        The ``INPUT`` of ``camrange measure``.
+        The ``INPUT`` of ``camrange measure``. A URL of one of
+        :data:`STREAM_SCHEMES` (``rtsp://``, ``http://``, ...) is opened through
+        FFmpeg with timeouts: a live stream (no frame count) is a camera, a file
+        served over the network a video. A password in it is shown as ``***``.
 
     Raises
     ------
     CamrangeError
         The input does not exist, has an unknown type, is an empty folder, or
-        a video/camera that cannot be opened.
+        a video/camera/stream that cannot be opened.
     """
     text = str(spec)
+    scheme = text.partition("://")[0].lower() if "://" in text else ""
+    if scheme in STREAM_SCHEMES:
+        return _open_stream(text)
     match = re.fullmatch(r"camera:(\d+)", text)
     if match:
         cap = cv2.VideoCapture(int(match.group(1)))

@@ -1,0 +1,127 @@
+"""The newest frame of a live source: read it continuously on a thread, drop the stale ones.
+
+A camera delivers frames at its own pace whether the pipeline is ready or not.
+Read one frame per measurement, a pipeline slower than the camera is handed
+frames that waited in a queue: the driver's (V4L2 keeps four buffers), the
+socket's and FFmpeg's for a network stream. Each is then older by the queue's
+length times the processing time, and older still for slower detectors; for a
+navigation aid that is a distance to where an obstacle was.
+:class:`LatestFrame` reads the source on its own thread as fast as the source
+delivers, keeps only the newest frame, and hands that one to the consumer: a
+measured frame is at most one camera interval (plus the read) old, and the
+frames in between are counted as dropped. ``benchmarks/live_latency.py``
+measures both ways on a local 30 fps stream.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from typing import Generic, TypeVar
+
+__all__ = ["LatestFrame"]
+
+T = TypeVar("T")
+
+_NOTHING = object()
+_END = object()
+
+
+class _Failure:
+    def __init__(self, exc: BaseException) -> None:
+        self.exc = exc
+
+
+class LatestFrame(Generic[T]):
+    """An iterator over the newest item of *items*, which a worker thread reads continuously.
+
+    Parameters
+    ----------
+    items : iterator
+        A live source (a camera's frames); consumed only by the worker thread.
+
+    Attributes
+    ----------
+    n_read : int
+        Items the worker has read so far.
+    n_dropped : int
+        Items replaced by a newer one before the consumer took them.
+
+    Notes
+    -----
+    ``next()`` returns the newest item not yet returned, waiting for one when
+    there is none; it never returns an item twice. When *items* ends, the item
+    waiting (if any) is returned first, then ``StopIteration``; an exception
+    raised by *items* is raised by ``next()`` after that item, once.
+    :meth:`close` (also on leaving a ``with`` block) stops the worker after
+    its read in flight and closes *items*, so a generator's ``finally``
+    (releasing the capture) runs. A worker blocked longer than the timeout in
+    a read (a stalled network stream) is left to finish on its own as a
+    daemon thread, and *items* is then not closed.
+
+    Examples
+    --------
+    >>> with LatestFrame(iter(range(3))) as frames:
+    ...     got = list(frames)
+    >>> got[-1], sorted(set(got)) == got  # the newest last, none twice
+    (2, True)
+    """
+
+    def __init__(self, items: Iterator[T]) -> None:
+        self._items = items
+        self._cond = threading.Condition()
+        self._newest: object = _NOTHING
+        self._end: object = _NOTHING  # _END or a _Failure once the source has ended
+        self._closed = False
+        self.n_read = 0
+        self.n_dropped = 0
+        self._worker = threading.Thread(target=self._run, name="camrange-latest-frame", daemon=True)
+        self._worker.start()
+
+    def _run(self) -> None:
+        while not self._closed:
+            end: object = _NOTHING
+            try:
+                item = next(self._items)
+            except StopIteration:
+                end = _END
+            except BaseException as exc:  # handed to the consumer, raised there
+                end = _Failure(exc)
+            with self._cond:
+                if end is not _NOTHING:
+                    self._end = end
+                    self._cond.notify_all()
+                    return
+                if self._newest is not _NOTHING:
+                    self.n_dropped += 1
+                self._newest = item
+                self.n_read += 1
+                self._cond.notify_all()
+
+    def __iter__(self) -> LatestFrame[T]:
+        return self
+
+    def __next__(self) -> T:
+        with self._cond:
+            self._cond.wait_for(lambda: self._newest is not _NOTHING or self._end is not _NOTHING)
+            if self._newest is not _NOTHING:
+                item, self._newest = self._newest, _NOTHING
+                return item  # type: ignore[return-value]
+            end, self._end = self._end, _END  # a failure is raised once, then the end
+        if isinstance(end, _Failure):
+            raise end.exc
+        raise StopIteration
+
+    def close(self, timeout_s: float = 10.0) -> None:
+        """Stop the worker (after its read in flight) and close *items*."""
+        self._closed = True
+        self._worker.join(timeout_s)
+        close = getattr(self._items, "close", None)
+        if close is not None and not self._worker.is_alive():
+            close()
+
+    def __enter__(self) -> LatestFrame[T]:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,113 @@
+"""A live MJPEG stream over HTTP on localhost, paced like a camera (tests and benchmarks).
+
+CI has no camera, but OpenCV's real FFmpeg capture can read a real network
+stream. This server sends ``multipart/x-mixed-replace`` JPEG frames, the format
+of IP cameras' MJPEG URLs, at a fixed rate whether or not the reader keeps up:
+like a camera, it sends the frame of *now* and skips the ones it could not send
+while a slow reader held the socket full. Each frame carries its own number in
+its top-left corner (:func:`frame_number` reads it back), and :attr:`sent_s`
+records when each number was sent, so a reader's frames can be aged.
+"""
+
+from __future__ import annotations
+
+import http.server
+import math
+import socketserver
+import threading
+import time
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+#: The number's corner: two blocks (high and low nibble of ``n % 256``) of this side, px.
+BLOCK_PX = 32
+
+
+def stamp(image: np.ndarray, n: int) -> np.ndarray:
+    """A copy of *image* with ``n % 256`` written as two grey blocks in its top-left corner."""
+    out = image.copy()
+    out[:BLOCK_PX, :BLOCK_PX] = 8 + 16 * ((n % 256) // 16)
+    out[:BLOCK_PX, BLOCK_PX : 2 * BLOCK_PX] = 8 + 16 * (n % 16)
+    return out
+
+
+def frame_number(image: np.ndarray) -> int:
+    """The number :func:`stamp` wrote (``n % 256``), read through JPEG's losses."""
+    m = BLOCK_PX // 4  # the blocks' centres: away from JPEG's ringing at their edges
+    high = float(image[m : BLOCK_PX - m, m : BLOCK_PX - m].mean())
+    low = float(image[m : BLOCK_PX - m, BLOCK_PX + m : 2 * BLOCK_PX - m].mean())
+    return 16 * round((high - 8) / 16) + round((low - 8) / 16)
+
+
+class MjpegServer:
+    """Serve a paced MJPEG stream at ``http://127.0.0.1:<port>/stream.mjpg`` (a context manager).
+
+    Parameters
+    ----------
+    fps : float
+        Frames per second, kept whatever the reader does.
+    n_frames : int
+        The stream ends (the connection closes) after the frame numbered this.
+    images : sequence of numpy.ndarray, optional
+        BGR frames, cycled; by default one mid-grey 320x240 frame.
+
+    Attributes
+    ----------
+    url : str
+    sent_s : dict of int to float
+        ``time.monotonic()`` when each frame number was sent (numbers skipped
+        while the socket was full are absent).
+    """
+
+    def __init__(self, fps: float = 30.0, n_frames: int = 10_000, images: Sequence[np.ndarray] = ()) -> None:
+        self.fps, self.n_frames = float(fps), int(n_frames)
+        self.images = list(images) or [np.full((240, 320, 3), 128, np.uint8)]
+        self.sent_s: dict[int, float] = {}
+        server = self
+
+        class Handler(http.server.BaseHTTPRequestHandler):
+            def do_GET(self) -> None:
+                self.send_response(200)
+                self.send_header("Content-Type", "multipart/x-mixed-replace; boundary=frame")
+                self.end_headers()
+                try:
+                    server._stream(self.wfile)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass
+
+            def log_message(self, *args: object) -> None:
+                pass
+
+        self._http = socketserver.ThreadingTCPServer(("127.0.0.1", 0), Handler)
+        self._http.daemon_threads = True
+        self.url = f"http://127.0.0.1:{self._http.server_address[1]}/stream.mjpg"
+        self._thread = threading.Thread(target=self._http.serve_forever, daemon=True)
+        self._stop = threading.Event()
+
+    def _stream(self, wfile: object) -> None:
+        t0 = time.monotonic()
+        last = -1
+        while not self._stop.is_set():
+            n = max(last + 1, math.floor((time.monotonic() - t0) * self.fps))  # the frame of now
+            if n > self.n_frames:
+                return
+            wait = t0 + n / self.fps - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            image = stamp(self.images[n % len(self.images)], n)
+            jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 90])[1].tobytes()
+            head = b"--frame\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % len(jpeg)
+            self.sent_s[n] = time.monotonic()
+            wfile.write(head + jpeg + b"\r\n")  # type: ignore[attr-defined]
+            last = n
+
+    def __enter__(self) -> MjpegServer:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._http.shutdown()
+        self._http.server_close()

@@ -1,0 +1,246 @@
+"""Live sources: the newest-frame reader, and network streams read by OpenCV's real FFmpeg capture.
+
+CI has no camera device; tests/measure/mjpeg_server.py serves a real MJPEG
+stream over HTTP on localhost, paced like a camera (it skips the frames a slow
+reader left no room for), and numbers each frame in its pixels, so that the
+frames a reader gets can be aged against the stream's own progress.
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from camrange.camera import save_camera
+from camrange.errors import CamrangeError
+from camrange.measure.latest import LatestFrame
+from camrange.measure.run import measure_source
+from camrange.measure.sources import open_source, redact_url
+from camrange.measure.writers import open_writer
+from tests.measure.mjpeg_server import MjpegServer, frame_number, stamp
+from tests.measure.test_measure import CAM, FixedBoxes
+
+# ---- LatestFrame on a source the test feeds by hand -------------------------------------
+
+
+class Fed:
+    """A source that yields what the test puts, ends on ``None`` and raises an exception put."""
+
+    def __init__(self) -> None:
+        self.q: queue.Queue[object] = queue.Queue()
+        self.closed = False
+
+    def __iter__(self):
+        try:
+            while True:
+                item = self.q.get(timeout=10)
+                if item is None:
+                    return
+                if isinstance(item, BaseException):
+                    raise item
+                yield item
+        finally:
+            self.closed = True
+
+
+def _wait_read(frames: LatestFrame, n: int) -> None:
+    deadline = time.monotonic() + 10
+    while frames.n_read < n:
+        assert time.monotonic() < deadline, "the worker did not read"
+        time.sleep(0.001)
+
+
+def test_latest_frame_hands_out_the_newest_and_counts_the_dropped():
+    fed = Fed()
+    it = iter(fed)
+    frames = LatestFrame(it)
+    for k in range(3):
+        fed.q.put(k)
+    _wait_read(frames, 3)
+    assert next(frames) == 2 and frames.n_dropped == 2  # 0 and 1 were replaced before use
+    fed.q.put(3)
+    assert next(frames) == 3  # waits for a new one: never the same item twice
+    fed.q.put(4)
+    fed.q.put(None)  # the source ends: the item waiting comes first, then the end
+    _wait_read(frames, 5)
+    assert next(frames) == 4
+    with pytest.raises(StopIteration):
+        next(frames)
+    with pytest.raises(StopIteration):
+        next(frames)
+    frames.close()
+    assert fed.closed and frames.n_read == 5 and frames.n_dropped == 2
+
+
+def test_latest_frame_raises_the_source_error_once_after_the_waiting_item():
+    fed = Fed()
+    frames = LatestFrame(iter(fed))
+    fed.q.put("a")
+    fed.q.put(OSError("device gone"))
+    _wait_read(frames, 1)
+    time.sleep(0.05)
+    assert next(frames) == "a"
+    with pytest.raises(OSError, match="device gone"):
+        next(frames)
+    with pytest.raises(StopIteration):
+        next(frames)
+
+
+def test_latest_frame_close_stops_the_worker_and_closes_the_source():
+    fed = Fed()
+    it = iter(fed)
+    with LatestFrame(it) as frames:
+        fed.q.put(1)
+        assert next(frames) == 1
+        fed.q.put(2)  # the worker's read in flight ends with it, then the worker stops
+    assert fed.closed and not any(t.name == "camrange-latest-frame" for t in threading.enumerate())
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(0, 4), min_size=1, max_size=12))
+def test_latest_frame_property_increasing_and_every_item_taken_or_dropped(puts_between_takes):
+    """Whatever the schedule: items come out increasing, and taken + dropped + waiting = read."""
+    fed = Fed()
+    frames = LatestFrame(iter(fed))
+    taken: list[int] = []
+    n = 0
+    for k in puts_between_takes:
+        for _ in range(k):
+            fed.q.put(n)
+            n += 1
+        _wait_read(frames, n)
+        if k:  # something new is there: next() must not block
+            taken.append(next(frames))
+            assert taken[-1] == n - 1  # the newest
+    fed.q.put(None)
+    taken += list(frames)
+    assert taken == sorted(set(taken))
+    assert len(taken) + frames.n_dropped == frames.n_read == n
+    frames.close()
+
+
+# ---- real network streams through OpenCV's FFmpeg capture -------------------------------
+
+
+def _ages(server: MjpegServer, numbers: list[int]) -> list[int]:
+    """For each frame number read (mod 256), how many frames the stream had sent since."""
+    newest = max(server.sent_s)
+    return [(newest - k) % 256 for k in numbers]
+
+
+def test_stream_url_is_a_live_camera_with_wall_clock_times():
+    with MjpegServer(fps=30) as server:
+        source = open_source(server.url)
+        assert (source.kind, source.n_frames, source.name) == ("camera", None, server.url)
+        frames = source.frames()
+        first = [next(frames) for _ in range(4)]
+        frames.close()
+    assert [f.index for f in first] == [0, 1, 2, 3]
+    assert [frame_number(f.image) for f in first] == [0, 1, 2, 3]
+    times = [f.time_s for f in first]
+    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
+    # arrival times at 30 fps (FFmpeg's own for this format would be a made-up 25 fps)
+    assert np.diff(times).mean() == pytest.approx(1 / 30, abs=0.02)
+
+
+def test_newest_frame_stays_fresh_where_reading_every_frame_lags_behind():
+    """A reader 3x slower than the camera: the newest frame keeps up, in-order reading falls behind."""
+    lags = {}
+    for every_frame in (False, True):
+        with MjpegServer(fps=30) as server:
+            frames = open_source(server.url).frames()
+            reader = frames if every_frame else LatestFrame(frames)
+            numbers = []
+            for frame in reader:
+                numbers.append(frame_number(frame.image))
+                lags.setdefault(every_frame, []).append(_ages(server, numbers[-1:])[0])
+                time.sleep(0.1)  # the pipeline's work: 3 camera intervals
+                if len(numbers) == 10:
+                    break
+            reader.close()
+    # the newest frame: at most a frame or two behind the stream (decode + wake-up)
+    assert np.median(lags[False][1:]) <= 2, lags
+    # every frame in order: two more frames behind with each frame read
+    assert lags[True][-1] >= 12, lags
+
+
+def test_measure_a_stream_newest_frames_rows_and_summary(tmp_path):
+    class Slow(FixedBoxes):
+        def __call__(self, image, source_path=None):
+            time.sleep(0.08)
+            return super().__call__(image, source_path)
+
+    path = tmp_path / "rows.jsonl"
+    writer = open_writer(path)
+    with MjpegServer(fps=30, n_frames=45) as server:  # 1.5 s, then the stream ends
+        summary = measure_source(open_source(server.url), CAM.scaled(320, 240), Slow(), writer)
+    writer.close()
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    frames = [r["frame"] for r in rows]
+    assert frames == sorted(set(frames)) and frames[0] == 0
+    assert summary.n_dropped > 0 and len(frames) + summary.n_dropped >= 40
+    assert max(np.diff(frames)) >= 2  # the gaps are the frames dropped
+    # tracking is on for cameras; the end of the stream is reported
+    assert rows[-1]["track_id"] == 1
+    assert len(summary.failures) == 1 and "stopped sending frames" in summary.failures[0][1]
+    assert summary.as_dict()["n_dropped"] == summary.n_dropped
+
+
+def test_cli_measure_stream_url_hides_its_password(tmp_path, cli):
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM.scaled(320, 240), camera_file)
+    out = tmp_path / "out"
+    with MjpegServer(fps=30, n_frames=20) as server:
+        url = server.url.replace("http://", "http://viewer:s3cret@")
+        code, stdout, err = cli("measure", url, "--camera", camera_file, "--detector", "synth:", "--out", out)
+    assert code == 1, err  # the stream ended by itself: reported, one line
+    shown = url.replace("s3cret", "***")
+    assert err.strip().startswith(f"camrange: skipped {shown}#") and "stopped sending frames" in err
+    assert "s3cret" not in err + stdout + (out / "results.jsonl").read_text()
+    assert "older frame(s) dropped" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["n_frames"] >= 1 and "n_dropped" in summary
+
+
+def test_unreachable_stream_is_one_line_and_exit_2(tmp_path, cli):
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    url = f"rtsp://admin:hunter2@127.0.0.1:{port}/stream1"
+    with pytest.raises(CamrangeError, match=r"cannot open stream rtsp://admin:\*\*\*@127\.0\.0\.1"):
+        open_source(url)
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    code, _, err = cli("measure", url, "--camera", camera_file, "--detector", "synth:")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "hunter2" not in err
+
+
+@pytest.mark.parametrize(
+    ("url", "shown"),
+    [
+        ("rtsp://cam.local/live", "rtsp://cam.local/live"),
+        ("rtsp://user:pw@cam.local:8554/live?x=1", "rtsp://user:***@cam.local:8554/live?x=1"),
+        ("http://:pw@10.0.0.2/video.mjpg", "http://:***@10.0.0.2/video.mjpg"),
+        ("http://user@10.0.0.2/", "http://user@10.0.0.2/"),  # no password: nothing to hide
+    ],
+)
+def test_redact_url(url, shown):
+    assert redact_url(url) == shown
+
+
+def test_frame_numbers_survive_jpeg():
+    import cv2
+
+    rng = np.random.default_rng(1)
+    base = rng.integers(0, 255, (240, 320, 3), dtype=np.uint8)
+    for n in (0, 1, 15, 16, 200, 255, 256 + 7):
+        jpeg = cv2.imencode(".jpg", stamp(base, n), [cv2.IMWRITE_JPEG_QUALITY, 90])[1]
+        assert frame_number(cv2.imdecode(jpeg, cv2.IMREAD_COLOR)) == n % 256
