@@ -57,8 +57,9 @@ class MjpegServer:
     ----------
     url : str
     sent_s : dict of int to float
-        ``time.monotonic()`` when each frame number was sent (numbers skipped
-        while the socket was full are absent).
+        ``time.monotonic()`` when each frame number was sent on the latest
+        connection (numbers skipped while the socket was full are absent). A
+        reader that probes first (``open_source``) connects twice.
     """
 
     def __init__(self, fps: float = 30.0, n_frames: int = 10_000, images: Sequence[np.ndarray] = ()) -> None:
@@ -87,6 +88,8 @@ class MjpegServer:
         self._stop = threading.Event()
 
     def _stream(self, wfile: object) -> None:
+        sent: dict[int, float] = {}
+        self.sent_s = sent  # this connection's, from now on
         t0 = time.monotonic()
         last = -1
         while not self._stop.is_set():
@@ -99,7 +102,7 @@ class MjpegServer:
             image = stamp(self.images[n % len(self.images)], n)
             jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 90])[1].tobytes()
             head = b"--frame\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % len(jpeg)
-            self.sent_s[n] = time.monotonic()
+            sent[n] = time.monotonic()
             wfile.write(head + jpeg + b"\r\n")  # type: ignore[attr-defined]
             last = n
 

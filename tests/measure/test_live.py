@@ -104,25 +104,46 @@ def test_latest_frame_close_stops_the_worker_and_closes_the_source():
     assert fed.closed and not any(t.name == "camrange-latest-frame" for t in threading.enumerate())
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.lists(st.integers(0, 4), min_size=1, max_size=12))
-def test_latest_frame_property_increasing_and_every_item_taken_or_dropped(puts_between_takes):
-    """Whatever the schedule: items come out increasing, and taken + dropped + waiting = read."""
+def test_latest_frame_never_drops_kept_items_nor_lets_them_displace_the_newest():
     fed = Fed()
-    frames = LatestFrame(iter(fed))
-    taken: list[int] = []
+    frames = LatestFrame(iter(fed), keep=lambda x: isinstance(x, str))  # str: a failed frame
+    for item in (0, "cannot read #1", 2, 3):
+        fed.q.put(item)
+    _wait_read(frames, 4)
+    fed.q.put(None)
+    assert list(frames) == ["cannot read #1", 3] and frames.n_dropped == 2  # 0 and 2
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.lists(st.booleans(), max_size=4), min_size=1, max_size=10))
+def test_latest_frame_property_order_kept_items_and_accounting(steps):
+    """Any schedule of reads (each kept or not) and takes: items come out in order, every
+    kept one and the newest droppable one among those waiting come out, and
+    taken + dropped = read."""
+    fed = Fed()
+    frames = LatestFrame(iter(fed), keep=lambda x: x[1])
+    taken: list[tuple[int, bool]] = []
     n = 0
-    for k in puts_between_takes:
-        for _ in range(k):
-            fed.q.put(n)
+    waiting: list[tuple[int, bool]] = []  # a model of what waits
+    for kept_flags in steps:
+        for kept in kept_flags:
+            item = (n, kept)
+            if not kept:
+                waiting = [w for w in waiting if w[1]]
+            waiting.append(item)
+            fed.q.put(item)
             n += 1
         _wait_read(frames, n)
-        if k:  # something new is there: next() must not block
+        if waiting:  # something is there: next() must not block, and gives the model's first
             taken.append(next(frames))
-            assert taken[-1] == n - 1  # the newest
+            assert taken[-1] == waiting.pop(0)
     fed.q.put(None)
-    taken += list(frames)
-    assert taken == sorted(set(taken))
+    rest = list(frames)
+    assert rest == waiting
+    taken += rest
+    assert [t[0] for t in taken] == sorted({t[0] for t in taken})
+    all_items = [(i, k) for i, k in enumerate(f for s in steps for f in s)]
+    assert {it for it in all_items if it[1]} <= set(taken)  # kept: never dropped
     assert len(taken) + frames.n_dropped == frames.n_read == n
     frames.close()
 
@@ -137,18 +158,20 @@ def _ages(server: MjpegServer, numbers: list[int]) -> list[int]:
 
 
 def test_stream_url_is_a_live_camera_with_wall_clock_times():
-    with MjpegServer(fps=30) as server:
+    with MjpegServer(fps=10) as server:
         source = open_source(server.url)
         assert (source.kind, source.n_frames, source.name) == ("camera", None, server.url)
         frames = source.frames()
-        first = [next(frames) for _ in range(4)]
+        first = [next(frames) for _ in range(6)]
         frames.close()
-    assert [f.index for f in first] == [0, 1, 2, 3]
-    assert [frame_number(f.image) for f in first] == [0, 1, 2, 3]
+    assert [f.index for f in first] == list(range(6))  # the reader's count
+    numbers = [frame_number(f.image) for f in first]  # the stream's (it skips when it runs late)
+    assert numbers == sorted(set(numbers))
     times = [f.time_s for f in first]
     assert times[0] == 0.0 and np.all(np.diff(times) > 0)
-    # arrival times at 30 fps (FFmpeg's own for this format would be a made-up 25 fps)
-    assert np.diff(times).mean() == pytest.approx(1 / 30, abs=0.02)
+    # arrival times of a 10 fps stream, after the frames FFmpeg buffered while probing it:
+    # its own timestamps for this format would be a made-up 25 fps (0.04 s apart)
+    assert (times[5] - times[2]) / 3 >= 0.07
 
 
 def test_newest_frame_stays_fresh_where_reading_every_frame_lags_behind():
@@ -182,14 +205,18 @@ def test_measure_a_stream_newest_frames_rows_and_summary(tmp_path):
     writer = open_writer(path)
     with MjpegServer(fps=30, n_frames=45) as server:  # 1.5 s, then the stream ends
         summary = measure_source(open_source(server.url), CAM.scaled(320, 240), Slow(), writer)
+        n_sent = len(server.sent_s)
     writer.close()
     rows = [json.loads(line) for line in path.read_text().splitlines()]
     frames = [r["frame"] for r in rows]
-    assert frames == sorted(set(frames)) and frames[0] == 0
-    assert summary.n_dropped > 0 and len(frames) + summary.n_dropped >= 40
+    # the newest when the stream ended, at least: the end's failed frame is reported
+    # without displacing it
+    assert len(frames) >= 2, (frames, summary)
+    assert frames == sorted(set(frames))
+    # every frame sent was read once: measured, or dropped for a newer one
+    assert summary.n_dropped > 0 and len(frames) + summary.n_dropped == n_sent
     assert max(np.diff(frames)) >= 2  # the gaps are the frames dropped
-    # tracking is on for cameras; the end of the stream is reported
-    assert rows[-1]["track_id"] == 1
+    assert "distance_smoothed_m" in rows[-1]  # tracking is on for cameras
     assert len(summary.failures) == 1 and "stopped sending frames" in summary.failures[0][1]
     assert summary.as_dict()["n_dropped"] == summary.n_dropped
 

@@ -16,7 +16,8 @@ measures both ways on a local 30 fps stream.
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterator
+from collections import deque
+from collections.abc import Callable, Iterator
 from typing import Generic, TypeVar
 
 __all__ = ["LatestFrame"]
@@ -39,6 +40,11 @@ class LatestFrame(Generic[T]):
     ----------
     items : iterator
         A live source (a camera's frames); consumed only by the worker thread.
+    keep : callable, optional
+        ``keep(item)`` True for items that must not be dropped (a frame that
+        could not be read, whose error is to be reported). They are handed
+        out in order, and a newer item never replaces them, nor they the
+        newest droppable one.
 
     Attributes
     ----------
@@ -49,10 +55,11 @@ class LatestFrame(Generic[T]):
 
     Notes
     -----
-    ``next()`` returns the newest item not yet returned, waiting for one when
-    there is none; it never returns an item twice. When *items* ends, the item
-    waiting (if any) is returned first, then ``StopIteration``; an exception
-    raised by *items* is raised by ``next()`` after that item, once.
+    ``next()`` returns the newest item not yet returned (after any kept ones
+    that came before it), waiting for one when there is none; it never returns
+    an item twice. When *items* ends, the items waiting are returned first,
+    then ``StopIteration``; an exception raised by *items* is raised by
+    ``next()`` after them, once.
     :meth:`close` (also on leaving a ``with`` block) stops the worker after
     its read in flight and closes *items*, so a generator's ``finally``
     (releasing the capture) runs. A worker blocked longer than the timeout in
@@ -67,10 +74,12 @@ class LatestFrame(Generic[T]):
     (2, True)
     """
 
-    def __init__(self, items: Iterator[T]) -> None:
+    def __init__(self, items: Iterator[T], keep: Callable[[T], bool] | None = None) -> None:
         self._items = items
+        self._keep = keep
         self._cond = threading.Condition()
-        self._newest: object = _NOTHING
+        # waiting items, oldest first: kept ones, and at most one droppable one (the newest)
+        self._waiting: deque[tuple[T, bool]] = deque()
         self._end: object = _NOTHING  # _END or a _Failure once the source has ended
         self._closed = False
         self.n_read = 0
@@ -83,6 +92,7 @@ class LatestFrame(Generic[T]):
             end: object = _NOTHING
             try:
                 item = next(self._items)
+                kept = self._keep is not None and self._keep(item)
             except StopIteration:
                 end = _END
             except BaseException as exc:  # handed to the consumer, raised there
@@ -92,9 +102,11 @@ class LatestFrame(Generic[T]):
                     self._end = end
                     self._cond.notify_all()
                     return
-                if self._newest is not _NOTHING:
-                    self.n_dropped += 1
-                self._newest = item
+                if not kept:  # replaces the droppable one waiting, if any
+                    n = len(self._waiting)
+                    self._waiting = deque(w for w in self._waiting if w[1])
+                    self.n_dropped += n - len(self._waiting)
+                self._waiting.append((item, kept))
                 self.n_read += 1
                 self._cond.notify_all()
 
@@ -103,10 +115,9 @@ class LatestFrame(Generic[T]):
 
     def __next__(self) -> T:
         with self._cond:
-            self._cond.wait_for(lambda: self._newest is not _NOTHING or self._end is not _NOTHING)
-            if self._newest is not _NOTHING:
-                item, self._newest = self._newest, _NOTHING
-                return item  # type: ignore[return-value]
+            self._cond.wait_for(lambda: bool(self._waiting) or self._end is not _NOTHING)
+            if self._waiting:
+                return self._waiting.popleft()[0]
             end, self._end = self._end, _END  # a failure is raised once, then the end
         if isinstance(end, _Failure):
             raise end.exc

@@ -349,7 +349,7 @@ def measure_source(
     frames: Iterator[Frame] = source.frames()
     detect: Detector = detector
     if source.kind == "camera" and not options.every_frame:
-        frames = reader = LatestFrame(frames)
+        frames = reader = LatestFrame(frames, keep=lambda f: f.image is None)  # failures are reported
     elif source.kind in ("video", "folder"):
         ahead = ReadAhead(frames, depth=READ_AHEAD)
         frames = reader = ahead
