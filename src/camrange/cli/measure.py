@@ -79,6 +79,18 @@ def measure(
             "slower than the camera) instead of the newest.",
         ),
     ] = False,
+    selfcal: Annotated[
+        str,
+        typer.Option(
+            "--selfcal",
+            help="none | pitch | pitch_height: fit the camera pitch (and height) of each frame to its "
+            "boxes of known classes, and measure with it.",
+        ),
+    ] = "none",
+    selfcal_frames: Annotated[
+        int,
+        typer.Option("--selfcal-frames", help="Frames whose boxes each fit pools (this one included)."),
+    ] = 1,
     out: Annotated[Path | None, typer.Option("--out", help="Folder for results, pictures, summary.")] = None,
     json_output: Annotated[
         bool, typer.Option("--json", help="JSON on stdout (JSON Lines for batches).")
@@ -89,12 +101,15 @@ def measure(
     from camrange.camera import load_camera
     from camrange.detect import make_detector
     from camrange.detect.detections import class_ids_for
+    from camrange.distance import SELFCAL_CHOICES
     from camrange.measure.run import MeasureOptions, measure_source
     from camrange.measure.sources import open_source
     from camrange.measure.writers import FanoutWriter, RowWriter, open_writer
 
     if json_output and csv_output:
         raise CamrangeError("--json and --csv are exclusive")
+    if selfcal_frames < 1:
+        raise CamrangeError(f"--selfcal-frames must be at least 1, got {selfcal_frames}")
     for flag, value in (("--confidence", confidence), ("--max-error-pct", max_error_pct)):
         if not math.isfinite(value) or value < 0:
             raise CamrangeError(f"{flag} must be a non-negative number, got {value}")
@@ -106,6 +121,8 @@ def measure(
         classes=tuple(c.strip() for c in classes.split(",") if c.strip()) if classes else (),
         track=track,
         every_frame=every_frame,
+        selfcal=_choice("--selfcal", selfcal, SELFCAL_CHOICES),
+        selfcal_frames=selfcal_frames,
     )
     if out is not None and out.exists() and not out.is_dir():
         raise CamrangeError(f"--out {out}: exists and is not a folder")
@@ -155,9 +172,18 @@ def measure(
             if source.kind == "camera" and not every_frame
             else ""
         )
+        fitted = ""
+        if summary.selfcal is not None:
+            fit = summary.selfcal
+            fitted = f"; pitch fitted in {fit['n_frames_fitted']} frame(s)" + (
+                f", {fit['pitch_deg_mean']:.2f} deg on average ({fit['pitch_deg_min']:.2f} to "
+                f"{fit['pitch_deg_max']:.2f})"
+                if fit["n_frames_fitted"]
+                else " (no whole box of a class with a height prior)"
+            )
         typer.echo(
             f"{summary.n_frames} frame(s){newest}, {summary.n_objects} object(s), "
-            f"{len(summary.failures)} failed, {summary.fps:.1f} fps{where}"
+            f"{len(summary.failures)} failed, {summary.fps:.1f} fps{fitted}{where}"
         )
     if summary.interrupted:
         typer.echo("camrange: interrupted; every frame before the last is written", err=True)

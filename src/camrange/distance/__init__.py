@@ -32,7 +32,7 @@ from camrange.distance.estimate import (
 from camrange.distance.position import POSITION_MODELS, PositionModel, ground_points
 from camrange.distance.priors import CLASS_HEIGHTS_M, ClassPrior, class_priors
 from camrange.distance.result import ROW_KEYS, STATUS, DistanceResult
-from camrange.distance.selfcal import SelfCalResult, estimate_pitch
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, SelfCalResult, estimate_pitch
 from camrange.distance.size import size_distances
 
 __all__ = [
@@ -40,12 +40,14 @@ __all__ = [
     "DISTANCE_METHODS",
     "POSITION_MODELS",
     "ROW_KEYS",
+    "SELFCAL_CHOICES",
     "STATUS",
     "ClassPrior",
     "DistanceMethod",
     "DistanceResult",
     "Poi",
     "PositionModel",
+    "SelfCal",
     "SelfCalResult",
     "camera_effective_range_m",
     "class_priors",

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -34,7 +35,11 @@ from camrange.distance.priors import lookup_priors
 from camrange.distance.size import size_distances
 from camrange.errors import CamrangeError
 
-__all__ = ["SelfCalResult", "estimate_pitch"]
+__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch"]
+
+SelfCal = Literal["none", "pitch", "pitch_height"]
+#: Self-calibration choices (``--selfcal`` of ``camrange eval`` and ``camrange measure``).
+SELFCAL_CHOICES: tuple[str, ...] = ("none", "pitch", "pitch_height")
 
 _MIN_DEPRESSION = 1e-4
 

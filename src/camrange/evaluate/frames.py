@@ -13,12 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
 from camrange.camera import Camera
 from camrange.distance import DistanceMethod, Poi, PositionModel, estimate_distances, estimate_pitch
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal
 from camrange.errors import CamrangeError
 from camrange.evaluate.metrics import binned_metrics, distance_metrics
 
@@ -38,10 +38,6 @@ __all__ = [
 
 #: The distance methods evaluated (the names of :data:`camrange.distance.DISTANCE_METHODS`).
 EVAL_METHODS: tuple[DistanceMethod, ...] = ("position", "size", "fused")
-
-SelfCal = Literal["none", "pitch", "pitch_height"]
-#: Per-frame self-calibration choices (the CLI's ``--selfcal``).
-SELFCAL_CHOICES: tuple[str, ...] = ("none", "pitch", "pitch_height")
 
 
 @dataclass(frozen=True)

@@ -23,11 +23,12 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.detect import Detections, Detector, GuardedDetector
-from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, estimate_distances
+from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, SelfCal, estimate_distances
 from camrange.distance.effective_range import camera_effective_range_m
 from camrange.errors import CamrangeError
 from camrange.measure.latest import LatestFrame
 from camrange.measure.readahead import ReadAhead
+from camrange.measure.selfcal import RunningSelfCal
 from camrange.measure.sources import Frame, FrameSource
 from camrange.measure.writers import FanoutWriter, RowWriter
 from camrange.track import TrackedDistances
@@ -54,6 +55,8 @@ class MeasureOptions:
     track: bool | None = None  # None: track videos and cameras, not image folders
     keep_frames: int = 30
     every_frame: bool = False  # cameras: measure every frame in order, not the newest (stale when slower)
+    selfcal: SelfCal = "none"  # fit each frame's pitch (and height) to its boxes: RunningSelfCal
+    selfcal_frames: int = 1  # frames whose boxes the fit pools (this one included)
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,7 @@ class MeasureSummary:
     warnings: list[str] = field(default_factory=list)
     input_size_wh: tuple[int, int] | None = None  # the detector's network input, when it has one
     n_dropped: int = 0  # cameras: frames replaced by a newer one before they could be measured
+    selfcal: dict[str, Any] | None = None  # RunningSelfCal.summary() with --selfcal, else None
 
     @property
     def fps(self) -> float:
@@ -99,6 +103,7 @@ class MeasureSummary:
             "warnings": self.warnings,
             "input_size_wh": list(self.input_size_wh) if self.input_size_wh is not None else None,
             "n_dropped": self.n_dropped,
+            "selfcal": self.selfcal,
         }
 
 
@@ -141,6 +146,7 @@ def measure_frame(
     detector: Detector,
     options: MeasureOptions = MeasureOptions(),
     source_path: str | Path | None = None,
+    calibrate: Callable[[Camera, Detections], Camera] | None = None,
 ) -> tuple[Detections, DistanceResult]:
     """Detect objects in one BGR image and estimate their distances.
 
@@ -154,6 +160,10 @@ def measure_frame(
     options : MeasureOptions
     source_path : str or Path, optional
         The file the image came from (label-file detectors need it).
+    calibrate : callable, optional
+        ``calibrate(camera, detections)`` returns the camera to measure with
+        (a :class:`~camrange.measure.selfcal.RunningSelfCal`: the pose fitted
+        to the boxes). By default ``options.selfcal`` fits this image alone.
 
     Returns
     -------
@@ -163,6 +173,10 @@ def measure_frame(
     detections = detector(image, source_path)
     if options.classes:
         detections = detections.filter_classes(options.classes)
+    if calibrate is None and options.selfcal != "none":
+        calibrate = RunningSelfCal(options.selfcal)
+    if calibrate is not None:
+        camera = calibrate(camera, detections)
     distances = estimate_distances(
         camera,
         detections.xyxy,
@@ -339,6 +353,7 @@ def measure_source(
     summary = MeasureSummary(input_size_wh=(int(size[0]), int(size[1])) if size is not None else None)
     trackers: dict[tuple[int, int], TrackedDistances] = {}
     cameras: dict[tuple[int, int], Camera] = {}
+    selfcals: dict[tuple[int, int], RunningSelfCal] = {}  # per frame size, with --selfcal
     # per frame size: the bird's-eye view's field of view and effective range (the rows'
     # in_range limits), looked up once rather than for every frame
     views: dict[tuple[int, int], tuple[float, tuple[float, float]]] = {}
@@ -378,8 +393,15 @@ def measure_source(
                 if warning:
                     summary.warnings.append(warning)
             cam = cameras[(w, h)]
+            calibrate = None
+            if options.selfcal != "none":
+                if (w, h) not in selfcals:
+                    selfcals[(w, h)] = RunningSelfCal(options.selfcal, options.selfcal_frames)
+                calibrate = selfcals[(w, h)]
             try:
-                detections, distances = measure_frame(frame.image, cam, detect, options, frame.source)
+                detections, distances = measure_frame(
+                    frame.image, cam, detect, options, frame.source, calibrate=calibrate
+                )
             except CamrangeError as exc:
                 summary.failures.append((frame.source, str(exc)))
                 continue
@@ -415,7 +437,14 @@ def measure_source(
                         }
                     )
             rows = _rows(detections, distances, track_ids, smoothed) + kept_rows
-            frame_info = {"frame": frame.index, "time_s": frame.time_s, "source": frame.source}
+            pose = (calibrate.camera if calibrate is not None and calibrate.camera else cam).pose
+            frame_info = {
+                "frame": frame.index,
+                "time_s": frame.time_s,
+                "source": frame.source,
+                "pitch_deg": pose.pitch_deg,
+                "camera_height_m": pose.height_m,
+            }
             if writer is not None:
                 writer.write_frame(frame_info, rows)
             annotated = bird = None
@@ -456,6 +485,9 @@ def measure_source(
             reader.close()
             if isinstance(reader, LatestFrame):
                 summary.n_dropped = reader.n_dropped
+        if options.selfcal != "none":
+            summary.selfcal = {"selfcal": options.selfcal, "selfcal_frames": options.selfcal_frames}
+            summary.selfcal |= RunningSelfCal.summary_of(list(selfcals.values()))
         for video in videos.values():
             video.close()
         summary.elapsed_s = time.perf_counter() - start

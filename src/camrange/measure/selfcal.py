@@ -1,0 +1,104 @@
+"""Self-calibration of the pitch (and height) while measuring: ``camrange measure --selfcal``.
+
+A phone on a chest strap or a camera on a robot is rarely at the pitch its
+camera file says, and a walker's camera nods with every step. The ground-plane
+model is the sensitive one: at 1.2 m, a pitch 1 degree off moves a person at
+10 m by about 1.3 m. :class:`RunningSelfCal` fits the pitch (and optionally
+the height) of each frame to its boxes of classes with a height prior
+(:func:`camrange.distance.estimate_pitch`: the pitch that makes the
+ground-plane and size estimates agree), pooling the boxes of the last
+``n_frames`` frames: 1 follows a nodding camera frame by frame, more steadies
+the fit of a fixed but unknown mount. Each fit starts from the camera file's
+pose. A frame whose boxes cannot be fitted (none whole of a known class) keeps
+the last fitted pose, or the file's before any fit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from camrange.camera import Camera
+from camrange.detect import Detections
+from camrange.distance import SelfCal, estimate_pitch
+from camrange.errors import CamrangeError
+
+__all__ = ["RunningSelfCal"]
+
+
+class RunningSelfCal:
+    """The camera of each frame, its pose fitted to the boxes of the last frames.
+
+    Parameters
+    ----------
+    selfcal : {"pitch", "pitch_height"}
+        What to fit (``"pitch_height"`` needs boxes at several distances).
+    n_frames : int
+        Frames whose boxes are pooled (this one included), >= 1.
+
+    Attributes
+    ----------
+    camera : Camera or None
+        The camera the last frame got (None before the first frame).
+    n_fitted : int
+        Frames whose pose was fitted (the others kept the last fit).
+    pitch_deg_sum, pitch_deg_min, pitch_deg_max : float
+        Of the fitted pitches (deg), for the run's summary.
+    """
+
+    def __init__(self, selfcal: SelfCal, n_frames: int = 1) -> None:
+        if selfcal not in ("pitch", "pitch_height"):
+            raise ValueError(f"selfcal: expected 'pitch' or 'pitch_height', got {selfcal!r}")
+        if n_frames < 1:
+            raise ValueError(f"n_frames must be >= 1, got {n_frames}")
+        self.fit_height = selfcal == "pitch_height"
+        self._window: deque[tuple[np.ndarray, list[str]]] = deque(maxlen=int(n_frames))
+        self._last: Camera | None = None
+        self.camera: Camera | None = None
+        self.n_fitted = 0
+        self.pitch_deg_sum = 0.0
+        self.pitch_deg_min = math.inf
+        self.pitch_deg_max = -math.inf
+
+    def __call__(self, camera: Camera, detections: Detections) -> Camera:
+        """The camera to measure this frame with: *camera* (the file's) with the fitted pose.
+
+        Parameters
+        ----------
+        camera : Camera
+            The camera file's, for this frame size; the fit starts from its pose.
+        detections : Detections
+            This frame's boxes (after any class filter).
+        """
+        self._window.append((detections.xyxy, list(detections.class_name)))
+        xyxy = np.concatenate([w[0] for w in self._window]).reshape(-1, 4)
+        names = [n for w in self._window for n in w[1]]
+        try:
+            fitted = estimate_pitch(camera, xyxy, names, fit_height=self.fit_height).camera
+        except CamrangeError:  # no whole box of a known class in the window
+            self.camera = self._last if self._last is not None else camera
+            return self.camera
+        self._last = self.camera = fitted
+        pitch = fitted.pose.pitch_deg
+        self.n_fitted += 1
+        self.pitch_deg_sum += pitch
+        self.pitch_deg_min = min(self.pitch_deg_min, pitch)
+        self.pitch_deg_max = max(self.pitch_deg_max, pitch)
+        return fitted
+
+    def summary(self) -> dict[str, float | int]:
+        """``n_frames_fitted`` and the mean, min and max fitted pitch (deg; NaN if none)."""
+        return self.summary_of([self])
+
+    @staticmethod
+    def summary_of(fits: list[RunningSelfCal]) -> dict[str, float | int]:
+        """:meth:`summary` over several (a folder's frame sizes, one each)."""
+        n = sum(f.n_fitted for f in fits)
+        return {
+            "n_frames_fitted": n,
+            "pitch_deg_mean": sum(f.pitch_deg_sum for f in fits) / n if n else math.nan,
+            "pitch_deg_min": min(f.pitch_deg_min for f in fits) if n else math.nan,
+            "pitch_deg_max": max(f.pitch_deg_max for f in fits) if n else math.nan,
+        }

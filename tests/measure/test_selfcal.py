@@ -1,0 +1,157 @@
+"""``camrange measure --selfcal``: each frame's pitch fitted to its boxes, on rendered streets.
+
+The frames are ray-cast by ``camrange synth street`` with the ``pinhole-640``
+camera, 1.5 m high and pitched 3 deg down (exact truth per object); they are
+measured with a camera file that says the camera is level, the mistake
+self-calibration is for.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camrange.camera import Camera, Pinhole, Pose, load_camera, save_camera
+from camrange.detect import Detections
+from camrange.measure.selfcal import RunningSelfCal
+
+TRUE_PITCH_DEG = 3.0  # the pinhole-640 preset's pose (README, Synthetic scenes)
+
+
+@pytest.fixture(scope="module")
+def street(tmp_path_factory) -> tuple[Path, Path, Path]:
+    """(images folder, truth folder, a camera file saying the camera is level)."""
+    from camrange.cli import main
+
+    root = tmp_path_factory.mktemp("street")
+    truth = root / "truth"
+    args = ["synth", "street", "--camera", "pinhole-640", "--frames", "4", "--seed", "5"]
+    code = main([*args, "--classes", "person,pillar,fence", "--out", str(truth)])
+    assert code == 0
+    images = root / "images"
+    images.mkdir()
+    for png in truth.glob("street_s*[0-9].png"):  # the pictures, not the label/instance masks
+        shutil.copy(png, images)
+    doc = json.loads(next(truth.glob("*.json")).read_text())
+    assert doc["camera"]["pose"]["pitch_deg"] == TRUE_PITCH_DEG
+    doc["camera"]["pose"]["pitch_deg"] = 0.0  # the mistake
+    level = root / "level.json"
+    level.write_text(json.dumps(doc["camera"]))
+    return images, truth, level
+
+
+def _errors(out: Path, truth: Path, key: str) -> np.ndarray:
+    """Relative errors of *key* against the truth, rows matched to objects by their boxes."""
+    errors = []
+    for line in (out / "results.jsonl").read_text().splitlines():
+        row = json.loads(line)
+        objects = json.loads((truth / (Path(row["source"]).stem + ".json")).read_text())["objects"]
+        match = [o for o in objects if np.allclose(o["xyxy"], row["xyxy"], atol=2.0)]
+        assert len(match) == 1, (row["xyxy"], [o["xyxy"] for o in objects])
+        errors.append(abs(row[key] - match[0]["distance_m"]) / match[0]["distance_m"])
+    return np.array(errors)
+
+
+def test_measure_selfcal_recovers_the_pitch_a_level_camera_file_got_wrong(street, tmp_path, cli):
+    images, truth, level = street
+    plain, fitted = tmp_path / "plain", tmp_path / "fitted"
+    args = ("measure", images, "--camera", level, "--detector", "synth:")
+    assert cli(*args, "--out", plain)[0] == 0
+    code, stdout, err = cli(*args, "--selfcal", "pitch", "--out", fitted)
+    assert code == 0, err
+    assert "pitch fitted in 4 frame(s)" in stdout
+    # the ground-plane model is the one a wrong pitch ruins (measured: 90 % -> 1.2 % here)
+    assert np.median(_errors(plain, truth, "distance_position_m")) > 0.3
+    assert np.median(_errors(fitted, truth, "distance_position_m")) < 0.03
+    rows = [json.loads(line) for line in (fitted / "results.jsonl").read_text().splitlines()]
+    assert all(abs(r["pitch_deg"] - TRUE_PITCH_DEG) < 0.3 for r in rows)
+    assert all(r["camera_height_m"] == 1.5 for r in rows)  # not fitted with "pitch"
+    plain_rows = [json.loads(line) for line in (plain / "results.jsonl").read_text().splitlines()]
+    assert {r["pitch_deg"] for r in plain_rows} == {0.0}  # without --selfcal: the file's pose
+    summary = json.loads((fitted / "summary.json").read_text())["selfcal"]
+    assert summary["selfcal"] == "pitch" and summary["selfcal_frames"] == 1
+    assert summary["n_frames_fitted"] == 4
+    assert summary["pitch_deg_min"] <= summary["pitch_deg_mean"] <= summary["pitch_deg_max"]
+    assert abs(summary["pitch_deg_mean"] - TRUE_PITCH_DEG) < 0.3
+    assert json.loads((plain / "summary.json").read_text())["selfcal"] is None
+
+
+def test_measure_selfcal_pooled_over_frames_and_in_csv(street, tmp_path, cli):
+    images, _, level = street
+    code, stdout, err = cli(
+        "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", "pitch",
+        "--selfcal-frames", "4", "--csv",
+    )  # fmt: skip
+    assert code == 0, err
+    header, *lines = stdout.strip().splitlines()
+    names = header.split(",")
+    assert names[:5] == ["frame", "time_s", "source", "pitch_deg", "camera_height_m"]
+    pitches = [float(line.split(",")[3]) for line in lines if line.count(",") == len(names) - 1]
+    assert pitches and all(abs(p - TRUE_PITCH_DEG) < 0.3 for p in pitches)
+
+
+def _person_at(truth: Camera, x_m: float, d_m: float, height_m: float = 1.68) -> list[float]:
+    """The box of a person *height_m* tall, *d_m* ahead and *x_m* right, as *truth* sees it."""
+    h = truth.pose.height_m
+    feet, head = np.array([x_m, d_m, -h]), np.array([x_m, d_m, height_m - h])
+    (u1, v1), (_, v0) = truth.model.project(np.stack([feet, head]) @ truth.pose.rotation)
+    half = 0.2 * (v1 - v0)
+    return [u1 - half, v0 + 0.5, u1 + half, v1 + 0.5]
+
+
+def test_running_selfcal_window_fallbacks_and_summary():
+    cam = Camera(Pinhole(700.0, 700.0, 639.5, 359.5, 1280, 720), Pose(1.6))
+    truth = cam.with_pose(Pose(1.6, pitch_deg=2.0))
+    person = Detections(np.array([_person_at(truth, 0.5, 10.0)]), np.array([0.9]), np.array([0]), ("person",))
+    unknown = Detections(np.array([[100.0, 100.0, 200.0, 300.0]]), np.array([0.9]), np.array([0]), ("thing",))
+    fits = RunningSelfCal("pitch", n_frames=2)
+    assert fits(cam, unknown) is cam and fits.camera is cam  # nothing to fit yet: the file's camera
+    assert math.isnan(fits.summary()["pitch_deg_mean"]) and fits.summary()["n_frames_fitted"] == 0
+    first = fits(cam, person)
+    assert first.pose.pitch_deg == pytest.approx(2.0, abs=0.05) and fits.camera is first
+    # the window still holds the person: fitted again from it
+    assert fits(cam, unknown).pose.pitch_deg == pytest.approx(2.0, abs=0.05)
+    # two frames without it: the window has none, the last fit is kept
+    assert fits(cam, unknown) is fits.camera and fits.camera.pose.pitch_deg == pytest.approx(2.0, abs=0.05)
+    assert fits.n_fitted == 2
+    s = fits.summary()
+    assert s["n_frames_fitted"] == 2 and s["pitch_deg_min"] <= s["pitch_deg_mean"] <= s["pitch_deg_max"]
+    with pytest.raises(ValueError, match="selfcal"):
+        RunningSelfCal("none")
+    with pytest.raises(ValueError, match="n_frames"):
+        RunningSelfCal("pitch", n_frames=0)
+
+
+def test_running_selfcal_fits_height_too():
+    cam = Camera(Pinhole(700.0, 700.0, 639.5, 359.5, 1280, 720), Pose(1.3))
+    truth = cam.with_pose(Pose(1.6, pitch_deg=2.0))
+    boxes = [_person_at(truth, x, d) for x, d in ((-2.0, 6.0), (1.0, 9.0), (2.5, 14.0), (-1.0, 20.0))]
+    people = Detections(np.array(boxes), np.full(4, 0.9), np.zeros(4, int), ("person",))
+    fitted = RunningSelfCal("pitch_height")(cam, people)
+    assert fitted.pose.pitch_deg == pytest.approx(2.0, abs=0.2)
+    assert fitted.pose.height_m == pytest.approx(1.6, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--selfcal", "roll"], "--selfcal must be one of none, pitch, pitch_height"),
+        (["--selfcal", "pitch", "--selfcal-frames", "0"], "--selfcal-frames must be at least 1"),
+    ],
+)
+def test_measure_selfcal_bad_flags_are_one_line_exit_2(tmp_path, cli, flags, message):
+    camera_file = tmp_path / "cam.json"
+    save_camera(Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5)), camera_file)
+    image = tmp_path / "x.png"
+    import cv2
+
+    cv2.imwrite(str(image), np.zeros((480, 640, 3), np.uint8))
+    code, _, err = cli("measure", image, "--camera", camera_file, "--detector", "synth:", *flags)
+    assert code == 2 and err.strip().splitlines() == [f"camrange: {err.strip().split(': ', 1)[1]}"]
+    assert message in err
+    assert load_camera(camera_file).pose.pitch_deg == 0.0  # nothing written back
