@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from camrange.camera import Camera, Pinhole, Pose
-from camrange.distance import CLASS_HEIGHTS_M, estimate_distances, estimate_pitch
+from camrange.distance import (
+    CLASS_HEIGHTS_M,
+    SELFCAL_CHOICES,
+    estimate_distances,
+    estimate_pitch,
+    selfcal_fits,
+)
 from camrange.errors import CamrangeError
 
 PIN = Pinhole(720.0, 720.0, 639.5, 359.5, 1280, 720)
@@ -68,3 +74,62 @@ def test_needs_known_boxes() -> None:
         estimate_pitch(cam, [[10.0, 10.0, 50.0, 90.0]], ["zebra"])
     with pytest.raises(CamrangeError, match="at least 2"):
         estimate_pitch(cam, [[600.0, 300.0, 640.0, 400.0]], ["person"], fit_height=True)
+    with pytest.raises(CamrangeError, match="at least 2"):
+        estimate_pitch(cam, [[600.0, 300.0, 640.0, 400.0]], ["person"], fit_roll=True)
+    with pytest.raises(CamrangeError, match="at least 3"):
+        boxes = [[600.0, 300.0, 640.0, 400.0], [100.0, 300.0, 140.0, 400.0]]
+        estimate_pitch(cam, boxes, ["person"] * 2, fit_roll=True, fit_height=True)
+
+
+def test_fits_roll_from_boxes_across_the_image() -> None:
+    """A camera rolled 3 deg: pitch only is biased by it; pitch + roll recovers both."""
+    rng = np.random.default_rng(11)
+    truth = Camera(PIN, Pose(1.5, pitch_deg=2.0, roll_deg=3.0))
+    boxes, names = _simulate(truth, rng, 40, noise_px=0.3)
+    start = Camera(PIN, Pose(1.5))
+    fit = estimate_pitch(start, boxes, names, fit_roll=True)
+    assert fit.roll_deg == pytest.approx(3.0, abs=0.3) and fit.camera.pose.roll_deg == fit.roll_deg
+    assert fit.pitch_deg == pytest.approx(2.0, abs=0.3)
+    truth_r = estimate_distances(truth, boxes, names, method="position").distance_m
+    errors = {}
+    for label, cam in (("pitch", estimate_pitch(start, boxes, names).camera), ("pitch_roll", fit.camera)):
+        got = estimate_distances(cam, boxes, names, method="position").distance_m
+        errors[label] = np.nanmedian(np.abs(got / truth_r - 1))
+    assert errors["pitch_roll"] < 0.3 * errors["pitch"], errors
+    # with the height too (boxes at 4-40 m)
+    fit_h = estimate_pitch(Camera(PIN, Pose(1.3)), boxes, names, fit_roll=True, fit_height=True)
+    assert fit_h.roll_deg == pytest.approx(3.0, abs=0.5) and fit_h.height_m == pytest.approx(1.5, rel=0.1)
+
+
+def test_roll_held_near_its_start_where_the_boxes_cannot_tell() -> None:
+    """Boxes all in the centre column say nothing of the roll: the weak prior keeps the start."""
+    truth = Camera(PIN, Pose(1.5, pitch_deg=2.0))
+    boxes = []
+    for d in (6.0, 9.0, 14.0):
+        pts = np.array([[0.0, d, -1.5], [0.0, d, CLASS_HEIGHTS_M["person"].mean_m - 1.5]])
+        (u_b, v_b), (_, v_t) = truth.model.project(pts @ truth.pose.rotation)
+        half = 0.25 * (v_b - v_t)
+        boxes.append([u_b + 0.5 - half, v_t + 0.5, u_b + 0.5 + half, v_b + 0.5])
+    fit = estimate_pitch(Camera(PIN, Pose(1.5, roll_deg=1.0)), boxes, ["person"] * 3, fit_roll=True)
+    assert fit.roll_deg == pytest.approx(1.0, abs=0.5)
+    assert fit.pitch_deg == pytest.approx(2.0, abs=0.2)
+
+
+@pytest.mark.parametrize(
+    ("choice", "flags"),
+    [
+        ("pitch", {"fit_roll": False, "fit_height": False}),
+        ("pitch_height", {"fit_roll": False, "fit_height": True}),
+        ("pitch_roll", {"fit_roll": True, "fit_height": False}),
+        ("pitch_roll_height", {"fit_roll": True, "fit_height": True}),
+    ],
+)
+def test_selfcal_choices(choice, flags) -> None:
+    assert selfcal_fits(choice) == flags
+    assert choice in SELFCAL_CHOICES
+
+
+@pytest.mark.parametrize("bad", ["none", "roll", ""])
+def test_selfcal_fits_refuses_what_fits_nothing(bad) -> None:
+    with pytest.raises(ValueError, match="selfcal"):
+        selfcal_fits(bad)

@@ -23,26 +23,44 @@ from camrange.measure.selfcal import RunningSelfCal
 TRUE_PITCH_DEG = 3.0  # the pinhole-640 preset's pose (README, Synthetic scenes)
 
 
-@pytest.fixture(scope="module")
-def street(tmp_path_factory) -> tuple[Path, Path, Path]:
-    """(images folder, truth folder, a camera file saying the camera is level)."""
+TRUE_ROLL_DEG = 4.0  # the rolled street's camera: the same, rolled
+
+
+def _render(root: Path, camera: str) -> tuple[Path, Path, Path]:
+    """Render 4 streets with *camera*; (images, truth, a camera file saying it is level)."""
     from camrange.cli import main
 
-    root = tmp_path_factory.mktemp("street")
     truth = root / "truth"
-    args = ["synth", "street", "--camera", "pinhole-640", "--frames", "4", "--seed", "5"]
-    code = main([*args, "--classes", "person,pillar,fence", "--out", str(truth)])
-    assert code == 0
+    args = ["synth", "street", "--camera", camera, "--frames", "4", "--seed", "5"]
+    assert main([*args, "--classes", "person,pillar,fence", "--out", str(truth)]) == 0
     images = root / "images"
     images.mkdir()
     for png in truth.glob("street_s*[0-9].png"):  # the pictures, not the label/instance masks
         shutil.copy(png, images)
     doc = json.loads(next(truth.glob("*.json")).read_text())
     assert doc["camera"]["pose"]["pitch_deg"] == TRUE_PITCH_DEG
-    doc["camera"]["pose"]["pitch_deg"] = 0.0  # the mistake
+    doc["camera"]["pose"]["pitch_deg"] = doc["camera"]["pose"]["roll_deg"] = 0.0  # the mistake
     level = root / "level.json"
     level.write_text(json.dumps(doc["camera"]))
     return images, truth, level
+
+
+@pytest.fixture(scope="module")
+def street(tmp_path_factory) -> tuple[Path, Path, Path]:
+    """(images folder, truth folder, a camera file saying the camera is level)."""
+    return _render(tmp_path_factory.mktemp("street"), "pinhole-640")
+
+
+@pytest.fixture(scope="module")
+def rolled_street(tmp_path_factory) -> tuple[Path, Path, Path]:
+    """The same streets seen by the camera rolled by TRUE_ROLL_DEG."""
+    from camrange.synth.generate import preset_camera
+
+    root = tmp_path_factory.mktemp("rolled")
+    camera = preset_camera("pinhole-640")
+    rolled = root / "rolled.json"
+    save_camera(camera.with_pose(camera.pose.replace(roll_deg=TRUE_ROLL_DEG)), rolled)
+    return _render(root, str(rolled))
 
 
 def _errors(out: Path, truth: Path, key: str) -> np.ndarray:
@@ -90,9 +108,26 @@ def test_measure_selfcal_pooled_over_frames_and_in_csv(street, tmp_path, cli):
     assert code == 0, err
     header, *lines = stdout.strip().splitlines()
     names = header.split(",")
-    assert names[:5] == ["frame", "time_s", "source", "pitch_deg", "camera_height_m"]
+    assert names[:6] == ["frame", "time_s", "source", "pitch_deg", "roll_deg", "camera_height_m"]
     pitches = [float(line.split(",")[3]) for line in lines if line.count(",") == len(names) - 1]
     assert pitches and all(abs(p - TRUE_PITCH_DEG) < 0.3 for p in pitches)
+
+
+def test_measure_selfcal_pitch_roll_on_a_rolled_camera(rolled_street, tmp_path, cli):
+    images, truth, level = rolled_street
+    errors, rolls = {}, {}
+    for choice in ("pitch", "pitch_roll"):
+        out = tmp_path / choice
+        code, _, err = cli(
+            "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", choice, "--out", out
+        )
+        assert code == 0, err
+        errors[choice] = np.median(_errors(out, truth, "distance_position_m"))
+        rolls[choice] = [json.loads(line)["roll_deg"] for line in (out / "results.jsonl").open()]
+    # measured on 12 such frames: 14.0 % -> 4.2 % (the rest is the size model's on rolled boxes)
+    assert errors["pitch_roll"] < 0.5 * errors["pitch"], errors
+    assert set(rolls["pitch"]) == {0.0}
+    assert all(abs(r - TRUE_ROLL_DEG) < 1.0 for r in rolls["pitch_roll"])
 
 
 def _person_at(truth: Camera, x_m: float, d_m: float, height_m: float = 1.68) -> list[float]:

@@ -74,7 +74,7 @@ def _fmt(value: float, digits: int = 4) -> str:
 
 # options shared by the kitti and synth commands (one definition, one help text)
 SelfcalOpt = Annotated[
-    SelfCal, typer.Option("--selfcal", help="Fit pitch (and height) per frame to its boxes.")
+    SelfCal, typer.Option("--selfcal", help="Fit pitch (and roll, height) per frame to its boxes.")
 ]
 TargetOpt = Annotated[
     KittiTarget, typer.Option("--target", help="True distance to the footprint: nearest point or centre.")

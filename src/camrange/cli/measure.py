@@ -83,8 +83,8 @@ def measure(
         str,
         typer.Option(
             "--selfcal",
-            help="none | pitch | pitch_height: fit the camera pitch (and height) of each frame to its "
-            "boxes of known classes, and measure with it.",
+            help="none | pitch | pitch_height | pitch_roll | pitch_roll_height: fit the camera's pitch "
+            "(and roll, height) to each frame's boxes of known classes, and measure with it.",
         ),
     ] = "none",
     selfcal_frames: Annotated[

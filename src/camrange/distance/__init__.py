@@ -32,7 +32,7 @@ from camrange.distance.estimate import (
 from camrange.distance.position import POSITION_MODELS, PositionModel, ground_points
 from camrange.distance.priors import CLASS_HEIGHTS_M, ClassPrior, class_priors
 from camrange.distance.result import ROW_KEYS, STATUS, DistanceResult
-from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, SelfCalResult, estimate_pitch
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, SelfCalResult, estimate_pitch, selfcal_fits
 from camrange.distance.size import size_distances
 
 __all__ = [
@@ -60,5 +60,6 @@ __all__ = [
     "paper_pixel_error_m",
     "pixel_shift_error_m",
     "poi_error_fraction",
+    "selfcal_fits",
     "size_distances",
 ]

@@ -1,4 +1,4 @@
-"""Pitch (and height) self-calibration from boxes of known classes (camrange's extension).
+"""Pitch (and roll, and height) self-calibration from boxes of known classes (camrange's extension).
 
 The paper leaves the pitch to an IMU or a measured blind area (section 3.1.2).
 Objects of known height give a second, pose-independent distance (the size
@@ -15,6 +15,12 @@ few wrong classes or unusual objects do not pull the fit. Boxes that touch
 the image border or have no prior are left out. A POI at or above the horizon
 for a trial pitch counts as a very far position estimate (depression clipped
 at 1e-4 rad), which the robust loss then discounts.
+
+The roll (``fit_roll``) tilts the horizon: it makes the ground-plane distance
+of boxes left and right of the image centre err in opposite directions, so it
+is seen only in boxes spread across the image. One more residual,
+``(roll - roll_0) / 10 deg``, holds it near the starting roll where the boxes
+cannot tell (all near one column): a weak prior, negligible once they can.
 """
 
 from __future__ import annotations
@@ -35,11 +41,29 @@ from camrange.distance.priors import lookup_priors
 from camrange.distance.size import size_distances
 from camrange.errors import CamrangeError
 
-__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch"]
+__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch", "selfcal_fits"]
 
-SelfCal = Literal["none", "pitch", "pitch_height"]
-#: Self-calibration choices (``--selfcal`` of ``camrange eval`` and ``camrange measure``).
-SELFCAL_CHOICES: tuple[str, ...] = ("none", "pitch", "pitch_height")
+SelfCal = Literal["none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height"]
+#: Self-calibration choices (``--selfcal`` of ``camrange eval`` and ``camrange measure``):
+#: what is fitted besides nothing (``"none"``) or the pitch.
+SELFCAL_CHOICES: tuple[str, ...] = ("none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height")
+
+#: Spread of the weak prior that holds the roll near its start where the boxes cannot tell.
+ROLL_PRIOR_DEG = 10.0
+
+
+def selfcal_fits(selfcal: str) -> dict[str, bool]:
+    """The :func:`estimate_pitch` flags of a ``--selfcal`` choice (not ``"none"``).
+
+    Examples
+    --------
+    >>> selfcal_fits("pitch_roll_height")
+    {'fit_roll': True, 'fit_height': True}
+    """
+    if selfcal not in SELFCAL_CHOICES or selfcal == "none":
+        raise ValueError(f"selfcal: expected one of {', '.join(SELFCAL_CHOICES[1:])}, got {selfcal!r}")
+    return {"fit_roll": "roll" in selfcal, "fit_height": selfcal.endswith("height")}
+
 
 _MIN_DEPRESSION = 1e-4
 
@@ -61,6 +85,9 @@ class SelfCalResult:
         Boxes used in the fit.
     camera : Camera
         The input camera with the fitted pose.
+    roll_deg : float
+        Fitted roll (deg, + clockwise as seen from behind the camera); the
+        input roll unless ``fit_roll``.
     """
 
     pitch_deg: float
@@ -68,6 +95,7 @@ class SelfCalResult:
     residual_rms: float
     n_used: int
     camera: Camera
+    roll_deg: float = 0.0
 
 
 def estimate_pitch(
@@ -76,13 +104,14 @@ def estimate_pitch(
     class_names: Sequence[str],
     *,
     fit_height: bool = False,
+    fit_roll: bool = False,
 ) -> SelfCalResult:
-    """Fit the camera pitch (and optionally height) to boxes of known classes.
+    """Fit the camera pitch (and optionally roll and height) to boxes of known classes.
 
     Parameters
     ----------
     camera : Camera
-        Starting camera; its roll and yaw are kept.
+        Starting camera; its yaw is kept, and its roll unless ``fit_roll``.
     xyxy : array_like, shape (N, 4), pixels
         Boxes (Detections convention), from one frame or many frames concatenated
         (the pose must be the same).
@@ -90,6 +119,8 @@ def estimate_pitch(
         Their classes; boxes of classes without a height prior are ignored.
     fit_height : bool
         Also fit the camera height (needs boxes at several distances).
+    fit_roll : bool
+        Also fit the roll (needs boxes left and right of the image centre).
 
     Returns
     -------
@@ -98,7 +129,8 @@ def estimate_pitch(
     Raises
     ------
     CamrangeError
-        If fewer than one usable box (two with ``fit_height``) remain.
+        If fewer usable boxes remain than parameters are fitted (one for the
+        pitch, one more for each of roll and height).
 
     Examples
     --------
@@ -130,7 +162,7 @@ def estimate_pitch(
             & (x2 < w - BORDER_TOL_PX)
             & (y2 < h_img - BORDER_TOL_PX)
         )
-    need = 2 if fit_height else 1
+    need = 1 + int(fit_height) + int(fit_roll)
     if int(use.sum()) < need:
         raise CamrangeError(
             f"self-calibration needs at least {need} whole box(es) of classes with a height prior, "
@@ -147,10 +179,13 @@ def estimate_pitch(
     spread = np.sqrt((sd / mean) ** 2 + 2.0 * (box_px / h_px) ** 2)
     pose = camera.pose
 
+    i_roll, i_height = 1, 1 + int(fit_roll)  # parameter order: pitch, [roll], [log height]
+
     def log_ratio(params: np.ndarray) -> np.ndarray:
         pitch = params[0]
-        height = math.exp(params[1]) if fit_height else pose.height_m
-        rot = rotation_ground_from_camera(pitch, pose.roll, pose.yaw)
+        roll = params[i_roll] if fit_roll else pose.roll
+        height = math.exp(params[i_height]) if fit_height else pose.height_m
+        rot = rotation_ground_from_camera(pitch, roll, pose.yaw)
         # the engine's own size model (angular extent with the leaning-axis correction)
         d_size = size_distances(camera, top, bottom, mean, "exact", rotation=rot)
         g = rays_bottom @ rot.T
@@ -160,18 +195,28 @@ def estimate_pitch(
             r = np.log(d_pos / d_size)
         return np.where(np.isfinite(r), r, 0.0)
 
-    def residuals(params: np.ndarray) -> np.ndarray:
-        return log_ratio(params) / spread
+    roll_prior = math.radians(ROLL_PRIOR_DEG)
 
-    x0 = [pose.pitch] + ([math.log(pose.height_m)] if fit_height else [])
+    def residuals(params: np.ndarray) -> np.ndarray:
+        r = log_ratio(params) / spread
+        if fit_roll:
+            r = np.append(r, (params[i_roll] - pose.roll) / roll_prior)
+        return r
+
+    # (start, lower, upper) per parameter: pitch, [roll], [log height]
     lim = math.radians(89.0)
-    lower = [-lim] + ([math.log(0.05)] if fit_height else [])
-    upper = [lim] + ([math.log(100.0)] if fit_height else [])
+    start = [(pose.pitch, -lim, lim)]
+    if fit_roll:
+        start.append((pose.roll, -math.radians(45.0), math.radians(45.0)))
+    if fit_height:
+        start.append((math.log(pose.height_m), math.log(0.05), math.log(100.0)))
+    x0, lower, upper = (list(v) for v in zip(*start, strict=True))
     from scipy.optimize import least_squares  # lazy, as in effective_range
 
     fit = least_squares(residuals, x0, bounds=(lower, upper), loss="soft_l1", f_scale=1.0, x_scale="jac")
     pitch_deg = math.degrees(float(fit.x[0]))
-    height = math.exp(float(fit.x[1])) if fit_height else pose.height_m
+    roll_deg = math.degrees(float(fit.x[i_roll])) if fit_roll else pose.roll_deg
+    height = math.exp(float(fit.x[i_height])) if fit_height else pose.height_m
     rms = float(np.sqrt(np.mean(log_ratio(fit.x) ** 2)))
-    fitted = camera.with_pose(pose.replace(pitch_deg=pitch_deg, height_m=height))
-    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted)
+    fitted = camera.with_pose(pose.replace(pitch_deg=pitch_deg, roll_deg=roll_deg, height_m=height))
+    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg)

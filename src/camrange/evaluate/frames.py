@@ -18,7 +18,7 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.distance import DistanceMethod, Poi, PositionModel, estimate_distances, estimate_pitch
-from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, selfcal_fits
 from camrange.errors import CamrangeError
 from camrange.evaluate.metrics import binned_metrics, distance_metrics
 
@@ -89,7 +89,7 @@ def self_calibrate(camera: Camera, xyxy: np.ndarray, class_names: Sequence[str],
     if selfcal == "none" or len(xyxy) == 0:
         return camera
     try:
-        return estimate_pitch(camera, xyxy, class_names, fit_height=selfcal == "pitch_height").camera
+        return estimate_pitch(camera, xyxy, class_names, **selfcal_fits(selfcal)).camera
     except CamrangeError:
         return camera
 

@@ -313,7 +313,7 @@ class EstimationSetup:
 
     Parameters
     ----------
-    selfcal : {"none", "pitch", "pitch_height"}
+    selfcal : {"none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height"}
         Fit the pitch (and height) per frame to the frame's boxes with
         :func:`camrange.distance.estimate_pitch` (boxes and class priors, never
         the true distances).

@@ -443,6 +443,7 @@ def measure_source(
                 "time_s": frame.time_s,
                 "source": frame.source,
                 "pitch_deg": pose.pitch_deg,
+                "roll_deg": pose.roll_deg,
                 "camera_height_m": pose.height_m,
             }
             if writer is not None:

@@ -1,4 +1,4 @@
-"""Self-calibration of the pitch (and height) while measuring: ``camrange measure --selfcal``.
+"""Self-calibration of the pitch (and roll, height) while measuring: ``camrange measure --selfcal``.
 
 A phone on a chest strap or a camera on a robot is rarely at the pitch its
 camera file says, and a walker's camera nods with every step. The ground-plane
@@ -22,7 +22,7 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.detect import Detections
-from camrange.distance import SelfCal, estimate_pitch
+from camrange.distance import SelfCal, estimate_pitch, selfcal_fits
 from camrange.errors import CamrangeError
 
 __all__ = ["RunningSelfCal"]
@@ -33,8 +33,9 @@ class RunningSelfCal:
 
     Parameters
     ----------
-    selfcal : {"pitch", "pitch_height"}
-        What to fit (``"pitch_height"`` needs boxes at several distances).
+    selfcal : {"pitch", "pitch_height", "pitch_roll", "pitch_roll_height"}
+        What to fit (the height needs boxes at several distances, the roll
+        boxes left and right of the image centre).
     n_frames : int
         Frames whose boxes are pooled (this one included), >= 1.
 
@@ -49,11 +50,9 @@ class RunningSelfCal:
     """
 
     def __init__(self, selfcal: SelfCal, n_frames: int = 1) -> None:
-        if selfcal not in ("pitch", "pitch_height"):
-            raise ValueError(f"selfcal: expected 'pitch' or 'pitch_height', got {selfcal!r}")
+        self.fits = selfcal_fits(selfcal)  # ValueError for "none" or an unknown choice
         if n_frames < 1:
             raise ValueError(f"n_frames must be >= 1, got {n_frames}")
-        self.fit_height = selfcal == "pitch_height"
         self._window: deque[tuple[np.ndarray, list[str]]] = deque(maxlen=int(n_frames))
         self._last: Camera | None = None
         self.camera: Camera | None = None
@@ -76,7 +75,7 @@ class RunningSelfCal:
         xyxy = np.concatenate([w[0] for w in self._window]).reshape(-1, 4)
         names = [n for w in self._window for n in w[1]]
         try:
-            fitted = estimate_pitch(camera, xyxy, names, fit_height=self.fit_height).camera
+            fitted = estimate_pitch(camera, xyxy, names, **self.fits).camera
         except CamrangeError:  # no whole box of a known class in the window
             self.camera = self._last if self._last is not None else camera
             return self.camera

@@ -20,7 +20,7 @@ __all__ = ["FRAME_KEYS", "OBJECT_KEYS", "FanoutWriter", "RowWriter", "open_write
 
 #: Per-frame keys repeated on every object row: the frame, and the camera pose its
 #: distances used (the camera file's, or fitted with ``--selfcal``).
-FRAME_KEYS: tuple[str, ...] = ("frame", "time_s", "source", "pitch_deg", "camera_height_m")
+FRAME_KEYS: tuple[str, ...] = ("frame", "time_s", "source", "pitch_deg", "roll_deg", "camera_height_m")
 
 #: Per-object keys, in output order (``xyxy`` is a list in JSON, four columns x1..y2 in CSV).
 OBJECT_KEYS: tuple[str, ...] = (
