@@ -7,7 +7,7 @@ method: all objects, the clearly visible ones (truncation < 0.15, occlusion
 <= 1), those whose box does not touch the image border, and each folder.
 The first configuration is the plain level camera at 1.65 m (issue 3's
 baseline); the last ones add camrange's options (a road-scene uncertainty,
-per-frame pitch self-calibration). Target (issue 3): fused, nearest point,
+per-frame pitch, height and roll self-calibration). Target (issue 3): fused, nearest point,
 all objects, AbsRel <= 0.06.
 
 Usage::
@@ -72,6 +72,16 @@ CONFIGS: list[tuple[str, KittiSetup, str]] = [
         "road sigma + per-frame pitch and height selfcal, exact, nearest_corner",
         KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch_height"),
         "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch_height",
+    ),
+    (
+        "per-frame pitch and roll selfcal, exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", selfcal="pitch_roll"),
+        "--poi nearest_corner --selfcal pitch_roll",
+    ),
+    (
+        "road sigma + per-frame pitch and roll selfcal, exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch_roll"),
+        "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch_roll",
     ),
 ]
 DIAGNOSE = (0, 4)  # breakdowns printed for the baseline and the road-sigma configuration
