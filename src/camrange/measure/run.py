@@ -55,7 +55,7 @@ class MeasureOptions:
     track: bool | None = None  # None: track videos and cameras, not image folders
     keep_frames: int = 30
     every_frame: bool = False  # cameras: measure every frame in order, not the newest (stale when slower)
-    selfcal: SelfCal = "none"  # fit each frame's pitch (and height) to its boxes: RunningSelfCal
+    selfcal: SelfCal = "none"  # fit each frame's pitch (and roll, height) to its boxes: RunningSelfCal
     selfcal_frames: int = 1  # frames whose boxes the fit pools (this one included)
 
 
@@ -437,7 +437,8 @@ def measure_source(
                         }
                     )
             rows = _rows(detections, distances, track_ids, smoothed) + kept_rows
-            pose = (calibrate.camera if calibrate is not None and calibrate.camera else cam).pose
+            used = calibrate.camera if calibrate is not None and calibrate.camera is not None else cam
+            pose = used.pose  # the pose the distances used, in every row
             frame_info = {
                 "frame": frame.index,
                 "time_s": frame.time_s,
