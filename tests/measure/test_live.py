@@ -26,7 +26,7 @@ from camrange.measure.run import measure_source
 from camrange.measure.sources import open_source, redact_url
 from camrange.measure.writers import open_writer
 from tests.measure.mjpeg_server import MjpegServer, frame_number, stamp
-from tests.measure.test_measure import CAM, FixedBoxes
+from tests.measure.test_measure import CAM, VFR_TIMES_S, FixedBoxes
 
 # ---- LatestFrame on a source the test feeds by hand -------------------------------------
 
@@ -271,3 +271,29 @@ def test_frame_numbers_survive_jpeg():
     for n in (0, 1, 15, 16, 200, 255, 256 + 7):
         jpeg = cv2.imencode(".jpg", stamp(base, n), [cv2.IMWRITE_JPEG_QUALITY, 90])[1]
         assert frame_number(cv2.imdecode(jpeg, cv2.IMREAD_COLOR)) == n % 256
+
+
+def test_video_file_over_http_is_a_video_with_its_own_times():
+    """A URL with a frame count is a file served over the network: every frame, container times."""
+    import functools
+    import http.server
+    import socketserver
+
+    from tests.conftest import FIXTURES
+
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    handler = functools.partial(Quiet, directory=str(FIXTURES))
+    with socketserver.ThreadingTCPServer(("127.0.0.1", 0), handler) as httpd:
+        httpd.daemon_threads = True
+        threading.Thread(target=httpd.serve_forever, daemon=True).start()
+        try:
+            source = open_source(f"http://127.0.0.1:{httpd.server_address[1]}/vfr.mp4")
+            frames = list(source.frames())
+        finally:
+            httpd.shutdown()
+    assert (source.kind, source.n_frames) == ("video", 8)
+    # tests/data/make_vfr.py's uneven timestamps, as from the file itself
+    assert [f.time_s for f in frames] == pytest.approx(VFR_TIMES_S, abs=1e-9)
