@@ -11,6 +11,7 @@ from camrange.distance import (
     SELFCAL_CHOICES,
     estimate_distances,
     estimate_pitch,
+    estimate_pose,
     selfcal_fits,
 )
 from camrange.errors import CamrangeError
@@ -133,3 +134,24 @@ def test_selfcal_choices(choice, flags) -> None:
 def test_selfcal_fits_refuses_what_fits_nothing(bad) -> None:
     with pytest.raises(ValueError, match="selfcal"):
         selfcal_fits(bad)
+
+
+def test_estimate_pose_drops_roll_then_height_when_the_boxes_are_too_few() -> None:
+    rng = np.random.default_rng(5)
+    truth = Camera(PIN, Pose(1.5, pitch_deg=2.0, roll_deg=3.0))
+    boxes, names = _simulate(truth, rng, 3, noise_px=0.2)
+    start = Camera(PIN, Pose(1.5))
+    for n, choice, reduced, roll_fitted in (
+        (3, "pitch_roll_height", False, True),  # three boxes: all three parameters
+        (2, "pitch_roll_height", True, False),  # two: pitch and height, the roll dropped
+        (2, "pitch_roll", False, True),
+        (1, "pitch_roll", True, False),  # one: the pitch only
+    ):
+        got = estimate_pose(start, boxes[:n], names[:n], choice)
+        assert got is not None
+        fit, was_reduced = got
+        assert was_reduced is reduced, (n, choice)
+        assert (fit.roll_deg != 0.0) is roll_fitted, (n, choice, fit.roll_deg)
+    assert estimate_pose(start, boxes[:0], [], "pitch") is None
+    with pytest.raises(ValueError, match="selfcal"):
+        estimate_pose(start, boxes, names, "none")

@@ -93,7 +93,7 @@ def test_measure_selfcal_recovers_the_pitch_a_level_camera_file_got_wrong(street
     assert {r["pitch_deg"] for r in plain_rows} == {0.0}  # without --selfcal: the file's pose
     summary = json.loads((fitted / "summary.json").read_text())["selfcal"]
     assert summary["selfcal"] == "pitch" and summary["selfcal_frames"] == 1
-    assert summary["n_frames_fitted"] == 4
+    assert summary["n_frames_fitted"] == 4 and summary["n_frames_reduced"] == 0
     assert summary["pitch_deg_min"] <= summary["pitch_deg_mean"] <= summary["pitch_deg_max"]
     assert abs(summary["pitch_deg_mean"] - TRUE_PITCH_DEG) < 0.3
     assert json.loads((plain / "summary.json").read_text())["selfcal"] is None
@@ -153,7 +153,11 @@ def test_running_selfcal_window_fallbacks_and_summary():
     assert fits(cam, unknown).pose.pitch_deg == pytest.approx(2.0, abs=0.05)
     # two frames without it: the window has none, the last fit is kept
     assert fits(cam, unknown) is fits.camera and fits.camera.pose.pitch_deg == pytest.approx(2.0, abs=0.05)
-    assert fits.n_fitted == 2
+    assert fits.n_fitted == 2 and fits.n_reduced == 0
+    # pitch and roll asked, one box: the pitch only, counted as reduced
+    one = RunningSelfCal("pitch_roll")
+    assert one(cam, person).pose.pitch_deg == pytest.approx(2.0, abs=0.05)
+    assert one.n_reduced == 1 and one.summary()["n_frames_reduced"] == 1
     s = fits.summary()
     assert s["n_frames_fitted"] == 2 and s["pitch_deg_min"] <= s["pitch_deg_mean"] <= s["pitch_deg_max"]
     with pytest.raises(ValueError, match="selfcal"):

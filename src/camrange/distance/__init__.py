@@ -32,7 +32,14 @@ from camrange.distance.estimate import (
 from camrange.distance.position import POSITION_MODELS, PositionModel, ground_points
 from camrange.distance.priors import CLASS_HEIGHTS_M, ClassPrior, class_priors
 from camrange.distance.result import ROW_KEYS, STATUS, DistanceResult
-from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, SelfCalResult, estimate_pitch, selfcal_fits
+from camrange.distance.selfcal import (
+    SELFCAL_CHOICES,
+    SelfCal,
+    SelfCalResult,
+    estimate_pitch,
+    estimate_pose,
+    selfcal_fits,
+)
 from camrange.distance.size import size_distances
 
 __all__ = [
@@ -54,6 +61,7 @@ __all__ = [
     "effective_range_m",
     "estimate_distances",
     "estimate_pitch",
+    "estimate_pose",
     "fuse",
     "fuse_at_estimate",
     "ground_points",

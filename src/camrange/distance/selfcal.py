@@ -41,7 +41,7 @@ from camrange.distance.priors import lookup_priors
 from camrange.distance.size import size_distances
 from camrange.errors import CamrangeError
 
-__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch", "selfcal_fits"]
+__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch", "estimate_pose", "selfcal_fits"]
 
 SelfCal = Literal["none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height"]
 #: Self-calibration choices (``--selfcal`` of ``camrange eval`` and ``camrange measure``):
@@ -220,3 +220,44 @@ def estimate_pitch(
     rms = float(np.sqrt(np.mean(log_ratio(fit.x) ** 2)))
     fitted = camera.with_pose(pose.replace(pitch_deg=pitch_deg, roll_deg=roll_deg, height_m=height))
     return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg)
+
+
+def estimate_pose(
+    camera: Camera, xyxy: ArrayLike, class_names: Sequence[str], selfcal: str
+) -> tuple[SelfCalResult, bool] | None:
+    """The fit a ``--selfcal`` choice asks for, as far as the boxes allow.
+
+    Each parameter fitted beyond the pitch needs one more usable box: with too
+    few, the roll is dropped first, then the height (the pitch alone needs one).
+
+    Parameters
+    ----------
+    camera, xyxy, class_names
+        As for :func:`estimate_pitch`.
+    selfcal : str
+        One of :data:`SELFCAL_CHOICES` but ``"none"``.
+
+    Returns
+    -------
+    (SelfCalResult, bool) or None
+        The fit, and whether it fitted fewer parameters than asked; None when
+        not even the pitch can be fitted (no whole box of a class with a prior).
+
+    Examples
+    --------
+    >>> from camrange.camera import Pinhole, Pose
+    >>> cam = Camera(Pinhole(700.0, 700.0, 639.5, 359.5, 1280, 720), Pose(1.6))
+    >>> fit, reduced = estimate_pose(cam, [[600.0, 300.0, 640.0, 420.0]], ["person"], "pitch_roll")
+    >>> reduced, fit.roll_deg  # one box: the pitch only
+    (True, 0.0)
+    >>> estimate_pose(cam, [[600.0, 300.0, 640.0, 420.0]], ["zebra"], "pitch") is None
+    True
+    """
+    asked = selfcal_fits(selfcal)
+    tries = [asked, {**asked, "fit_roll": False}, {"fit_roll": False, "fit_height": False}]
+    for flags in dict.fromkeys(tuple(sorted(t.items())) for t in tries):
+        try:
+            return estimate_pitch(camera, xyxy, class_names, **dict(flags)), dict(flags) != asked
+        except CamrangeError:  # too few usable boxes for these parameters
+            continue
+    return None

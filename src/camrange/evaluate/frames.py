@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from camrange.camera import Camera
-from camrange.distance import DistanceMethod, Poi, PositionModel, estimate_distances, estimate_pitch
-from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, selfcal_fits
-from camrange.errors import CamrangeError
+from camrange.distance import DistanceMethod, Poi, PositionModel, estimate_distances, estimate_pose
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal
 from camrange.evaluate.metrics import binned_metrics, distance_metrics
 
 __all__ = [
@@ -78,20 +77,19 @@ class FrameResult:
 
 
 def self_calibrate(camera: Camera, xyxy: np.ndarray, class_names: Sequence[str], selfcal: SelfCal) -> Camera:
-    """The camera with its pitch (and height) fitted to the boxes, or unchanged.
+    """The camera with its pitch (and roll, height) fitted to the boxes, or unchanged.
 
-    Uses :func:`camrange.distance.estimate_pitch` (boxes and class priors, no
-    true distance). ``selfcal="none"``, an empty frame, or a frame without a
-    whole box of a known class keep the given pose.
+    Uses :func:`camrange.distance.estimate_pose` (boxes and class priors, no
+    true distance; fewer parameters when the boxes are too few for all).
+    ``selfcal="none"``, an empty frame, or a frame without a whole box of a
+    known class keep the given pose.
     """
     if selfcal not in SELFCAL_CHOICES:
         raise ValueError(f"selfcal: expected one of {', '.join(SELFCAL_CHOICES)}, got {selfcal!r}")
     if selfcal == "none" or len(xyxy) == 0:
         return camera
-    try:
-        return estimate_pitch(camera, xyxy, class_names, **selfcal_fits(selfcal)).camera
-    except CamrangeError:
-        return camera
+    fit = estimate_pose(camera, xyxy, class_names, selfcal)
+    return camera if fit is None else fit[0].camera
 
 
 def estimate_all(

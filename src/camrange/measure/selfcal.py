@@ -6,7 +6,8 @@ model is the sensitive one: at 1.2 m, a pitch 1 degree off moves a person at
 10 m by about 1.3 m. :class:`RunningSelfCal` fits the pitch (and optionally
 the height) of each frame to its boxes of classes with a height prior
 (:func:`camrange.distance.estimate_pitch`: the pitch that makes the
-ground-plane and size estimates agree), pooling the boxes of the last
+ground-plane and size estimates agree; fewer parameters where the boxes are
+too few, :func:`camrange.distance.estimate_pose`), pooling the boxes of the last
 ``n_frames`` frames: 1 follows a nodding camera frame by frame, more steadies
 the fit of a fixed but unknown mount. Each fit starts from the camera file's
 pose. A frame whose boxes cannot be fitted (none whole of a known class) keeps
@@ -22,8 +23,7 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.detect import Detections
-from camrange.distance import SelfCal, estimate_pitch, selfcal_fits
-from camrange.errors import CamrangeError
+from camrange.distance import SelfCal, estimate_pose, selfcal_fits
 
 __all__ = ["RunningSelfCal"]
 
@@ -45,18 +45,23 @@ class RunningSelfCal:
         The camera the last frame got (None before the first frame).
     n_fitted : int
         Frames whose pose was fitted (the others kept the last fit).
+    n_reduced : int
+        Of those, the frames whose boxes allowed fewer parameters than asked
+        (:func:`~camrange.distance.estimate_pose`: roll dropped, then height).
     pitch_deg_sum, pitch_deg_min, pitch_deg_max : float
         Of the fitted pitches (deg), for the run's summary.
     """
 
     def __init__(self, selfcal: SelfCal, n_frames: int = 1) -> None:
-        self.fits = selfcal_fits(selfcal)  # ValueError for "none" or an unknown choice
+        selfcal_fits(selfcal)  # ValueError for "none" or an unknown choice
+        self.selfcal = selfcal
         if n_frames < 1:
             raise ValueError(f"n_frames must be >= 1, got {n_frames}")
         self._window: deque[tuple[np.ndarray, list[str]]] = deque(maxlen=int(n_frames))
         self._last: Camera | None = None
         self.camera: Camera | None = None
         self.n_fitted = 0
+        self.n_reduced = 0
         self.pitch_deg_sum = 0.0
         self.pitch_deg_min = math.inf
         self.pitch_deg_max = -math.inf
@@ -74,11 +79,12 @@ class RunningSelfCal:
         self._window.append((detections.xyxy, list(detections.class_name)))
         xyxy = np.concatenate([w[0] for w in self._window]).reshape(-1, 4)
         names = [n for w in self._window for n in w[1]]
-        try:
-            fitted = estimate_pitch(camera, xyxy, names, **self.fits).camera
-        except CamrangeError:  # no whole box of a known class in the window
+        fit = estimate_pose(camera, xyxy, names, self.selfcal)
+        if fit is None:  # no whole box of a known class in the window
             self.camera = self._last if self._last is not None else camera
             return self.camera
+        fitted = fit[0].camera
+        self.n_reduced += fit[1]
         self._last = self.camera = fitted
         pitch = fitted.pose.pitch_deg
         self.n_fitted += 1
@@ -88,7 +94,7 @@ class RunningSelfCal:
         return fitted
 
     def summary(self) -> dict[str, float | int]:
-        """``n_frames_fitted`` and the mean, min and max fitted pitch (deg; NaN if none)."""
+        """``n_frames_fitted``, ``n_frames_reduced``, mean, min and max fitted pitch (deg; NaN if none)."""
         return self.summary_of([self])
 
     @staticmethod
@@ -97,6 +103,7 @@ class RunningSelfCal:
         n = sum(f.n_fitted for f in fits)
         return {
             "n_frames_fitted": n,
+            "n_frames_reduced": sum(f.n_reduced for f in fits),
             "pitch_deg_mean": sum(f.pitch_deg_sum for f in fits) / n if n else math.nan,
             "pitch_deg_min": min(f.pitch_deg_min for f in fits) if n else math.nan,
             "pitch_deg_max": max(f.pitch_deg_max for f in fits) if n else math.nan,
