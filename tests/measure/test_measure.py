@@ -420,3 +420,48 @@ def test_cli_measure_camera_writes_videos_and_summary(tmp_path, monkeypatch, cli
         capture = cv2.VideoCapture(str(out / name))
         assert capture.isOpened() and int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 6, name
         capture.release()
+
+
+def test_stride_keeps_every_nth_frame_with_its_index_and_time():
+    source = open_source(FIXTURES / "vfr.mp4", stride=3)
+    assert (source.kind, source.n_frames) == ("video", 3)  # 8 frames: 0, 3, 6
+    assert source.fps == pytest.approx(open_source(FIXTURES / "vfr.mp4").fps / 3)
+    frames = list(source.frames())
+    assert [f.index for f in frames] == [0, 3, 6]
+    assert [f.time_s for f in frames] == pytest.approx([VFR_TIMES_S[i] for i in (0, 3, 6)], abs=1e-9)
+    assert [f.source for f in frames] == [f"{FIXTURES / 'vfr.mp4'}#{i}" for i in (0, 3, 6)]
+    full = {f.index: f.image for f in open_source(FIXTURES / "vfr.mp4").frames()}
+    assert all(np.array_equal(f.image, full[f.index]) for f in frames)  # the same pixels
+    assert open_source(FIXTURES / "vfr.mp4", stride=20).n_frames == 1
+
+
+def test_stride_on_folders_cut_videos_cameras_and_bad_values(tmp_path, monkeypatch):
+    paths = _images(tmp_path / "in", 5)
+    source = open_source(tmp_path / "in", stride=2)
+    assert source.n_frames == 3
+    assert [(f.index, f.source) for f in source.frames()] == [(i, str(paths[i])) for i in (0, 2, 4)]
+    # a cut video is still reported as cut, at the frame where decoding stopped
+    cut = write_cut_video(tmp_path / "cut.avi", n_frames=20)
+    frames = list(open_source(cut, stride=4).frames())
+    assert frames[-1].image is None and "truncated video?" in frames[-1].error
+    assert all(f.index % 4 == 0 for f in frames[:-1]) and len(frames) > 1
+    assert open_source(paths[0], stride=7).n_frames == 1  # one image: nothing to skip
+    with pytest.raises(CamrangeError, match="stride must be at least 1"):
+        open_source(tmp_path / "in", stride=0)
+    _camera_on_a_file(monkeypatch, _mjpg(tmp_path / "device.avi", 4))
+    with pytest.raises(CamrangeError, match="newest frame is measured"):
+        open_source("camera:0", stride=2)
+
+
+def test_cli_measure_stride(tmp_path, cli):
+    video = _mjpg(tmp_path / "clip.avi", 10)
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    out = tmp_path / "out"
+    code, _, err = cli(
+        "measure", video, "--camera", camera_file, "--detector", "synth:", "--stride", "4", "--out", out
+    )
+    assert code == 0, err
+    assert json.loads((out / "summary.json").read_text())["n_frames"] == 3  # frames 0, 4, 8
+    code, _, err = cli("measure", video, "--camera", camera_file, "--stride", "0")
+    assert code == 2 and err.strip() == "camrange: error: --stride must be at least 1, got 0"

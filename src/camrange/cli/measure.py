@@ -71,6 +71,12 @@ def measure(
         bool | None,
         typer.Option("--track/--no-track", help="Track across frames (default: video and cameras)."),
     ] = None,
+    stride: Annotated[
+        int,
+        typer.Option(
+            "--stride", help="Video files and folders: measure every Nth frame or image (its index kept)."
+        ),
+    ] = 1,
     every_frame: Annotated[
         bool,
         typer.Option(
@@ -108,8 +114,9 @@ def measure(
 
     if json_output and csv_output:
         raise CamrangeError("--json and --csv are exclusive")
-    if selfcal_frames < 1:
-        raise CamrangeError(f"--selfcal-frames must be at least 1, got {selfcal_frames}")
+    for flag, count in (("--selfcal-frames", selfcal_frames), ("--stride", stride)):
+        if count < 1:
+            raise CamrangeError(f"{flag} must be at least 1, got {count}")
     for flag, value in (("--confidence", confidence), ("--max-error-pct", max_error_pct)):
         if not math.isfinite(value) or value < 0:
             raise CamrangeError(f"{flag} must be a non-negative number, got {value}")
@@ -127,7 +134,7 @@ def measure(
     if out is not None and out.exists() and not out.is_dir():
         raise CamrangeError(f"--out {out}: exists and is not a folder")
     cam = load_camera(camera)
-    source = open_source(input)
+    source = open_source(input, stride=stride)
     auto = input_size is not None and input_size.strip().lower() == "auto"
     det = make_detector(detector, confidence=confidence, input_size=None if auto else _input_size(input_size))
     if auto:

@@ -13,7 +13,7 @@ import re
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from urllib.parse import urlsplit, urlunsplit
 
@@ -103,11 +103,14 @@ class FrameSource(ABC):
 @dataclass(frozen=True)
 class _Images(FrameSource):
     paths: tuple[Path, ...] = ()
+    stride: int = 1  # every stride-th image (its index in the folder kept)
 
     def frames(self) -> Iterator[Frame]:
-        for i, path in enumerate(self.paths):  # the frame's source names the file
-            image, problem = _decode(path)
-            yield Frame(i, math.nan, str(path), image, "" if image is not None else f"cannot read: {problem}")
+        for i in range(0, len(self.paths), self.stride):  # the frame's source names the file
+            image, problem = _decode(self.paths[i])
+            yield Frame(
+                i, math.nan, str(self.paths[i]), image, "" if image is not None else f"cannot read: {problem}"
+            )
 
 
 class FrameClock:
@@ -230,18 +233,28 @@ def _capture(target: str | int, network: bool) -> cv2.VideoCapture:
 class _Video(FrameSource):
     target: str | int = ""
     network: bool = False  # a URL, opened through FFmpeg with timeouts
+    stride: int = 1  # every stride-th frame is yielded (fps and n_frames are those of the yielded)
+    claimed_frames: int | None = None  # the container's frame count (the truncation check)
 
     def frames(self) -> Iterator[Frame]:
         cap = _capture(self.target, self.network)
         if not cap.isOpened():
             raise CamrangeError(f"cannot open {self.name}")
-        fps = self.fps if self.fps > 0 else 30.0
+        fps = self.fps * self.stride if self.fps > 0 else 30.0  # the file's own rate
         live = self.kind == "camera"
+        claimed = self.claimed_frames if self.claimed_frames is not None else self.n_frames
         clock = FrameClock(fps, live=live, timestamps=not (live and self.network))
         try:
             index = 0
             while True:
-                ok, image = cap.read()
+                if index % self.stride:  # skipped: decoded (the next frames may need it), not converted
+                    ok, image = cap.grab(), None
+                    if ok:
+                        clock(cap.get(cv2.CAP_PROP_POS_MSEC))
+                        index += 1
+                        continue
+                else:
+                    ok, image = cap.read()
                 if not ok or image is None:
                     if index == 0:  # nothing at all: an empty file, or a camera that sends nothing
                         why = "the camera sent no frame" if live else "no frame could be decoded"
@@ -256,13 +269,13 @@ class _Video(FrameSource):
                             None,
                             f"the camera stopped sending frames after {index} (disconnected{waited}?)",
                         )
-                    elif self.n_frames is not None and clock.ended_early(index, self.n_frames):
+                    elif claimed is not None and clock.ended_early(index, claimed):
                         yield Frame(
                             index,
                             (clock.last_s or 0.0) + 1.0 / fps,
                             f"{self.name}#{index}",
                             None,
-                            f"frame {index} of {self.n_frames} could not be decoded "  # source names the file
+                            f"frame {index} of {claimed} could not be decoded "  # source names the file
                             "(truncated video?); stopping there",
                         )
                     return
@@ -315,7 +328,7 @@ def _open_stream(url: str) -> FrameSource:
     return _Video("camera", name, None, fps or 30.0, url, network=True)
 
 
-def open_source(spec: str | Path) -> FrameSource:
+def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
     """Open an image, a folder of images, a video file, ``camera:N`` or a stream URL.
 
     Parameters
@@ -325,13 +338,38 @@ def open_source(spec: str | Path) -> FrameSource:
         :data:`STREAM_SCHEMES` (``rtsp://``, ``http://``, ...) is opened through
         FFmpeg with timeouts: a live stream (no frame count) is a camera, a file
         served over the network a video. A password in it is shown as ``***``.
+    stride : int
+        Video files and folders: every *stride*-th frame or image (``>= 1``),
+        keeping its index and time; the source's ``fps`` and ``n_frames`` are
+        then those of the frames it yields. The frames between are decoded
+        (a video's next frames may depend on them) but not converted.
 
     Raises
     ------
     CamrangeError
         The input does not exist, has an unknown type, is an empty folder, or
-        a video/camera/stream that cannot be opened.
+        a video/camera/stream that cannot be opened; a *stride* below 1, or
+        above 1 for a live camera (its newest frame is measured anyway).
     """
+    if stride < 1:
+        raise CamrangeError(f"stride must be at least 1, got {stride}")
+    source = _open(spec)
+    if stride == 1 or source.kind == "image":
+        return source
+    if source.kind == "camera":
+        raise CamrangeError(
+            f"{source.name}: a stride is for video files and folders; a live camera's newest frame "
+            "is measured, whatever the pipeline's speed"
+        )
+    n = None if source.n_frames is None else -(-source.n_frames // stride)
+    fps = source.fps / stride if math.isfinite(source.fps) else source.fps
+    if isinstance(source, _Video):
+        return replace(source, n_frames=n, fps=fps, stride=stride, claimed_frames=source.n_frames)
+    assert isinstance(source, _Images)
+    return replace(source, n_frames=n, stride=stride)
+
+
+def _open(spec: str | Path) -> FrameSource:
     text = str(spec)
     scheme = text.partition("://")[0].lower() if "://" in text else ""
     if scheme in STREAM_SCHEMES:
