@@ -465,3 +465,35 @@ def test_cli_measure_stride(tmp_path, cli):
     assert json.loads((out / "summary.json").read_text())["n_frames"] == 3  # frames 0, 4, 8
     code, _, err = cli("measure", video, "--camera", camera_file, "--stride", "0")
     assert code == 2 and err.strip() == "camrange: error: --stride must be at least 1, got 0"
+
+
+def test_summary_json_records_the_run_settings(tmp_path, cli):
+    video = _mjpg(tmp_path / "clip.avi", 4)
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    out = tmp_path / "out"
+    args = ("--detector", "synth:", "--stride", "2", "--method", "position", "--classes", "person")
+    code, _, err = cli("measure", video, "--camera", camera_file, *args, "--selfcal", "pitch", "--out", out)
+    assert code == 0, err
+    run = json.loads((out / "summary.json").read_text())["run"]
+    from camrange import __version__
+
+    assert run == {
+        "camrange": __version__,
+        "input": str(video),
+        "camera": str(camera_file),
+        "detector": "synth:",
+        "confidence": 0.25,
+        "input_size": None,
+        "stride": 2,
+        "every_frame": False,
+        "method": "position",
+        "position_model": "exact",
+        "poi": "bottom_center",
+        "max_error_pct": 5.0,
+        "classes": ["person"],
+        "track": None,
+        "keep_frames": 30,
+        "selfcal": "pitch",
+        "selfcal_frames": 1,
+    }

@@ -12,6 +12,7 @@ processed), 2 for a user's mistake, 130 after Ctrl-C (what was written stays).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -104,6 +105,7 @@ def measure(
     csv_output: Annotated[bool, typer.Option("--csv", help="CSV rows on stdout and in --out.")] = False,
 ) -> int:
     """Detect objects and measure their distances, writing results frame by frame."""
+    from camrange import __version__
     from camrange.camera import load_camera
     from camrange.detect import make_detector
     from camrange.detect.detections import class_ids_for
@@ -162,14 +164,26 @@ def measure(
         if progress:
             progress.stop()
         fanout.close()
+    # the run's settings beside its totals: results without them cannot be reproduced
+    run = {
+        "camrange": __version__,
+        "input": source.name,  # a URL's password is shown as ***
+        "camera": str(camera),
+        "detector": detector or "default",
+        "confidence": confidence,
+        "input_size": input_size,
+        "stride": stride,
+        **dataclasses.asdict(options),  # method, poi, classes, track (None: the default), selfcal, ...
+    }
+    totals = summary.as_dict() | {"run": run}
     if out is not None:
-        (out / "summary.json").write_text(dump_json(summary.as_dict()) + "\n", encoding="utf-8")
+        (out / "summary.json").write_text(dump_json(totals) + "\n", encoding="utf-8")
     for warning in summary.warnings:
         typer.echo(f"camrange: warning: {warning}", err=True)
     for src, err in summary.failures:
         typer.echo(f"camrange: skipped {src}: {err}", err=True)
     if json_output and single:
-        echo_json({"source": source.name, "objects": fanout.rows, "summary": summary.as_dict()})
+        echo_json({"source": source.name, "objects": fanout.rows, "summary": totals})
     elif not (json_output or csv_output):
         if single:
             _print_table(fanout.rows)
