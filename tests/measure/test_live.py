@@ -297,3 +297,20 @@ def test_video_file_over_http_is_a_video_with_its_own_times():
     assert (source.kind, source.n_frames) == ("video", 8)
     # tests/data/make_vfr.py's uneven timestamps, as from the file itself
     assert [f.time_s for f in frames] == pytest.approx(VFR_TIMES_S, abs=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    scheme=st.sampled_from(["rtsp", "rtsps", "http", "https", "rtmp", "srt"]),
+    user=st.text("abcdefghijklmnopqrstuvwxyz._-", max_size=8),
+    password=st.text("ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789!$&'()*+,;=%", min_size=6, max_size=16),
+    host=st.from_regex(r"[a-z]{1,10}(\.[a-z]{1,6}){0,2}", fullmatch=True),
+    port=st.one_of(st.none(), st.integers(1, 65535)),
+    path=st.text("abcdefghijklmnopqrstuvwxyz0123456789/@?=&._-", max_size=20),
+)
+def test_redact_url_property_the_password_never_shows(scheme, user, password, host, port, path):
+    netloc = f"{host}:{port}" if port else host
+    url = f"{scheme}://{user}:{password}@{netloc}/{path}"
+    shown = redact_url(url)
+    assert shown == f"{scheme}://{user}:***@{netloc}/{path}"  # only the password changed
+    assert redact_url(f"{scheme}://{netloc}/{path}") == f"{scheme}://{netloc}/{path}"  # nothing to hide

@@ -217,8 +217,12 @@ def redact_url(url: str) -> str:
     parts = urlsplit(url)
     if parts.password is None:
         return url
-    host = parts.netloc.rpartition("@")[2]
-    return urlunsplit(parts._replace(netloc=f"{parts.username or ''}:***@{host}"))
+    head, sep, rest = url.partition("://")
+    userinfo, _, host = parts.netloc.rpartition("@")
+    if not sep or not rest.startswith(parts.netloc):  # not the usual form: hide the whole userinfo
+        return urlunsplit(parts._replace(netloc=f"***@{host}"))
+    # only the password changes: the rest of the text stays as it was (an empty query too)
+    return f"{head}{sep}{userinfo.partition(':')[0]}:***@{host}{rest[len(parts.netloc) :]}"
 
 
 def _capture(target: str | int, network: bool) -> cv2.VideoCapture:
