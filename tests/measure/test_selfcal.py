@@ -24,21 +24,22 @@ TRUE_PITCH_DEG = 3.0  # the pinhole-640 preset's pose (README, Synthetic scenes)
 
 
 TRUE_ROLL_DEG = 4.0  # the rolled street's camera: the same, rolled
+FISHEYE_PITCH_DEG = 5.0  # the fisheye preset (180 deg equidistant, 1.5 m), pitched down
 
 
-def _render(root: Path, camera: str) -> tuple[Path, Path, Path]:
-    """Render 4 streets with *camera*; (images, truth, a camera file saying it is level)."""
+def _render(root: Path, camera: str, frames: int = 4) -> tuple[Path, Path, Path]:
+    """Render streets with *camera*; (images, truth, a camera file saying it is level)."""
     from camrange.cli import main
 
     truth = root / "truth"
-    args = ["synth", "street", "--camera", camera, "--frames", "4", "--seed", "5"]
+    args = ["synth", "street", "--camera", camera, "--frames", str(frames), "--seed", "5"]
     assert main([*args, "--classes", "person,pillar,fence", "--out", str(truth)]) == 0
     images = root / "images"
     images.mkdir()
     for png in truth.glob("street_s*[0-9].png"):  # the pictures, not the label/instance masks
         shutil.copy(png, images)
     doc = json.loads(next(truth.glob("*.json")).read_text())
-    assert doc["camera"]["pose"]["pitch_deg"] == TRUE_PITCH_DEG
+    assert doc["camera"]["pose"]["pitch_deg"] in (TRUE_PITCH_DEG, FISHEYE_PITCH_DEG)
     doc["camera"]["pose"]["pitch_deg"] = doc["camera"]["pose"]["roll_deg"] = 0.0  # the mistake
     level = root / "level.json"
     level.write_text(json.dumps(doc["camera"]))
@@ -71,7 +72,10 @@ def _errors(out: Path, truth: Path, key: str) -> np.ndarray:
         objects = json.loads((truth / (Path(row["source"]).stem + ".json")).read_text())["objects"]
         match = [o for o in objects if np.allclose(o["xyxy"], row["xyxy"], atol=2.0)]
         assert len(match) == 1, (row["xyxy"], [o["xyxy"] for o in objects])
-        errors.append(abs(row[key] - match[0]["distance_m"]) / match[0]["distance_m"])
+        if row[key] is None:  # no estimate (a bottom beyond the wrong horizon): a miss
+            errors.append(math.inf)
+        else:
+            errors.append(abs(row[key] - match[0]["distance_m"]) / match[0]["distance_m"])
     return np.array(errors)
 
 
@@ -111,6 +115,28 @@ def test_measure_selfcal_pooled_over_frames_and_in_csv(street, tmp_path, cli):
     assert names[:6] == ["frame", "time_s", "source", "pitch_deg", "roll_deg", "camera_height_m"]
     pitches = [float(line.split(",")[3]) for line in lines if line.count(",") == len(names) - 1]
     assert pitches and all(abs(p - TRUE_PITCH_DEG) < 0.3 for p in pitches)
+
+
+def test_measure_selfcal_through_a_fisheye(tmp_path, cli):
+    """The fit works through any camera model: a 180 deg fisheye pitched 5 deg, its file level."""
+    from camrange.synth.generate import preset_camera
+
+    camera = preset_camera("fisheye")
+    pitched = tmp_path / "fisheye.json"
+    save_camera(camera.with_pose(camera.pose.replace(pitch_deg=FISHEYE_PITCH_DEG)), pitched)
+    images, truth, level = _render(tmp_path, str(pitched), frames=2)
+    errors = {}
+    for choice in ("none", "pitch"):
+        out = tmp_path / choice
+        code, _, err = cli(
+            "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", choice, "--out", out
+        )
+        assert code == 0, err
+        errors[choice] = np.median(_errors(out, truth, "distance_position_m"))
+        pitches = {json.loads(line)["pitch_deg"] for line in (out / "results.jsonl").open()}
+    # measured on 6 such frames: 167 % -> 2.1 %, pitch 4.86-5.09 deg
+    assert errors["none"] > 0.5 and errors["pitch"] < 0.05, errors
+    assert all(abs(p - FISHEYE_PITCH_DEG) < 0.3 for p in pitches)
 
 
 def test_measure_selfcal_pitch_roll_on_a_rolled_camera(rolled_street, tmp_path, cli):
