@@ -134,7 +134,7 @@ def test_measure_selfcal_through_a_fisheye(tmp_path, cli):
         assert code == 0, err
         errors[choice] = np.median(_errors(out, truth, "distance_position_m"))
         pitches = {json.loads(line)["pitch_deg"] for line in (out / "results.jsonl").open()}
-    # measured on 6 such frames: 167 % -> 2.1 %, pitch 4.86-5.09 deg
+    # measured on 6 such frames: 167 % -> 2.1 %, pitch 4.86-5.29 deg
     assert errors["none"] > 0.5 and errors["pitch"] < 0.05, errors
     assert all(abs(p - FISHEYE_PITCH_DEG) < 0.3 for p in pitches)
 
