@@ -117,6 +117,16 @@ def test_measure_selfcal_pooled_over_frames_and_in_csv(street, tmp_path, cli):
     assert pitches and all(abs(p - TRUE_PITCH_DEG) < 0.3 for p in pitches)
 
 
+def _measure(cli, images: Path, truth: Path, level: Path, out: Path, selfcal: str) -> tuple[float, list]:
+    """``camrange measure`` with *selfcal*: the ground-plane model's median error, and the rows."""
+    code, _, err = cli(
+        "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", selfcal, "--out", out
+    )
+    assert code == 0, err
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    return float(np.median(_errors(out, truth, "distance_position_m"))), rows
+
+
 def test_measure_selfcal_through_a_fisheye(tmp_path, cli):
     """The fit works through any camera model: a 180 deg fisheye pitched 5 deg, its file level."""
     from camrange.synth.generate import preset_camera
@@ -125,35 +135,21 @@ def test_measure_selfcal_through_a_fisheye(tmp_path, cli):
     pitched = tmp_path / "fisheye.json"
     save_camera(camera.with_pose(camera.pose.replace(pitch_deg=FISHEYE_PITCH_DEG)), pitched)
     images, truth, level = _render(tmp_path, str(pitched), frames=2)
-    errors = {}
-    for choice in ("none", "pitch"):
-        out = tmp_path / choice
-        code, _, err = cli(
-            "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", choice, "--out", out
-        )
-        assert code == 0, err
-        errors[choice] = np.median(_errors(out, truth, "distance_position_m"))
-        pitches = {json.loads(line)["pitch_deg"] for line in (out / "results.jsonl").open()}
+    plain, _ = _measure(cli, images, truth, level, tmp_path / "none", "none")
+    fitted, rows = _measure(cli, images, truth, level, tmp_path / "pitch", "pitch")
     # measured on 6 such frames: 167 % -> 2.1 %, pitch 4.86-5.29 deg
-    assert errors["none"] > 0.5 and errors["pitch"] < 0.05, errors
-    assert all(abs(p - FISHEYE_PITCH_DEG) < 0.3 for p in pitches)
+    assert plain > 0.5 and fitted < 0.05, (plain, fitted)
+    assert all(abs(r["pitch_deg"] - FISHEYE_PITCH_DEG) < 0.3 for r in rows)
 
 
 def test_measure_selfcal_pitch_roll_on_a_rolled_camera(rolled_street, tmp_path, cli):
     images, truth, level = rolled_street
-    errors, rolls = {}, {}
-    for choice in ("pitch", "pitch_roll"):
-        out = tmp_path / choice
-        code, _, err = cli(
-            "measure", images, "--camera", level, "--detector", "synth:", "--selfcal", choice, "--out", out
-        )
-        assert code == 0, err
-        errors[choice] = np.median(_errors(out, truth, "distance_position_m"))
-        rolls[choice] = [json.loads(line)["roll_deg"] for line in (out / "results.jsonl").open()]
+    pitch_only, rows_p = _measure(cli, images, truth, level, tmp_path / "pitch", "pitch")
+    with_roll, rows_r = _measure(cli, images, truth, level, tmp_path / "pitch_roll", "pitch_roll")
     # measured on 12 such frames: 14.0 % -> 4.2 % (the rest is the size model's on rolled boxes)
-    assert errors["pitch_roll"] < 0.5 * errors["pitch"], errors
-    assert set(rolls["pitch"]) == {0.0}
-    assert all(abs(r - TRUE_ROLL_DEG) < 1.0 for r in rolls["pitch_roll"])
+    assert with_roll < 0.5 * pitch_only, (pitch_only, with_roll)
+    assert {r["roll_deg"] for r in rows_p} == {0.0}
+    assert all(abs(r["roll_deg"] - TRUE_ROLL_DEG) < 1.0 for r in rows_r)
 
 
 def _person_at(truth: Camera, x_m: float, d_m: float, height_m: float = 1.68) -> list[float]:
