@@ -137,7 +137,7 @@ def test_measure_selfcal_through_a_fisheye(tmp_path, cli):
     images, truth, level = _render(tmp_path, str(pitched), frames=2)
     plain, _ = _measure(cli, images, truth, level, tmp_path / "none", "none")
     fitted, rows = _measure(cli, images, truth, level, tmp_path / "pitch", "pitch")
-    # measured on 6 such frames: 167 % -> 2.1 %, pitch 4.86-5.29 deg
+    # benchmarks/selfcal_streets.py, 12 such frames: 220 % -> 1.8 %, pitch 4.86-5.49 deg
     assert plain > 0.5 and fitted < 0.05, (plain, fitted)
     assert all(abs(r["pitch_deg"] - FISHEYE_PITCH_DEG) < 0.3 for r in rows)
 
@@ -146,7 +146,7 @@ def test_measure_selfcal_pitch_roll_on_a_rolled_camera(rolled_street, tmp_path, 
     images, truth, level = rolled_street
     pitch_only, rows_p = _measure(cli, images, truth, level, tmp_path / "pitch", "pitch")
     with_roll, rows_r = _measure(cli, images, truth, level, tmp_path / "pitch_roll", "pitch_roll")
-    # measured on 12 such frames: 14.0 % -> 4.2 % (the rest is the size model's on rolled boxes)
+    # benchmarks/selfcal_streets.py, 12 frames: 14.0 % -> 4.2 % (the rest: the size model on rolled boxes)
     assert with_roll < 0.5 * pitch_only, (pitch_only, with_roll)
     assert {r["roll_deg"] for r in rows_p} == {0.0}
     assert all(abs(r["roll_deg"] - TRUE_ROLL_DEG) < 1.0 for r in rows_r)
