@@ -1,0 +1,66 @@
+"""Source frames per second of ``camrange measure --stride N`` on 640x480 MJPG video.
+
+    python benchmarks/stride_throughput.py [--frames 300] [--strides 1 3 10] [--rounds 2]
+
+The benchmark video of ``measure_pipeline.py`` (a KITTI frame panned, or random
+pixels without the shared data) through ``measure_source`` with the default
+detector: frames of the video processed per second (measured ones and skipped
+ones alike), best of ``--rounds`` runs per stride, alternating.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from camrange.camera import Camera, Pinhole, Pose
+from camrange.detect import make_detector
+from camrange.errors import CamrangeError
+from camrange.measure.run import measure_source
+from camrange.measure.sources import open_source
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from measure_pipeline import write_video
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=300)
+    parser.add_argument("--strides", type=int, nargs="+", default=[1, 3, 10])
+    parser.add_argument("--rounds", type=int, default=2)
+    args = parser.parse_args(argv)
+    try:
+        detector = make_detector(None)
+    except CamrangeError as exc:
+        print(f"stride_throughput: {exc}", file=sys.stderr)
+        return 2
+    camera = Camera(Pinhole(520.0, 520.0, 319.5, 239.5, 640, 480), Pose(1.5))
+    for _ in range(5):  # warm-up
+        detector(np.zeros((480, 640, 3), np.uint8))
+    with tempfile.TemporaryDirectory() as tmp:
+        video = Path(tmp) / "pan.avi"
+        write_video(video, args.frames)
+        best: dict[int, float] = {}
+        measured: dict[int, int] = {}
+        for _ in range(args.rounds):
+            for stride in args.strides:
+                t0 = time.perf_counter()
+                summary = measure_source(open_source(video, stride=stride), camera, detector)
+                seconds = time.perf_counter() - t0
+                best[stride] = min(best.get(stride, np.inf), seconds)
+                measured[stride] = summary.n_frames
+        for stride in args.strides:
+            print(
+                f"stride {stride:3d}: {args.frames / best[stride]:6.1f} source frames/s "
+                f"({measured[stride]} of {args.frames} measured, {best[stride]:.2f} s, best of {args.rounds})"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
