@@ -1,11 +1,16 @@
-"""Source frames per second of ``camrange measure --stride N`` on 640x480 MJPG video.
+"""What ``camrange measure``'s ``--stride`` and ``--selfcal`` cost or save on 640x480 MJPG video.
 
-    python benchmarks/stride_throughput.py [--frames 300] [--strides 1 3 10] [--rounds 2]
+    python benchmarks/measure_options.py [--frames 300] [--strides 1 3 10]
+                                         [--selfcal none pitch pitch_roll] [--rounds 3]
 
 The benchmark video of ``measure_pipeline.py`` (a KITTI frame panned, or random
 pixels without the shared data) through ``measure_source`` with the default
-detector: frames of the video processed per second (measured ones and skipped
-ones alike), best of ``--rounds`` runs per stride, alternating.
+detector, the settings alternating in rounds:
+
+1. ``--stride N``: frames of the video processed per second (measured ones and
+   skipped ones alike), best of the rounds;
+2. ``--selfcal``: milliseconds per frame at stride 1, each round's figure
+   (the fit, and the effective range of each new pose for ``in_range``).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import numpy as np
 from camrange.camera import Camera, Pinhole, Pose
 from camrange.detect import make_detector
 from camrange.errors import CamrangeError
-from camrange.measure.run import measure_source
+from camrange.measure.run import MeasureOptions, measure_source
 from camrange.measure.sources import open_source
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -32,12 +37,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=300)
     parser.add_argument("--strides", type=int, nargs="+", default=[1, 3, 10])
-    parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--selfcal", nargs="+", default=["none", "pitch", "pitch_roll"])
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args(argv)
     try:
         detector = make_detector(None)
     except CamrangeError as exc:
-        print(f"stride_throughput: {exc}", file=sys.stderr)
+        print(f"measure_options: {exc}", file=sys.stderr)
         return 2
     camera = Camera(Pinhole(520.0, 520.0, 319.5, 239.5, 640, 480), Pose(1.5))
     for _ in range(5):  # warm-up
@@ -59,6 +65,18 @@ def main(argv: list[str] | None = None) -> int:
                 f"stride {stride:3d}: {args.frames / best[stride]:6.1f} source frames/s "
                 f"({measured[stride]} of {args.frames} measured, {best[stride]:.2f} s, best of {args.rounds})"
             )
+        per_frame: dict[str, list[float]] = {}
+        fitted: dict[str, int] = {}
+        for _ in range(args.rounds):
+            for choice in args.selfcal:
+                t0 = time.perf_counter()
+                options = MeasureOptions(selfcal=choice)  # type: ignore[arg-type]
+                summary = measure_source(open_source(video), camera, detector, None, options)
+                per_frame.setdefault(choice, []).append(1000 * (time.perf_counter() - t0) / summary.n_frames)
+                fitted[choice] = summary.selfcal["n_frames_fitted"] if summary.selfcal else 0
+        for choice in args.selfcal:
+            runs = ", ".join(f"{v:.1f}" for v in per_frame[choice])
+            print(f"--selfcal {choice:<17} {runs} ms/frame ({fitted[choice]} of {args.frames} frames fitted)")
     return 0
 
 
