@@ -497,3 +497,17 @@ def test_summary_json_records_the_run_settings(tmp_path, cli):
         "selfcal": "pitch",
         "selfcal_frames": 1,
     }
+
+
+def test_flags_without_effect_are_warned_once(tmp_path, cli):
+    video = _mjpg(tmp_path / "clip.avi", 3)
+    camera_file = tmp_path / "cam.json"
+    save_camera(CAM, camera_file)
+    flags = ("--detector", "synth:", "--selfcal-frames", "5", "--every-frame")
+    code, _, err = cli("measure", video, "--camera", camera_file, *flags)
+    assert code == 0
+    assert err.splitlines() == [
+        "camrange: warning: --selfcal-frames has no effect without --selfcal",
+        "camrange: warning: --every-frame is for cameras and streams; "
+        "every frame of a video is measured anyway",
+    ]

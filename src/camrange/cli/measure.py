@@ -137,6 +137,15 @@ def measure(
         raise CamrangeError(f"--out {out}: exists and is not a folder")
     cam = load_camera(camera)
     source = open_source(input, stride=stride)
+    # flags that do nothing here: said once, the run goes on
+    if selfcal_frames != 1 and options.selfcal == "none":
+        typer.echo("camrange: warning: --selfcal-frames has no effect without --selfcal", err=True)
+    if every_frame and source.kind != "camera":
+        typer.echo(
+            f"camrange: warning: --every-frame is for cameras and streams; every frame of a {source.kind} "
+            "is measured anyway",
+            err=True,
+        )
     auto = input_size is not None and input_size.strip().lower() == "auto"
     det = make_detector(detector, confidence=confidence, input_size=None if auto else _input_size(input_size))
     if auto:
