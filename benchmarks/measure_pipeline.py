@@ -26,6 +26,9 @@
    intervals about +-1 % wide here).
    ``--video FILE`` times a video of your own instead (its first ``--frames``
    frames; another codec, e.g. H.264, costs more to decode: see the README).
+   It ends with the issue's "< 10 %" read each way it can be (the work between
+   inferences, a 3 ms budget, the paired median's and the paired mean's 95 %
+   upper ends), each met or not: which one is the measure is the planners' call.
 2. Memory: peak RSS after 10 % and after 100 % of a long video
    (``--memory-frames``, default 1000): streamed, not accumulated, so flat.
 """
@@ -403,6 +406,22 @@ def main(argv: list[str] | None = None) -> int:
             f"overhead round by round    {rounds} % (median {100 * (med(round_ratios) - 1):+.1f} %: "
             "each round's pipeline over the onnxruntime-alone run just before it)"
         )
+        # issue 4's "< 10 %" read each way it can be (which one is the measure is a planners' call)
+        verdicts: list[tuple[str, bool, str]] = []
+        if between["video"]:
+            gap = med(between["video"])
+            share = f"{100 * gap / ort:+.1f} %"
+            verdicts.append(("work between inferences (median)", gap < 0.1 * ort, share))
+            budget = "budget of 3 ms (10 % of the issue's 30 ms)"
+            verdicts.append((budget, gap < 3e-3, f"{1000 * gap:.2f} ms"))
+        if e2e_paired:
+            for name, stat in (("median of differences", np.median), ("mean", np.mean)):
+                _, _, high = paired_overhead(e2e_a, alone_a, stat)
+                verdicts.append(
+                    (f"end to end, paired {name}: 95 % CI upper end", high < 0.1, f"{100 * high:+.1f} %")
+                )
+        for label, met, figure in verdicts:
+            print(f"< 10 % by {label:<60} {figure:>9}: {'met' if met else 'NOT met'}")
 
         video_long = Path(tmp) / "long.avi"
         write_video(video_long, args.memory_frames)
