@@ -4,7 +4,7 @@ A phone on a chest strap or a camera on a robot is rarely at the pitch its
 camera file says, and a walker's camera nods with every step. The ground-plane
 model is the sensitive one: at 1.2 m, a pitch 1 degree off moves a person at
 10 m by about 1.3 m. :class:`RunningSelfCal` fits the pitch (and optionally
-the height) of each frame to its boxes of classes with a height prior
+the roll and height) of each frame to its boxes of classes with a height prior
 (:func:`camrange.distance.estimate_pitch`: the pitch that makes the
 ground-plane and size estimates agree; fewer parameters where the boxes are
 too few, :func:`camrange.distance.estimate_pose`), pooling the boxes of the last
