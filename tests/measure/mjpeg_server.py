@@ -52,6 +52,9 @@ class MjpegServer:
         The stream ends (the connection closes) after the frame numbered this.
     images : sequence of numpy.ndarray, optional
         BGR frames, cycled; by default one mid-grey 320x240 frame.
+    stall_after : int, optional
+        After the frame numbered this, send nothing more but keep the
+        connection open (a stalled camera or network), until the server stops.
 
     Attributes
     ----------
@@ -62,8 +65,14 @@ class MjpegServer:
         reader that probes first (``open_source``) connects twice.
     """
 
-    def __init__(self, fps: float = 30.0, n_frames: int = 10_000, images: Sequence[np.ndarray] = ()) -> None:
-        self.fps, self.n_frames = float(fps), int(n_frames)
+    def __init__(
+        self,
+        fps: float = 30.0,
+        n_frames: int = 10_000,
+        images: Sequence[np.ndarray] = (),
+        stall_after: int | None = None,
+    ) -> None:
+        self.fps, self.n_frames, self.stall_after = float(fps), int(n_frames), stall_after
         self.images = list(images) or [np.full((240, 320, 3), 128, np.uint8)]
         self.sent_s: dict[int, float] = {}
         server = self
@@ -95,6 +104,9 @@ class MjpegServer:
         while not self._stop.is_set():
             n = max(last + 1, math.floor((time.monotonic() - t0) * self.fps))  # the frame of now
             if n > self.n_frames:
+                return
+            if self.stall_after is not None and n > self.stall_after:
+                self._stop.wait()  # silent, connection open
                 return
             wait = t0 + n / self.fps - time.monotonic()
             if wait > 0:

@@ -314,3 +314,25 @@ def test_redact_url_property_the_password_never_shows(scheme, user, password, ho
     shown = redact_url(url)
     assert shown == f"{scheme}://{user}:***@{netloc}/{path}"  # only the password changed
     assert redact_url(f"{scheme}://{netloc}/{path}") == f"{scheme}://{netloc}/{path}"  # nothing to hide
+
+
+def test_ctrl_c_on_a_stalled_stream_ends_the_run_at_once(tmp_path):
+    """The reading thread is stuck in a read (FFmpeg waits up to its 10 s timeout): not waited for."""
+    path = tmp_path / "rows.jsonl"
+    writer = open_writer(path)
+    with MjpegServer(fps=30, stall_after=3) as server:
+        source = open_source(server.url)
+
+        class StopAfterStall(FixedBoxes):
+            def __call__(self, image, source_path=None):
+                if self.calls == 1:
+                    time.sleep(0.5)  # the stream stalls meanwhile
+                return super().__call__(image, source_path)
+
+        t0 = time.monotonic()
+        summary = measure_source(source, CAM.scaled(320, 240), StopAfterStall(interrupt_at=2), writer)
+        seconds = time.monotonic() - t0
+    writer.close()
+    assert summary.interrupted and summary.n_frames == 2
+    assert seconds < 3.0  # the stalled read would hold it for 10 s
+    assert len(path.read_text().splitlines()) == 2  # both frames' rows kept

@@ -64,7 +64,8 @@ class LatestFrame(Generic[T]):
     its read in flight and closes *items*, so a generator's ``finally``
     (releasing the capture) runs. A worker blocked longer than the timeout in
     a read (a stalled network stream) is left to finish on its own as a
-    daemon thread, and *items* is then not closed.
+    daemon thread, and *items* is then not closed by it (the capture is
+    released when the generator is collected).
 
     Examples
     --------
@@ -123,8 +124,13 @@ class LatestFrame(Generic[T]):
             raise end.exc
         raise StopIteration
 
-    def close(self, timeout_s: float = 10.0) -> None:
-        """Stop the worker (after its read in flight) and close *items*."""
+    def close(self, timeout_s: float = 1.0) -> None:
+        """Stop the worker (after its read in flight) and close *items*.
+
+        A live read returns within a frame interval; one that does not (a
+        stalled stream, whose read may wait for FFmpeg's timeout) is not waited
+        for beyond *timeout_s*, so that Ctrl-C ends a run at once.
+        """
         self._closed = True
         self._worker.join(timeout_s)
         close = getattr(self._items, "close", None)
