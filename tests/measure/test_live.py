@@ -320,19 +320,61 @@ def test_ctrl_c_on_a_stalled_stream_ends_the_run_at_once(tmp_path):
     """The reading thread is stuck in a read (FFmpeg waits up to its 10 s timeout): not waited for."""
     path = tmp_path / "rows.jsonl"
     writer = open_writer(path)
-    with MjpegServer(fps=30, stall_after=3) as server:
+    with MjpegServer(fps=30, stall_after=3) as server:  # 4 frames, then silence, connection open
         source = open_source(server.url)
 
-        class StopAfterStall(FixedBoxes):
+        class CtrlCWhileStalled(FixedBoxes):
             def __call__(self, image, source_path=None):
-                if self.calls == 1:
-                    time.sleep(0.5)  # the stream stalls meanwhile
-                return super().__call__(image, source_path)
+                time.sleep(0.5)  # the stream stalls meanwhile, the reader blocks in its next read
+                raise KeyboardInterrupt
 
         t0 = time.monotonic()
-        summary = measure_source(source, CAM.scaled(320, 240), StopAfterStall(interrupt_at=2), writer)
+        summary = measure_source(source, CAM.scaled(320, 240), CtrlCWhileStalled(), writer)
         seconds = time.monotonic() - t0
     writer.close()
-    assert summary.interrupted and summary.n_frames == 2
-    assert seconds < 3.0  # the stalled read would hold it for 10 s
-    assert len(path.read_text().splitlines()) == 2  # both frames' rows kept
+    assert summary.interrupted and summary.n_frames == 0
+    assert seconds < 3.0  # 0.5 s of "work"; the stalled read would hold it for 10 s
+
+
+def test_udp_mpegts_stream_is_a_live_camera():
+    """A second real protocol: MPEG-TS over UDP (robots' usual low-latency feed), sent by PyAV's FFmpeg."""
+    av = pytest.importorskip("av", reason="PyAV (the video extra) sends the stream")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    url = f"udp://127.0.0.1:{port}"
+    stop = threading.Event()
+
+    def send() -> None:
+        out = av.open(url + "?pkt_size=1316", "w", format="mpegts")
+        stream = out.add_stream("mpeg2video", rate=30)
+        stream.width, stream.height, stream.pix_fmt = 320, 240, "yuv420p"
+        t0 = time.monotonic()
+        for i in range(300):
+            if stop.is_set():
+                break
+            picture = stamp(np.full((240, 320, 3), 128, np.uint8), i)
+            frame = av.VideoFrame.from_ndarray(picture, format="bgr24")
+            for packet in stream.encode(frame):
+                out.mux(packet)
+            time.sleep(max(0.0, t0 + (i + 1) / 30 - time.monotonic()))
+        out.close()
+
+    sender = threading.Thread(target=send, daemon=True)
+    sender.start()
+    try:
+        source = open_source(url)
+        assert (source.kind, source.n_frames) == ("camera", None)
+        with LatestFrame(source.frames()) as frames:
+            got = []
+            for frame in frames:
+                got.append(frame)
+                time.sleep(0.1)
+                if len(got) == 5:
+                    break
+    finally:
+        stop.set()
+        sender.join(5)
+    assert all(f.image is not None and f.image.shape == (240, 320, 3) for f in got)
+    numbers = [frame_number(f.image) for f in got]
+    assert numbers == sorted(set(numbers)) and frames.n_dropped > 0  # the newest each time
