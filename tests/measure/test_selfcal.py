@@ -216,3 +216,36 @@ def test_measure_selfcal_bad_flags_are_one_line_exit_2(tmp_path, cli, flags, mes
     assert code == 2 and err.strip().splitlines() == [f"camrange: {err.strip().split(': ', 1)[1]}"]
     assert message in err
     assert load_camera(camera_file).pose.pitch_deg == 0.0  # nothing written back
+
+
+def test_birdseye_range_is_the_fitted_poses(street, tmp_path, monkeypatch):
+    """With --selfcal, each bird's-eye view draws the effective range its rows' in_range used."""
+    import camrange.viz.birdseye as viz
+    from camrange.detect import make_detector
+    from camrange.distance.effective_range import camera_effective_range_m
+    from camrange.measure.run import MeasureOptions, measure_source
+    from camrange.measure.sources import open_source
+    from camrange.measure.writers import open_writer
+
+    images, _, level = street
+    drawn: list[tuple[float, float]] = []
+    real = viz.birdseye
+
+    def recording(*args, **kwargs):
+        drawn.append(kwargs["effective_range_m"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(viz, "birdseye", recording)
+    camera = load_camera(level)
+    writer = open_writer(tmp_path / "rows.jsonl")
+    options = MeasureOptions(selfcal="pitch")
+    measure_source(open_source(images), camera, make_detector("synth:"), writer, options, out_dir=tmp_path)
+    writer.close()
+    pitch_of_frame: dict[str, float] = {}
+    for line in (tmp_path / "rows.jsonl").read_text().splitlines():
+        row = json.loads(line)
+        pitch_of_frame.setdefault(row["source"], row["pitch_deg"])
+    assert len(drawn) == len(pitch_of_frame) == 4
+    for pitch, shown in zip(pitch_of_frame.values(), drawn, strict=True):  # both in frame order
+        assert shown == camera_effective_range_m(camera.with_pose(camera.pose.replace(pitch_deg=pitch)))
+    assert len(set(drawn)) > 1  # each frame its own pose

@@ -459,6 +459,8 @@ def measure_source(
                     ranges = camera_effective_range_m(cam, options.max_error_pct)  # as in_range
                     views[(w, h)] = (cam.field_of_view_deg()[0], ranges)
                 hfov, view_range_m = views[(w, h)]
+                if used is not cam:  # a fitted pose: its own range, as this frame's in_range used
+                    view_range_m = camera_effective_range_m(used, options.max_error_pct)  # cached
                 bird = birdseye(
                     distances.lateral_m,
                     distances.forward_m,
