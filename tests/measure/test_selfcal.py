@@ -249,3 +249,34 @@ def test_birdseye_range_is_the_fitted_poses(street, tmp_path, monkeypatch):
     for pitch, shown in zip(pitch_of_frame.values(), drawn, strict=True):  # both in frame order
         assert shown == camera_effective_range_m(camera.with_pose(camera.pose.replace(pitch_deg=pitch)))
     assert len(set(drawn)) > 1  # each frame its own pose
+
+
+def test_tracker_keeps_objects_by_the_fitted_pose_s_blind_area(street, monkeypatch):
+    """With --selfcal, the tracker's 'walked into the blind area' limit follows each frame's fitted pose."""
+    import camrange.measure.run as run
+    from camrange.detect import make_detector
+    from camrange.measure.sources import open_source
+
+    images, _, level = street
+    limits: list[float] = []
+
+    class Recording(run.TrackedDistances):
+        def update(self, *args, **kwargs):
+            limits.append(self.keep_within_m)
+            return super().update(*args, **kwargs)
+
+    monkeypatch.setattr(run, "TrackedDistances", Recording)
+    camera = load_camera(level)
+    fits: list[float] = []
+    options = run.MeasureOptions(selfcal="pitch", track=True)
+    real = RunningSelfCal.__call__
+
+    def noting(self, cam, detections):
+        fitted = real(self, cam, detections)
+        fits.append(1.5 * fitted.blind_area_m())
+        return fitted
+
+    monkeypatch.setattr(RunningSelfCal, "__call__", noting)
+    run.measure_source(open_source(images), camera, make_detector("synth:"), None, options)
+    assert limits == pytest.approx(fits) and len(limits) == 4
+    assert all(limit != pytest.approx(1.5 * camera.blind_area_m()) for limit in limits)  # not the file's

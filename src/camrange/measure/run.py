@@ -405,6 +405,8 @@ def measure_source(
             except CamrangeError as exc:
                 summary.failures.append((frame.source, str(exc)))
                 continue
+            # the camera this frame's distances used: the file's, or its fitted pose
+            used = calibrate.camera if calibrate is not None and calibrate.camera is not None else cam
             track_ids = smoothed = None
             kept_rows: list[dict[str, Any]] = []
             if track:
@@ -413,6 +415,8 @@ def measure_source(
                     tracker = trackers[(w, h)] = TrackedDistances(
                         cam.blind_area_m(), keep_frames=options.keep_frames
                     )
+                if used is not cam:  # objects walking into the fitted pose's blind area are kept
+                    tracker.keep_within_m = 1.5 * used.blind_area_m()
                 time_s = frame.time_s if math.isfinite(frame.time_s) else frame.index / 30.0
                 track_ids, smoothed, kept = tracker.update(
                     time_s, detections.xyxy, detections.class_id, distances.distance_m, distances.sigma_m
@@ -437,7 +441,6 @@ def measure_source(
                         }
                     )
             rows = _rows(detections, distances, track_ids, smoothed) + kept_rows
-            used = calibrate.camera if calibrate is not None and calibrate.camera is not None else cam
             pose = used.pose  # the pose the distances used, in every row
             frame_info = {
                 "frame": frame.index,
