@@ -254,10 +254,13 @@ def estimate_pose(
     True
     """
     asked = selfcal_fits(selfcal)
-    tries = [asked, {**asked, "fit_roll": False}, {"fit_roll": False, "fit_height": False}]
-    for flags in dict.fromkeys(tuple(sorted(t.items())) for t in tries):
+    tries = [asked]
+    for fewer in ({**asked, "fit_roll": False}, {"fit_roll": False, "fit_height": False}):
+        if fewer not in tries:  # each set of parameters tried once
+            tries.append(fewer)
+    for flags in tries:
         try:
-            return estimate_pitch(camera, xyxy, class_names, **dict(flags)), dict(flags) != asked
+            return estimate_pitch(camera, xyxy, class_names, **flags), flags != asked
         except CamrangeError:  # too few usable boxes for these parameters
             continue
     return None

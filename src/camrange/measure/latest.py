@@ -20,17 +20,13 @@ from collections import deque
 from collections.abc import Callable, Iterator
 from typing import Generic, TypeVar
 
+from camrange.measure.readahead import _END, _Failure  # the same hand-off markers
+
 __all__ = ["LatestFrame"]
 
 T = TypeVar("T")
 
 _NOTHING = object()
-_END = object()
-
-
-class _Failure:
-    def __init__(self, exc: BaseException) -> None:
-        self.exc = exc
 
 
 class LatestFrame(Generic[T]):
