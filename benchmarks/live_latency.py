@@ -16,6 +16,11 @@ pipeline handing over its rows (``on_frame``): what a user of the distances
 waits. Prints medians and 90th percentiles, frames measured and dropped, per
 network input size (416: about the camera's rate on this CPU; 832: about 4x the
 compute, a slower detector). The two modes alternate, twice each.
+
+First, the start-up: from ``open_source(url)`` to the first frame out of
+``frames()``, ``--startup-runs`` times, on that MJPEG stream (with the
+connections the server saw) and on MPEG-TS over UDP sent by PyAV (skipped,
+with the reason, without the ``video`` extra).
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from tests.measure.mjpeg_server import MjpegServer, frame_number  # noqa: E402
+from tests.measure.mjpeg_server import MjpegServer, UdpMpegTs, frame_number  # noqa: E402
 
 from camrange.camera import Camera, Pinhole, Pose  # noqa: E402
 from camrange.detect import make_detector  # noqa: E402
@@ -78,12 +83,51 @@ def run(detector: object, every_frame: bool, seconds: float, fps: float, images:
     return {"ages": ages[5:], "n": summary.n_frames, "dropped": summary.n_dropped, "fps": summary.fps}
 
 
+def first_frame_s(url: str) -> float:
+    """Seconds from opening *url* to its first frame."""
+    t0 = time.monotonic()
+    frames = open_source(url).frames()
+    next(frames)
+    elapsed = time.monotonic() - t0
+    frames.close()
+    return elapsed
+
+
+def startup(runs: int) -> None:
+    """Print the start-up of the two stream protocols."""
+    times, connections = [], []
+    for _ in range(runs):
+        with MjpegServer(fps=30) as server:
+            times.append(first_frame_s(server.url))
+            connections.append(server.n_connections)
+    print(
+        f"start-up, MJPEG over HTTP: open to first frame median {statistics.median(times):.2f} s "
+        f"(min {min(times):.2f}, max {max(times):.2f}; {runs} runs), {max(connections)} connection(s) per run"
+    )
+    try:
+        import av  # noqa: F401
+    except ImportError:
+        print("start-up, MPEG-TS over UDP: skipped (PyAV, the video extra, sends it)")
+        return
+    times = []
+    for _ in range(runs):
+        with UdpMpegTs(fps=30) as sender:
+            times.append(first_frame_s(sender.url))
+    print(
+        f"start-up, MPEG-TS over UDP: open to first frame median {statistics.median(times):.2f} s "
+        f"(min {min(times):.2f}, max {max(times):.2f}; {runs} runs)"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--fps", type=float, default=30.0, help="the stream's frame rate")
     parser.add_argument("--input-size", type=int, nargs="+", default=[416, 832])
+    parser.add_argument("--startup-runs", type=int, default=5, help="0 skips the start-up figures")
     args = parser.parse_args(argv)
+    if args.startup_runs > 0:
+        startup(args.startup_runs)
     images = pan_frames()
     for size in args.input_size:
         try:

@@ -1,4 +1,4 @@
-"""A live MJPEG stream over HTTP on localhost, paced like a camera (tests and benchmarks).
+"""Live streams on localhost, paced like a camera: MJPEG over HTTP, MPEG-TS over UDP (tests, benchmarks).
 
 CI has no camera, but OpenCV's real FFmpeg capture can read a real network
 stream. This server sends ``multipart/x-mixed-replace`` JPEG frames, the format
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import http.server
 import math
+import socket
 import socketserver
 import threading
 import time
@@ -61,8 +62,9 @@ class MjpegServer:
     url : str
     sent_s : dict of int to float
         ``time.monotonic()`` when each frame number was sent on the latest
-        connection (numbers skipped while the socket was full are absent). A
-        reader that probes first (``open_source``) connects twice.
+        connection (numbers skipped while the socket was full are absent).
+    n_connections : int
+        How many times a reader has connected.
     """
 
     def __init__(
@@ -75,10 +77,12 @@ class MjpegServer:
         self.fps, self.n_frames, self.stall_after = float(fps), int(n_frames), stall_after
         self.images = list(images) or [np.full((240, 320, 3), 128, np.uint8)]
         self.sent_s: dict[int, float] = {}
+        self.n_connections = 0
         server = self
 
         class Handler(http.server.BaseHTTPRequestHandler):
             def do_GET(self) -> None:
+                server.n_connections += 1
                 self.send_response(200)
                 self.send_header("Content-Type", "multipart/x-mixed-replace; boundary=frame")
                 self.end_headers()
@@ -126,3 +130,57 @@ class MjpegServer:
         self._stop.set()
         self._http.shutdown()
         self._http.server_close()
+
+
+class UdpMpegTs:
+    """Send a paced MPEG-TS stream (MPEG-2 video) to ``udp://127.0.0.1:<port>`` (a context manager).
+
+    Robots' usual low-latency feed, a second real protocol beside MJPEG over
+    HTTP. Sent by PyAV's FFmpeg (the ``video`` extra): construct it only where
+    ``av`` imports. Frames are numbered with :func:`stamp`.
+
+    Parameters
+    ----------
+    fps : float
+        Frames per second.
+    n_frames : int
+        The sender stops after this many.
+    size_wh : tuple of int
+        Frame size, px.
+    """
+
+    def __init__(self, fps: float = 30.0, n_frames: int = 300, size_wh: tuple[int, int] = (320, 240)) -> None:
+        import av  # noqa: F401  (fails here, not on the sending thread)
+
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        self.url = f"udp://127.0.0.1:{port}"
+        self.fps, self.n_frames, self.size_wh = float(fps), int(n_frames), size_wh
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._send, daemon=True)
+
+    def _send(self) -> None:
+        import av
+
+        out = av.open(self.url + "?pkt_size=1316", "w", format="mpegts")
+        stream = out.add_stream("mpeg2video", rate=round(self.fps))
+        stream.width, stream.height, stream.pix_fmt = *self.size_wh, "yuv420p"
+        grey = np.full((self.size_wh[1], self.size_wh[0], 3), 128, np.uint8)
+        t0 = time.monotonic()
+        for i in range(self.n_frames):
+            if self._stop.is_set():
+                break
+            frame = av.VideoFrame.from_ndarray(stamp(grey, i), format="bgr24")
+            for packet in stream.encode(frame):
+                out.mux(packet)
+            time.sleep(max(0.0, t0 + (i + 1) / self.fps - time.monotonic()))
+        out.close()
+
+    def __enter__(self) -> UdpMpegTs:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(5)

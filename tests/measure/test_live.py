@@ -25,7 +25,7 @@ from camrange.measure.latest import LatestFrame
 from camrange.measure.run import measure_source
 from camrange.measure.sources import open_source, redact_url
 from camrange.measure.writers import open_writer
-from tests.measure.mjpeg_server import MjpegServer, frame_number, stamp
+from tests.measure.mjpeg_server import MjpegServer, UdpMpegTs, frame_number, stamp
 from tests.measure.test_measure import CAM, VFR_TIMES_S, FixedBoxes
 
 # ---- LatestFrame on a source the test feeds by hand -------------------------------------
@@ -172,6 +172,21 @@ def test_stream_url_is_a_live_camera_with_wall_clock_times():
     # arrival times of a 10 fps stream, after the frames FFmpeg buffered while probing it:
     # its own timestamps for this format would be a made-up 25 fps (0.04 s apart)
     assert (times[5] - times[2]) / 3 >= 0.07
+
+
+def test_stream_is_opened_once_the_probe_capture_reads_the_frames():
+    """open_source's probe is the capture frames() reads: one connection (an IP camera may allow one)."""
+    with MjpegServer(fps=30) as server:
+        source = open_source(server.url)
+        frames = source.frames()
+        first = [next(frames) for _ in range(3)]
+        frames.close()
+        assert server.n_connections == 1
+        again = source.frames()  # a second pass opens its own capture
+        assert next(again).image is not None
+        again.close()
+        assert server.n_connections == 2
+    assert all(f.image is not None for f in first)
 
 
 def test_newest_frame_stays_fresh_where_reading_every_frame_lags_behind():
@@ -338,32 +353,9 @@ def test_ctrl_c_on_a_stalled_stream_ends_the_run_at_once(tmp_path):
 
 def test_udp_mpegts_stream_is_a_live_camera():
     """A second real protocol: MPEG-TS over UDP (robots' usual low-latency feed), sent by PyAV's FFmpeg."""
-    av = pytest.importorskip("av", reason="PyAV (the video extra) sends the stream")
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    url = f"udp://127.0.0.1:{port}"
-    stop = threading.Event()
-
-    def send() -> None:
-        out = av.open(url + "?pkt_size=1316", "w", format="mpegts")
-        stream = out.add_stream("mpeg2video", rate=30)
-        stream.width, stream.height, stream.pix_fmt = 320, 240, "yuv420p"
-        t0 = time.monotonic()
-        for i in range(300):
-            if stop.is_set():
-                break
-            picture = stamp(np.full((240, 320, 3), 128, np.uint8), i)
-            frame = av.VideoFrame.from_ndarray(picture, format="bgr24")
-            for packet in stream.encode(frame):
-                out.mux(packet)
-            time.sleep(max(0.0, t0 + (i + 1) / 30 - time.monotonic()))
-        out.close()
-
-    sender = threading.Thread(target=send, daemon=True)
-    sender.start()
-    try:
-        source = open_source(url)
+    pytest.importorskip("av", reason="PyAV (the video extra) sends the stream")
+    with UdpMpegTs(fps=30) as sender:
+        source = open_source(sender.url)
         assert (source.kind, source.n_frames) == ("camera", None)
         with LatestFrame(source.frames()) as frames:
             got = []
@@ -372,9 +364,6 @@ def test_udp_mpegts_stream_is_a_live_camera():
                 time.sleep(0.1)
                 if len(got) == 5:
                     break
-    finally:
-        stop.set()
-        sender.join(5)
     assert all(f.image is not None and f.image.shape == (240, 320, 3) for f in got)
     numbers = [frame_number(f.image) for f in got]
     assert numbers == sorted(set(numbers)) and frames.n_dropped > 0  # the newest each time

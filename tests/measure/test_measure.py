@@ -390,7 +390,7 @@ def test_live_camera_every_frame_is_read_synchronously_tracked_and_ctrl_c_keeps_
     writer = open_writer(path)
     summary = measure_source(source, CAM, Watching(interrupt_at=8), writer, MeasureOptions(every_frame=True))
     writer.close()
-    assert opened == [3, 3]  # probed by open_source, then opened for reading
+    assert opened == [3]  # opened once: open_source's probe is the capture read
     assert summary.interrupted and summary.n_frames == 8
     assert not any({"camrange-readahead", "camrange-latest-frame"} & names for names in threads)
     rows = [json.loads(line) for line in path.read_text().splitlines()]
@@ -433,6 +433,17 @@ def test_stride_keeps_every_nth_frame_with_its_index_and_time():
     full = {f.index: f.image for f in open_source(FIXTURES / "vfr.mp4").frames()}
     assert all(np.array_equal(f.image, full[f.index]) for f in frames)  # the same pixels
     assert open_source(FIXTURES / "vfr.mp4", stride=20).n_frames == 1
+
+
+def test_video_source_reads_the_same_frames_on_every_pass():
+    """The first pass reads open_source's probe capture, later ones open their own: same frames."""
+    source = open_source(FIXTURES / "vfr.mp4")
+    passes = [list(source.frames()) for _ in range(2)]
+    assert [len(p) for p in passes] == [8, 8]
+    for a, b in zip(*passes, strict=True):
+        assert (a.index, a.time_s) == (b.index, b.time_s) and np.array_equal(a.image, b.image)
+    strided = open_source(FIXTURES / "vfr.mp4", stride=3)  # replace() shares the probe: taken once
+    assert [f.index for f in strided.frames()] == [f.index for f in strided.frames()] == [0, 3, 6]
 
 
 def test_stride_on_folders_cut_videos_cameras_and_bad_values(tmp_path, monkeypatch):

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from urllib.parse import urlsplit, urlunsplit
 
@@ -233,15 +234,40 @@ def _capture(target: str | int, network: bool) -> cv2.VideoCapture:
     return cv2.VideoCapture(str(target), cv2.CAP_FFMPEG, timeouts)
 
 
+class _Opened:
+    """The capture :func:`open_source` probed, handed once to the first ``frames()`` call.
+
+    Opening twice costs a network stream a second connection (an IP camera may
+    allow one) and its start-up again (about 0.7 s for MPEG-TS over UDP), and a
+    camera device its initialisation. A capture never taken is released with
+    this holder.
+    """
+
+    def __init__(self, cap: cv2.VideoCapture | None = None) -> None:
+        self._cap, self._lock = cap, threading.Lock()
+
+    def take(self) -> cv2.VideoCapture | None:
+        """The probed capture the first time, None after (the caller opens its own)."""
+        with self._lock:
+            cap, self._cap = self._cap, None
+        return cap
+
+    def __del__(self) -> None:
+        cap = self._cap
+        if cap is not None:
+            cap.release()
+
+
 @dataclass(frozen=True)
 class _Video(FrameSource):
     target: str | int = ""
     network: bool = False  # a URL, opened through FFmpeg with timeouts
     stride: int = 1  # every stride-th frame is yielded (fps and n_frames are those of the yielded)
     claimed_frames: int | None = None  # the container's frame count (the truncation check)
+    opened: _Opened = field(default_factory=_Opened, compare=False, repr=False)
 
     def frames(self) -> Iterator[Frame]:
-        cap = _capture(self.target, self.network)
+        cap = self.opened.take() or _capture(self.target, self.network)
         if not cap.isOpened():
             raise CamrangeError(f"cannot open {self.name}")
         fps = self.fps * self.stride if self.fps > 0 else 30.0  # the file's own rate
@@ -318,18 +344,15 @@ def _open_stream(url: str) -> FrameSource:
     """A network URL: a live stream (kind ``"camera"``), or a video file when it has a length."""
     name = redact_url(url)
     cap = _capture(url, network=True)
-    opened = cap.isOpened()
-    n = cap.get(cv2.CAP_PROP_FRAME_COUNT) if opened else 0.0
-    fps = float(cap.get(cv2.CAP_PROP_FPS)) if opened else 0.0
-    cap.release()
-    if not opened:
+    if not cap.isOpened():
         raise CamrangeError(
             f"cannot open stream {name} (unreachable, refused, not a video, or nothing within "
             f"{STREAM_OPEN_TIMEOUT_MS // 1000} s?)"
         )
-    if 0 < n < 2**53:  # a file served over the network: every frame, in order
-        return _Video("video", name, int(n), fps or 30.0, url, network=True)
-    return _Video("camera", name, None, fps or 30.0, url, network=True)
+    n = cap.get(cv2.CAP_PROP_FRAME_COUNT)
+    fps = float(cap.get(cv2.CAP_PROP_FPS))
+    kind, count = ("video", int(n)) if 0 < n < 2**53 else ("camera", None)  # a file served: every frame
+    return _Video(kind, name, count, fps or 30.0, url, network=True, opened=_Opened(cap))
 
 
 def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
@@ -381,12 +404,10 @@ def _open(spec: str | Path) -> FrameSource:
     match = re.fullmatch(r"camera:(\d+)", text)
     if match:
         cap = cv2.VideoCapture(int(match.group(1)))
-        opened = cap.isOpened()
-        fps = cap.get(cv2.CAP_PROP_FPS) if opened else 0.0
-        cap.release()
-        if not opened:
+        if not cap.isOpened():
             raise CamrangeError(f"cannot open camera {match.group(1)} (no such device here?)")
-        return _Video("camera", text, None, fps or 30.0, int(match.group(1)))
+        fps = cap.get(cv2.CAP_PROP_FPS)
+        return _Video("camera", text, None, fps or 30.0, int(match.group(1)), opened=_Opened(cap))
     path = Path(text)
     if not path.exists():
         raise CamrangeError(f"input not found: {path}")
@@ -398,13 +419,11 @@ def _open(spec: str | Path) -> FrameSource:
         return _Images("image", str(path), 1, math.nan, (path,))
     if suffix in VIDEO_SUFFIXES:
         cap = cv2.VideoCapture(str(path))
-        opened = cap.isOpened()
-        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) if opened else 0
-        fps = float(cap.get(cv2.CAP_PROP_FPS)) if opened else 0.0
-        cap.release()
-        if not opened:
+        if not cap.isOpened():
             raise CamrangeError(f"cannot open video {path} (not a video, or a codec this OpenCV lacks)")
-        return _Video("video", str(path), n if n > 0 else None, fps or 30.0, str(path))
+        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+        fps = float(cap.get(cv2.CAP_PROP_FPS))
+        return _Video("video", str(path), n if n > 0 else None, fps or 30.0, str(path), opened=_Opened(cap))
     raise CamrangeError(
         f"unknown input type {path.suffix!r} for {path}: give an image, a folder, a video or camera:N"
     )
