@@ -170,7 +170,8 @@ def effective_range_m(
         try:
             from scipy.optimize import brentq  # lazy: scipy.optimize costs 0.3 s of CLI start-up
 
-            return float(brentq(lambda v: float(rel(v)) if np.isfinite(rel(v)) else 1.0, a, b, xtol=1e-9))
+            # rel once per step (it is two ground intersections); inf (no ground) as a bad 1.0
+            return float(brentq(lambda v: min(float(rel(v)), 1.0), a, b, xtol=1e-9))
         except ValueError:
             return float(a)
 
