@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, read_kitti_calib, save_camera
+from camrange.cli._output import to_jsonable
 from camrange.detect import Detections
 from camrange.distance import estimate_distances
 from camrange.errors import CamrangeError
@@ -522,3 +523,28 @@ def test_flags_without_effect_are_warned_once(tmp_path, cli):
         "camrange: warning: --every-frame is for cameras and streams; "
         "every frame of a video is measured anyway",
     ]
+
+
+def test_summary_fps_leaves_out_the_first_frames_warm_up(tmp_path):
+    """A detector whose first call is slow (onnxruntime's first run): fps is the running rate."""
+
+    class WarmingUp(FixedBoxes):
+        def __call__(self, image, source_path=None):
+            time.sleep(0.4 if self.calls == 0 else 0.02)
+            return super().__call__(image, source_path)
+
+    summary = measure_source(open_source(_mjpg(tmp_path / "clip.avi", 6)), CAM, WarmingUp())
+    assert summary.n_frames == 6
+    assert summary.first_frame_s >= 0.4
+    # 5 frames of 20 ms after the first: about 50 fps (the whole run's 6 / 0.5 s would be 12)
+    assert 5 / summary.fps == pytest.approx(summary.last_frame_s - summary.first_frame_s)
+    assert summary.fps > 25 > summary.n_frames / summary.elapsed_s
+    doc = summary.as_dict()
+    assert doc["first_frame_s"] == summary.first_frame_s and doc["fps"] == summary.fps
+    one = measure_source(open_source(_images(tmp_path / "one", 1)[0]), CAM, FixedBoxes())
+    assert one.fps == pytest.approx(1 / one.elapsed_s)  # one frame: the whole run's rate
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "broken.png").write_bytes(b"not a png")
+    empty = measure_source(open_source(tmp_path / "bad"), CAM, FixedBoxes())
+    assert empty.n_frames == 0 and np.isnan(empty.first_frame_s) and empty.fps == 0.0
+    assert json.loads(json.dumps(to_jsonable(empty.as_dict())))["first_frame_s"] is None  # null, not NaN

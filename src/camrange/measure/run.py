@@ -78,7 +78,9 @@ class MeasureSummary:
     n_frames: int = 0
     n_objects: int = 0
     failures: list[tuple[str, str]] = field(default_factory=list)
-    elapsed_s: float = 0.0
+    elapsed_s: float = 0.0  # the whole run, start-up and closing included
+    first_frame_s: float = math.nan  # from the start to the first frame's rows (the detector's warm-up in it)
+    last_frame_s: float = math.nan  # from the start to the last frame's rows
     interrupted: bool = False
     warnings: list[str] = field(default_factory=list)
     input_size_wh: tuple[int, int] | None = None  # the detector's network input, when it has one
@@ -87,7 +89,14 @@ class MeasureSummary:
 
     @property
     def fps(self) -> float:
-        """Frames per second over the whole run."""
+        """Frames per second once running: the frames after the first over the time after it.
+
+        The first frame carries one-off costs (onnxruntime's first run allocates
+        and tunes: 0.1-0.3 s here), which would pull a short run's rate down; it
+        is reported as ``first_frame_s``. A one-frame run gives ``1 / elapsed_s``.
+        """
+        if self.n_frames >= 2 and self.last_frame_s > self.first_frame_s:
+            return (self.n_frames - 1) / (self.last_frame_s - self.first_frame_s)
         return self.n_frames / self.elapsed_s if self.elapsed_s > 0 else math.nan
 
     def as_dict(self) -> dict[str, Any]:
@@ -98,6 +107,7 @@ class MeasureSummary:
             "n_failed": len(self.failures),
             "failures": [{"source": s, "error": e} for s, e in self.failures],
             "elapsed_s": self.elapsed_s,
+            "first_frame_s": self.first_frame_s,
             "fps": self.fps,
             "interrupted": self.interrupted,
             "warnings": self.warnings,
@@ -482,7 +492,9 @@ def measure_source(
                         cv2.imwrite(str(out / sub / f"{stem}.png"), picture)
             summary.n_frames += 1
             summary.n_objects += len(rows)
-            summary.elapsed_s = time.perf_counter() - start
+            summary.elapsed_s = summary.last_frame_s = time.perf_counter() - start
+            if summary.n_frames == 1:
+                summary.first_frame_s = summary.last_frame_s
             if on_frame is not None:
                 on_frame(FrameResult(frame, detections, distances, rows, annotated, bird))
     except KeyboardInterrupt:
