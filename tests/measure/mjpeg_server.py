@@ -18,6 +18,7 @@ import socketserver
 import threading
 import time
 from collections.abc import Sequence
+from fractions import Fraction
 
 import cv2
 import numpy as np
@@ -147,16 +148,26 @@ class UdpMpegTs:
         The sender stops after this many.
     size_wh : tuple of int
         Frame size, px.
+    gap : tuple of (int, int), optional
+        ``(after, n)``: after the frame numbered *after*, the sender skips *n*
+        frame times (a camera that paused): the next frame's time, in its
+        timestamps and in when it is sent, is *n* intervals later.
     """
 
-    def __init__(self, fps: float = 30.0, n_frames: int = 300, size_wh: tuple[int, int] = (320, 240)) -> None:
+    def __init__(
+        self,
+        fps: float = 30.0,
+        n_frames: int = 300,
+        size_wh: tuple[int, int] = (320, 240),
+        gap: tuple[int, int] | None = None,
+    ) -> None:
         import av  # noqa: F401  (fails here, not on the sending thread)
 
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
             s.bind(("127.0.0.1", 0))
             port = s.getsockname()[1]
         self.url = f"udp://127.0.0.1:{port}"
-        self.fps, self.n_frames, self.size_wh = float(fps), int(n_frames), size_wh
+        self.fps, self.n_frames, self.size_wh, self.gap = float(fps), int(n_frames), size_wh, gap
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._send, daemon=True)
 
@@ -166,15 +177,19 @@ class UdpMpegTs:
         out = av.open(self.url + "?pkt_size=1316", "w", format="mpegts")
         stream = out.add_stream("mpeg2video", rate=round(self.fps))
         stream.width, stream.height, stream.pix_fmt = *self.size_wh, "yuv420p"
+        tick = Fraction(1, round(self.fps))
+        stream.codec_context.time_base = tick
         grey = np.full((self.size_wh[1], self.size_wh[0], 3), 128, np.uint8)
         t0 = time.monotonic()
         for i in range(self.n_frames):
             if self._stop.is_set():
                 break
+            k = i + (self.gap[1] if self.gap is not None and i > self.gap[0] else 0)  # its time, in frames
             frame = av.VideoFrame.from_ndarray(stamp(grey, i), format="bgr24")
+            frame.pts, frame.time_base = k, tick
             for packet in stream.encode(frame):
                 out.mux(packet)
-            time.sleep(max(0.0, t0 + (i + 1) / self.fps - time.monotonic()))
+            time.sleep(max(0.0, t0 + (k + 1) / self.fps - time.monotonic()))
         out.close()
 
     def __enter__(self) -> UdpMpegTs:

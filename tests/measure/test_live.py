@@ -14,6 +14,7 @@ import socket
 import threading
 import time
 
+import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -367,3 +368,36 @@ def test_udp_mpegts_stream_is_a_live_camera():
     assert all(f.image is not None and f.image.shape == (240, 320, 3) for f in got)
     numbers = [frame_number(f.image) for f in got]
     assert numbers == sorted(set(numbers)) and frames.n_dropped > 0  # the newest each time
+
+
+def test_udp_mpegts_frames_keep_the_senders_times():
+    """MPEG-TS carries its sender's times: a pause shows; the frames buffered at start are not bunched."""
+    pytest.importorskip("av", reason="PyAV (the video extra) sends the stream")
+    with UdpMpegTs(fps=30, gap=(20, 15)) as sender:  # after frame 20, 0.5 s without frames
+        frames = open_source(sender.url).frames()
+        got = [next(frames) for _ in range(30)]
+        frames.close()
+    numbers = [frame_number(f.image) for f in got]
+    assert numbers == list(range(numbers[0], numbers[0] + 30))  # every frame, in order
+    steps = np.diff([f.time_s for f in got])
+    pause = numbers.index(21) - 1  # the step from frame 20 to frame 21
+    # the sender's 1/30 s, also for the frames FFmpeg buffered while probing (all read at once)
+    assert np.delete(steps, pause) == pytest.approx(1 / 30, abs=1e-6)
+    assert steps[pause] == pytest.approx(16 / 30, abs=1e-6)
+
+
+def test_stream_times_come_from_the_sender_only_where_it_sends_them():
+    from camrange.measure.sources import _sender_times
+
+    class Capture:
+        def __init__(self, fourcc):
+            self.fourcc = fourcc
+
+        def get(self, prop):
+            return float(cv2.VideoWriter.fourcc(*self.fourcc))
+
+    assert _sender_times("rtsp://cam/stream1", Capture("h264"))
+    assert _sender_times("UDP://0.0.0.0:5000", Capture("mpg2"))
+    assert not _sender_times("rtsp://cam/mjpeg", Capture("MJPG"))  # MJPEG: none of its own
+    assert not _sender_times("http://cam/video.mjpg", Capture("MJPG"))
+    assert not _sender_times("https://cam/live.ts", Capture("h264"))  # HTTP: FFmpeg may invent them

@@ -25,6 +25,8 @@ from camrange.errors import CamrangeError
 
 __all__ = [
     "IMAGE_SUFFIXES",
+    "STREAM_SCHEMES",
+    "TIMESTAMPED_SCHEMES",
     "VIDEO_SUFFIXES",
     "Frame",
     "FrameClock",
@@ -131,10 +133,13 @@ class FrameClock:
     live : bool
         A camera: fall back on the wall clock rather than on ``1 / fps``.
     timestamps : bool
-        Use the capture's timestamps. ``False`` for live network streams,
-        whose timestamps FFmpeg may make up from a nominal rate (an MJPEG
-        stream over HTTP advances 40 ms per frame whatever its real rate):
-        every frame then gets the wall clock at its arrival.
+        Use the capture's timestamps. ``False`` for live network streams
+        whose timestamps FFmpeg makes up from a nominal rate (an MJPEG stream
+        over HTTP advances 40 ms per frame whatever its real rate): every
+        frame then gets the wall clock at its arrival. RTSP, MPEG-TS over UDP
+        and the other :data:`TIMESTAMPED_SCHEMES` keep their sender's times,
+        which the wall clock would bunch (the frames FFmpeg buffers while it
+        probes a stream arrive together).
     """
 
     def __init__(self, fps: float, live: bool = False, timestamps: bool = True) -> None:
@@ -205,6 +210,19 @@ STREAM_OPEN_TIMEOUT_MS = 10_000
 STREAM_READ_TIMEOUT_MS = 10_000
 #: Schemes of the live network streams ``camrange measure`` reads (through FFmpeg).
 STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp", "srt")
+#: Live streams whose container carries the sender's own frame times (RTP's, MPEG-TS's,
+#: FLV's): those times are the frames' ``time_s``. Over HTTP (an IP camera's MJPEG) FFmpeg
+#: makes them up from a nominal 25 fps, and an MJPEG stream has none of its own on any
+#: scheme, so those take the wall clock at each frame's arrival.
+TIMESTAMPED_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "udp", "tcp", "srt")
+
+
+def _sender_times(url: str, cap: cv2.VideoCapture) -> bool:
+    """Whether a live stream's container times are its sender's (see :data:`TIMESTAMPED_SCHEMES`)."""
+    scheme = url.partition("://")[0].lower()
+    fourcc = int(cap.get(cv2.CAP_PROP_FOURCC)) & 0xFFFFFFFF
+    codec = fourcc.to_bytes(4, "little").decode("latin-1").upper()
+    return scheme in TIMESTAMPED_SCHEMES and codec not in ("MJPG", "MJPA", "AVRN", "JPGL")
 
 
 def redact_url(url: str) -> str:
@@ -273,7 +291,9 @@ class _Video(FrameSource):
         fps = self.fps * self.stride if self.fps > 0 else 30.0  # the file's own rate
         live = self.kind == "camera"
         claimed = self.claimed_frames if self.claimed_frames is not None else self.n_frames
-        clock = FrameClock(fps, live=live, timestamps=not (live and self.network))
+        # a live network stream: its sender's times where its container has them, else arrival
+        timestamps = not (live and self.network) or _sender_times(str(self.target), cap)
+        clock = FrameClock(fps, live=live, timestamps=timestamps)
         try:
             index = 0
             while True:
