@@ -67,3 +67,77 @@ def test_library_warnings_stay_off_stderr_and_the_cli_names_the_problem(tmp_path
     assert lines and all(line.startswith("camrange: ") for line in lines), run.stderr
     assert any("could not be decoded" in line for line in lines)
     assert all(line.count(str(video)) == 1 for line in lines)  # the file named once
+
+
+def test_damaged_images_get_camrange_lines_only_not_libpngs_or_libjpegs(tmp_path):
+    """libpng and libjpeg print their own diagnosis to descriptor 2: the CLI keeps it off (a real process)."""
+    import cv2
+    import numpy as np
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    picture = np.random.default_rng(0).integers(0, 255, (240, 320, 3), dtype=np.uint8)
+    cv2.imwrite(str(folder / "a_good.png"), picture)
+    png = cv2.imencode(".png", picture)[1].tobytes()
+    jpeg = cv2.imencode(".jpg", picture)[1].tobytes()
+    (folder / "b_cut.png").write_bytes(png[: len(png) // 3])  # "libpng error: Read Error"
+    (folder / "c_cut.jpg").write_bytes(jpeg[: len(jpeg) // 2])  # "Premature end of JPEG file"
+    (folder / "d_header.png").write_bytes(png[:8] + b"\x00" * 12)  # OpenCV's "[ERROR:...] readHeader"
+    camera = tmp_path / "cam.json"
+    assert main([*CAMERA_NEW[:5], "320x240", *CAMERA_NEW[6:], "--height-m", "1.5", "--out", str(camera)]) == 0
+    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_")}
+    command = [sys.executable, "-m", "camrange", "measure", str(folder), "--camera", str(camera)]
+    run = subprocess.run(
+        [*command, "--detector", "synth:"], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert run.returncode == 1, run.stderr  # one image measured, the others reported
+    lines = run.stderr.splitlines()
+    assert all(line.startswith("camrange: ") for line in lines), run.stderr
+    assert sum("skipped" in line for line in lines) == 3, run.stderr
+    # the user can still ask for everything
+    env["OPENCV_LOG_LEVEL"] = "INFO"
+    run = subprocess.run(
+        [*command, "--detector", "synth:"], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert any(not line.startswith("camrange: ") for line in run.stderr.splitlines()), run.stderr
+
+
+def test_usage_errors_are_one_line_naming_the_command(cli):
+    for args, needle in (
+        (("measure", "x.png", "--camera", "c.json", "--stride", "abc"), "'--stride'"),
+        (("camera", "new", "--model", "pinhole", "--size", "640x480", "--height-m", "abc"), "'--height-m'"),
+        (("bogus",), "No such command 'bogus'"),
+    ):
+        code, out, err = cli(*args)
+        assert code == 2 and needle in err and out == "", (args, err)
+        assert err.startswith("camrange: error: ") and len(err.strip().splitlines()) == 1, err
+        assert "--help')" in err  # where to look
+
+
+def test_native_stderr_quiet_silences_descriptor_2_from_any_thread_and_restores_it(capfd):
+    import threading
+
+    from camrange import native_stderr
+
+    native_stderr.enable()
+    try:
+        barrier = threading.Barrier(2)
+
+        def noisy(tag: str) -> None:
+            with native_stderr.quiet():
+                barrier.wait()  # both threads inside at once
+                os.write(2, f"hidden {tag}\n".encode())
+                barrier.wait()
+
+        threads = [threading.Thread(target=noisy, args=(t,)) for t in "ab"]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        os.write(2, b"shown after\n")
+    finally:
+        native_stderr.enable(False)
+    with native_stderr.quiet():  # off: the block changes nothing
+        os.write(2, b"shown when off\n")
+    err = capfd.readouterr().err
+    assert "hidden" not in err and "shown after" in err and "shown when off" in err

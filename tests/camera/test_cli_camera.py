@@ -489,3 +489,57 @@ def test_new_and_from_kitti_json(cli, tmp_path, data):
     assert code == 0, err
     doc = json.loads(stdout)
     assert doc["path"] is None and doc["camera"]["intrinsics"]["fx"] == pytest.approx(707.0493)
+
+
+def _opencv_yaml(path):
+    """An OpenCV calibration file as OpenCV's calibration sample writes it."""
+    import cv2
+
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", np.array([[520.0, 0, 319.5], [0, 521.0, 239.5], [0, 0, 1]]))
+    fs.write("distortion_coefficients", np.array([[0.1, -0.2, 0.001, 0.002, 0.05]]))
+    fs.release()
+    return path
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "needle"),
+    [
+        ("bin.json", b"\xff\xfe\x00garbage", "not UTF-8 text"),
+        ("photo.json", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", "not UTF-8 text"),
+        ("empty.yml", b"", "empty or malformed YAML/XML"),
+        ("broken.yaml", b":::: not yaml [", "empty or malformed YAML/XML"),
+        ("broken.xml", b"nope", "empty or malformed YAML/XML"),
+    ],
+)
+def test_camera_files_that_are_not_text_or_not_yaml_are_one_line(cli, tmp_path, name, content, needle):
+    path = tmp_path / name
+    path.write_bytes(content)
+    for args in (("camera", "show", path, "--height-m", "1.5"), ("range", "--camera", path)):
+        code, out, err = cli(*args)
+        assert code == 2 and needle in err and str(path) in err, (args, err)
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and out == ""
+
+
+def test_opencv_calibration_needs_a_pose_where_distances_are_measured(cli, tmp_path):
+    """No pose in an OpenCV file: refused where distances need one (it was a silent 1.5 m)."""
+    from camrange.camera import load_camera, load_camera_model, read_opencv_yaml
+
+    yml = _opencv_yaml(tmp_path / "left.yml")
+    code, _, err = cli("range", "--camera", yml)
+    assert code == 2 and "holds no pose" in err and "camrange camera from-opencv" in err
+    assert len(err.strip().splitlines()) == 1
+    out = tmp_path / "cam.json"
+    code, _, err = cli("camera", "from-opencv", yml, "--height-m", "1.4", "--pitch-deg", "2", "-o", out)
+    assert code == 0, err
+    camera = load_camera(out)
+    assert camera.model == read_opencv_yaml(yml) == load_camera_model(yml)
+    assert (camera.pose.height_m, camera.pose.pitch_deg) == (1.4, 2.0)
+    assert camera.model.fy == 521.0 and camera.model.k3 == 0.05  # the file's values
+    assert load_camera(yml, pose=Pose(1.2)).pose.height_m == 1.2  # the API may pass one
+    code, out_text, _ = cli("range", "--camera", out)
+    assert code == 0 and "blind area" in out_text
+    code, _, err = cli("camera", "from-opencv", tmp_path / "cam.json", "--height-m", "1.4")
+    assert code == 2 and "an OpenCV calibration file ends in .xml, .yaml, .yml" in err

@@ -254,7 +254,9 @@ def test_cli_measure_image_json_and_bad_input(tmp_path, cli, data):
     bad = tmp_path / "bad.png"
     bad.write_bytes(b"\x89PNG broken")
     code, out, err = cli("measure", bad, "--camera", cam, "--detector", f"labels:{root / 'label_2'}")
-    assert code == 1 and err.count("bad.png") == 1 and "not a decodable image" in err  # named once
+    # the one input unreadable: a user's mistake, one line and exit 2 (a folder's bad image is exit 1)
+    assert code == 2 and err.count("bad.png") == 1 and "not a decodable image" in err  # named once
+    assert err.startswith("camrange: error: ") and len(err.strip().splitlines()) == 1
 
 
 def test_cli_measure_refuses_an_unknown_class_before_the_first_frame(tmp_path, cli):
@@ -548,3 +550,28 @@ def test_summary_fps_leaves_out_the_first_frames_warm_up(tmp_path):
     empty = measure_source(open_source(tmp_path / "bad"), CAM, FixedBoxes())
     assert empty.n_frames == 0 and np.isnan(empty.first_frame_s) and empty.fps == 0.0
     assert json.loads(json.dumps(to_jsonable(empty.as_dict())))["first_frame_s"] is None  # null, not NaN
+
+
+def test_cli_measure_option_bounds_and_folders_of_odd_entries(tmp_path, cli):
+    image = _images(tmp_path / "one", 1)[0]
+    cam = save_camera(CAM, tmp_path / "cam.json")
+    base = ("measure", image, "--camera", cam, "--detector", "synth:")
+    for flags, needle in (
+        (("--max-error-pct", "0"), "--max-error-pct must be a positive number"),
+        (("--confidence", "2"), "--confidence must be within 0 to 1"),
+        (("--confidence", "nan"), "--confidence must be within 0 to 1"),
+        (("--input-size", "32000"), "at most 4096 px a side"),
+    ):
+        code, out, err = cli(*base, *flags)
+        assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, (flags, err)
+    # a sub-folder whose name ends in .png is not an image of the folder
+    folder = tmp_path / "in"
+    _images(folder, 2)
+    (folder / "b.png").mkdir()
+    code, out, err = cli("measure", folder, "--camera", cam, "--detector", "synth:", "--json")
+    assert code == 0 and "b.png" not in err + out, err
+    wide = save_camera(
+        Camera(Pinhole(300.0, 300.0, 319.5, 159.5, 640, 320), Pose(1.5)), tmp_path / "wide.json"
+    )
+    code, _, err = cli(*base[:2], "--camera", wide, "--detector", "synth:")  # 2:1 camera, 4:3 image
+    assert code == 2 and "aspect" in err and len(err.strip().splitlines()) == 1, err

@@ -36,9 +36,11 @@ from camrange.errors import CamrangeError
 
 __all__ = [
     "FORMAT",
+    "OPENCV_SUFFIXES",
     "camera_from_dict",
     "camera_to_dict",
     "load_camera",
+    "load_camera_model",
     "read_kitti_calib",
     "read_opencv_yaml",
     "save_camera",
@@ -169,17 +171,45 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
         Unreadable file, invalid JSON, or an invalid field (named).
     """
     path = Path(path)
-    if path.suffix.lower() in {".yml", ".yaml", ".xml"}:
-        return Camera(read_opencv_yaml(path), pose or Pose(1.5))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CamrangeError(f"cannot read camera file {path}: {exc.strerror or exc}") from exc
+    if path.suffix.lower() in OPENCV_SUFFIXES:
+        model = read_opencv_yaml(path)
+        if pose is None:  # a made-up height would make every ground-plane distance wrong
+            raise CamrangeError(
+                f"{path}: an OpenCV calibration holds no pose (camera height, pitch): make a camera "
+                f"file with 'camrange camera from-opencv {path} --height-m H [--pitch-deg P] -o camera.json'"
+            )
+        return Camera(model, pose)
+    text = _read_text(path, "camera file")
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
     return camera_from_dict(doc, str(path))
+
+
+#: Suffixes read as OpenCV ``FileStorage`` calibrations (intrinsics, no pose).
+OPENCV_SUFFIXES = frozenset({".yml", ".yaml", ".xml"})
+
+
+def load_camera_model(path: str | Path) -> CameraModel:
+    """The camera model (intrinsics) of a camera file or an OpenCV calibration, without a pose.
+
+    For uses that need no pose (reprojection): an OpenCV file is enough.
+    """
+    path = Path(path)
+    if path.suffix.lower() in OPENCV_SUFFIXES:
+        return read_opencv_yaml(path)
+    return load_camera(path).model
+
+
+def _read_text(path: Path, what: str) -> str:
+    """The UTF-8 text of *path*, or one line naming it (missing, unreadable, binary)."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise CamrangeError(f"{path}: not a {what} (not UTF-8 text; an image or a binary file?)") from None
+    except OSError as exc:
+        raise CamrangeError(f"cannot read {what} {path}: {exc.strerror or exc}") from exc
 
 
 def save_camera(camera: Camera, path: str | Path) -> Path:
@@ -213,8 +243,8 @@ def read_opencv_yaml(path: str | Path) -> Pinhole:
         raise CamrangeError(f"cannot read camera file {path}: no such file")
     try:
         fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
-    except cv2.error as exc:
-        raise CamrangeError(f"{path}: not an OpenCV FileStorage file") from exc
+    except (cv2.error, SystemError) as exc:  # an empty or malformed file: SystemError from the binding
+        raise CamrangeError(f"{path}: not an OpenCV FileStorage file (empty or malformed YAML/XML)") from exc
     try:
         if not fs.isOpened():
             raise CamrangeError(f"{path}: not an OpenCV FileStorage file")
@@ -275,10 +305,7 @@ def read_kitti_calib(
         camera 2 rather than camera 0.
     """
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise CamrangeError(f"cannot read KITTI calib {path}: {exc.strerror or exc}") from exc
+    lines = _read_text(path, "KITTI calib").splitlines()
     for line in lines:
         key, _, rest = line.partition(":")
         if key.strip() == matrix:

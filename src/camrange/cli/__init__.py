@@ -95,15 +95,21 @@ def _quiet_libraries() -> None:
 
     ``camrange measure`` on a truncated video says ``skipped v.avi#6: frame 6 of
     300 could not be decoded`` once, without FFmpeg's ``[mjpeg @ 0x...] overread
-    8`` before it, and ``camera:7`` without OpenCV's V4L2 warnings. OpenCV's
-    errors still print. ``OPENCV_LOG_LEVEL`` or ``OPENCV_FFMPEG_LOGLEVEL`` set by
-    the user win (``OPENCV_LOG_LEVEL=INFO`` shows everything).
+    8`` before it, and ``camera:7`` without OpenCV's V4L2 warnings; a damaged
+    image without libpng's ``libpng error: Read Error`` or libjpeg's ``Premature
+    end of JPEG file`` (:mod:`camrange.native_stderr`). ``OPENCV_LOG_LEVEL`` or
+    ``OPENCV_FFMPEG_LOGLEVEL`` set by the user win (``OPENCV_LOG_LEVEL=INFO``
+    shows everything, the image libraries' lines included).
     """
     import cv2
 
+    from camrange import native_stderr
+
     os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "8")  # AV_LOG_FATAL; read when a capture opens
     if "OPENCV_LOG_LEVEL" not in os.environ:
-        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+        # its decoders' errors too ("readHeader IHDR chunk shall be first"): the CLI names them
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+        native_stderr.enable()  # libpng's and libjpeg's own lines while decoding
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -130,11 +136,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except typer.Exit as exc:
         return int(exc.exit_code or 0)
     except typer.TyperException as exc:  # usage errors: unknown option, bad value, ...
-        show = getattr(exc, "show", None)
-        if callable(show):
-            show()
-        else:
-            typer.echo(f"camrange: error: {exc.format_message()}", err=True)
+        # one line, as for every other mistake (click's own form is three: usage, hint, error)
+        ctx = getattr(exc, "ctx", None)
+        command = ctx.command_path if ctx is not None else "camrange"
+        hint = f" (see '{command} --help')" if ctx is not None else ""
+        message = " ".join(exc.format_message().split())  # click may wrap a long choice list
+        typer.echo(f"camrange: error: {message}{hint}", err=True)
         return int(getattr(exc, "exit_code", EXIT_USER_ERROR))
     except typer.Abort:
         typer.echo("camrange: interrupted", err=True)

@@ -35,13 +35,13 @@ from camrange.camera import (
     read_opencv_yaml,
     save_camera,
 )
-from camrange.camera.io import FORMAT
+from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 
 __all__ = ["app", "describe", "format_description", "parse_size", "pose_from_flags", "write_camera"]
 
-app = typer.Typer(help="Camera files: create, convert from KITTI, show.", no_args_is_help=True)
+app = typer.Typer(help="Camera files: create, convert from KITTI or OpenCV, show.", no_args_is_help=True)
 
 #: Flags each model accepts, besides --size and the pose/uncertainty flags.
 MODEL_FLAGS: dict[str, tuple[str, ...]] = {
@@ -365,6 +365,27 @@ def from_kitti(
         typer.echo(f"{matrix} camera centre in the camera-0 frame: x {x:+.4f} m, y {y:+.4f} m, z {z:+.4f} m")
 
 
+@app.command("from-opencv")
+def from_opencv(
+    calibration: Annotated[
+        Path, typer.Argument(help="OpenCV calibration file (.yml, .yaml, .xml: camera_matrix, ...).")
+    ],
+    height_m: Annotated[float, typer.Option("--height-m", help="Camera height above the ground (m).")],
+    pitch_deg: Annotated[float, typer.Option("--pitch-deg", help="Downward tilt (deg).")] = 0.0,
+    roll_deg: Annotated[float, typer.Option("--roll-deg", help="Roll (deg).")] = 0.0,
+    out: Annotated[
+        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document (path and camera).")] = False,
+) -> None:
+    """Create a pinhole camera file from an OpenCV calibration and the camera's pose."""
+    if calibration.suffix.lower() not in OPENCV_SUFFIXES:
+        suffixes = ", ".join(sorted(OPENCV_SUFFIXES))
+        raise CamrangeError(f"{calibration}: an OpenCV calibration file ends in {suffixes}")
+    model = read_opencv_yaml(calibration)
+    write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
+
+
 # -- camera show --------------------------------------------------------------------
 
 
@@ -462,7 +483,7 @@ def show(
     overrides: dict[str, float] = {k: v for k, v in given.items() if v is not None}
     camera: Camera | None
     model: Any
-    if path.suffix.lower() in {".yml", ".yaml", ".xml"}:
+    if path.suffix.lower() in OPENCV_SUFFIXES:
         model = read_opencv_yaml(path)
         fmt = "opencv-yaml"
         camera = None

@@ -42,7 +42,7 @@ from camrange.camera import (
     FovLinear,
     Pinhole,
     Pose,
-    load_camera,
+    load_camera_model,
     pinhole_from_fov,
     radius_of_angle,
     save_camera,
@@ -120,7 +120,7 @@ def _source(
         strip = img if layout == "strip" else np.asarray(join_cube(split_cube(img, "dice"), "strip"))
         return CubeMap(h if layout == "strip" else h // 3, 90.0 if fov_deg is None else fov_deg), strip
     if camera_file is not None:
-        model = load_camera(camera_file).model
+        model = load_camera_model(camera_file)  # an OpenCV file, without pose, will do
         wanted = (Fisheye,) if kind == "fisheye" else (Pinhole, FovLinear)
         if not isinstance(model, wanted):
             name = type(model).__name__

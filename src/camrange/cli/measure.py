@@ -119,9 +119,10 @@ def measure(
     for flag, count in (("--selfcal-frames", selfcal_frames), ("--stride", stride)):
         if count < 1:
             raise CamrangeError(f"{flag} must be at least 1, got {count}")
-    for flag, value in (("--confidence", confidence), ("--max-error-pct", max_error_pct)):
-        if not math.isfinite(value) or value < 0:
-            raise CamrangeError(f"{flag} must be a non-negative number, got {value}")
+    if not 0.0 <= confidence <= 1.0:  # NaN fails too
+        raise CamrangeError(f"--confidence must be within 0 to 1 (a detector's score), got {confidence}")
+    if not (math.isfinite(max_error_pct) and max_error_pct > 0):
+        raise CamrangeError(f"--max-error-pct must be a positive number, got {max_error_pct}")
     options = MeasureOptions(
         method=_choice("--method", method, _METHODS),
         position_model=_choice("--position-model", position_model, _POSITION_MODELS),
@@ -189,6 +190,9 @@ def measure(
         (out / "summary.json").write_text(dump_json(totals) + "\n", encoding="utf-8")
     for warning in summary.warnings:
         typer.echo(f"camrange: warning: {warning}", err=True)
+    if single and summary.failures and not summary.n_frames:  # the one input: a user's mistake
+        src, err = summary.failures[0]
+        raise CamrangeError(f"{src}: {err}")
     for src, err in summary.failures:
         typer.echo(f"camrange: skipped {src}: {err}", err=True)
     if json_output and single:
@@ -242,6 +246,11 @@ def _aspect_detector(det: Any, spec: str | None, confidence: float, frame_wh: tu
     return det if wanted == tuple(nominal) else make_detector(spec, confidence=confidence, input_size=wanted)
 
 
+#: The largest network input side ``--input-size`` takes (px): a YOLO at 4096x4096 already
+#: needs about 1 GB for its first layer's activations.
+MAX_INPUT_SIDE_PX = 4096
+
+
 def _input_size(text: str | None) -> tuple[int, int] | None:
     """``"416"`` -> (416, 416); ``"1248x384"`` -> (1248, 384) (width x height)."""
     if text is None:
@@ -253,6 +262,8 @@ def _input_size(text: str | None) -> tuple[int, int] | None:
         values = []
     if len(values) not in (1, 2) or min(values, default=0) <= 0 or any(v % 32 for v in values):
         raise CamrangeError(f"--input-size must be N, WxH (multiples of 32) or auto, got {text!r}")
+    if max(values) > MAX_INPUT_SIDE_PX:  # 32000 made onnxruntime ask for 65 GB after a minute
+        raise CamrangeError(f"--input-size: at most {MAX_INPUT_SIDE_PX} px a side, got {text!r}")
     return (values[0], values[-1])
 
 

@@ -21,6 +21,7 @@ from urllib.parse import urlsplit, urlunsplit
 import cv2
 import numpy as np
 
+from camrange import native_stderr
 from camrange.errors import CamrangeError
 
 __all__ = [
@@ -83,7 +84,8 @@ def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else None
     if data is None:
         return None, "no such file"
-    image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    with native_stderr.quiet():  # libpng's and libjpeg's own lines (the CLI's one line names it)
+        image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if image is None:
         return None, "not a decodable image (truncated or wrong format)"
     return image, ""
@@ -353,7 +355,7 @@ def images_in(folder: Path) -> tuple[Path, ...]:
     CamrangeError
         When it holds none, naming the suffixes looked for.
     """
-    paths = tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES))
+    paths = tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file()))
     if not paths:
         looked = ", ".join(sorted(IMAGE_SUFFIXES))
         raise CamrangeError(f"no images in folder {folder} (looked for {looked})")
