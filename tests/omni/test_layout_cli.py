@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -149,3 +150,67 @@ def test_subprocess(zone2):
     )
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["width_m"] == pytest.approx(2.0, rel=0.01)
+
+
+def _layout_json(path: Path, xyz: list[list[float]]) -> Path:
+    """A LayoutMP3D annotation with corners *xyz* (m, y up) and no walls (corners in file order)."""
+    doc = {"cameraHeight": 1.6, "layoutHeight": 2.7, "layoutPoints": {"points": [{"xyz": p} for p in xyz]}}
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_picture_path_is_checked_before_the_fit(cli, zone2, tmp_path):
+    folder = tmp_path / "pictures"
+    folder.mkdir()
+    base = ("layout", zone2 / "pano.png", "--camera-height-m", "1.5", "--mask", zone2 / "labels.png")
+    for picture, words in (
+        (tmp_path / "out.txt", ("--picture", "image type '.txt'")),
+        (folder, ("is a folder",)),
+    ):
+        code, out, err = cli(*base, "--picture", picture)  # was cv2.error "could not find a writer"
+        assert code == 2 and out == "" and one_line_error(err, *words), err
+    assert not (tmp_path / "out.txt").exists() and not any(folder.iterdir())
+    code, _, err = cli(*base, "--picture", tmp_path / "new" / "pic.png")  # a new folder is made
+    assert code == 0 and (tmp_path / "new" / "pic.png").exists(), err
+
+
+def test_corner_files_that_are_not_utf8_text_or_csv(cli, zone2, tmp_path):
+    for name in ("cor_bin.csv", "cor_bin.json"):
+        (tmp_path / name).write_bytes(b"\xff\xfe\x00")  # was UnicodeDecodeError
+        code, _, err = cli(
+            "layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--corners", tmp_path / name
+        )
+        assert code == 2 and one_line_error(err, name, "not a UTF-8 text file"), err
+    huge = tmp_path / "huge.csv"
+    huge.write_text("u,v,kind\n" + "1" * 200_000 + ",300,floor\n")  # past the csv module's field limit
+    code, _, err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--corners", huge)
+    assert code == 2 and one_line_error(err, "huge.csv:2", "not a valid CSV line"), err
+
+
+def test_degenerate_corner_annotations(cli, zone2, tmp_path):
+    cases = [
+        # every corner at the camera: was a numpy "All-NaN slice" warning, then width 0.000 m, exit 0
+        (_layout_json(tmp_path / "zero.json", [[0, 0, 0]] * 4), ("zero.json", "4 of the 4", "camera's own")),
+        (
+            _layout_json(tmp_path / "line.json", [[1, 0, 1], [2, 0, 2], [3, 0, 3]]),
+            ("line.json", "no floor area"),
+        ),
+        (
+            _layout_json(tmp_path / "nan.json", [[math.nan, 0, 1], [1, 0, 1], [1, 0, -1]]),
+            ("nan.json", "finite"),
+        ),
+    ]
+    above = tmp_path / "above.csv"
+    above.write_text("u,v,kind\n10,0.6,floor\n400,0.6,floor\n600,0.6,floor\n")
+    cases.append((above, ("above.csv", "below the horizon")))
+    for path, words in cases:
+        code, out, err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--corners", path)
+        assert code == 2 and out == "" and one_line_error(err, *words), (path, err)
+    square = _layout_json(tmp_path / "square.json", [[-1, 0, -1], [1, 0, -1], [1, 0, 1], [-1, 0, 1]])
+    code, out, err = cli(
+        "layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--corners", square, "--json"
+    )
+    assert code == 0 and err == "", err
+    assert json.loads(out)["width_m"] == pytest.approx(2.0) and json.loads(out)["height_m"] == pytest.approx(
+        2.7
+    )

@@ -170,3 +170,41 @@ def test_cli_vsvf_tables_bad_folder(cli, tmp_path, monkeypatch):
     monkeypatch.delenv("CAMRANGE_DATA", raising=False)
     code, _, err = cli("paper", "vsvf-tables")
     assert code == 2 and "--data" in err
+
+
+@pytest.mark.parametrize(
+    ("table", "edit", "words"),
+    [
+        (
+            "vsvf_table2_image_processing_estimates.csv",
+            None,
+            ("not a UTF-8 text file",),
+        ),  # UnicodeDecodeError
+        (
+            "vsvf_table2_image_processing_estimates.csv",
+            ("1,1,0.742468,", "1,1,nan,"),  # was accepted: nan means
+            (":2: column 'estimated_width_m' must be a finite number, got 'nan'",),
+        ),
+        (
+            "vsvf_table4_5_zones.csv",
+            ("0.754014,", "inf,"),
+            (":2: column 'width_mean_m' must be a finite number",),
+        ),
+    ],
+)
+def test_cli_vsvf_tables_undecodable_or_non_finite(cli, tmp_path, table, edit, words):
+    import shutil
+
+    folder = tmp_path / "paper"
+    shutil.copytree(data_path("paper"), folder)
+    path = folder / table
+    if edit is None:
+        path.write_bytes(b"\xff\xfe")
+    else:
+        text = path.read_text()
+        assert edit[0] in text
+        path.write_text(text.replace(edit[0], edit[1], 1))
+    code, out, err = cli("paper", "vsvf-tables", "--data", folder)
+    lines = err.strip().splitlines()
+    assert code == 2 and out == "" and len(lines) == 1 and table in lines[0], err
+    assert all(w in lines[0] for w in words), err

@@ -334,3 +334,95 @@ def test_subprocess(tmp_path, pano_path):
         timeout=120,
     )
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and "2:1" in run.stderr
+
+
+def _square(tmp_path, n: int = 64):
+    path = tmp_path / "square.png"
+    cv2.imwrite(str(path), np.full((n, n, 3), 90, np.uint8))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        # a field of view out of its model's range, named with the range (was ZeroDivisionError)
+        (
+            ["SQUARE", "--from", "fisheye", "--from-fov-deg", "0"],
+            "(0, 360] for an equidistant fisheye, got 0",
+        ),
+        (
+            ["SQUARE", "--from", "fisheye", "--from-projection", "orthographic", "--from-fov-deg", "181"],
+            "--from-fov-deg must be in (0, 180] for an orthographic fisheye, got 181",
+        ),
+        (
+            ["SQUARE", "--from", "fisheye", "--from-projection", "stereographic", "--from-fov-deg", "360"],
+            "(0, 359.64] for a stereographic fisheye",
+        ),
+        # a numpy warning and "fx ... got inf", a silent 16x8 image, "fx ... got -56.4" before
+        *(
+            (
+                ["SQUARE", "--from", "perspective", "--to", "equirect", "--from-fov-deg", fov],
+                f"--from-fov-deg must be in (0, 180) for a perspective image, got {fov}",
+            )
+            for fov in ("0", "180", "200", "-5")
+        ),
+        (["PANO", "--to", "cube", "--fov-deg", "60"], "--fov-deg must be in [90, 180) for cube faces"),
+        # the size derived from the input's resolution is bounded (these hung, taking GBs)
+        (["PANO", "--to", "perspective", "--fov-deg", "179.99"], "give --size"),
+        (["SQUARE", "--from", "fisheye", "--from-fov-deg", "1"], "give --size"),
+        (["SQUARE", "--from", "fisheye", "--from-fov-deg", "1e-9"], "more than 1e9 px a side"),
+        (["PANO", "--to", "cube", "--fov-deg", "179"], "give --size"),
+        (["SQUARE", "--from", "perspective", "--from-fov-deg", "0.01", "--to", "equirect"], "give --size"),
+    ],
+)
+def test_fields_of_view_and_derived_sizes_are_checked(cli, tmp_path, pano_path, args, needle):
+    names = {"SQUARE": _square(tmp_path), "PANO": pano_path}
+    out = tmp_path / "o.png"
+    code, _, err = cli("convert", *[str(names.get(a, a)) for a in args], "-o", out)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("camrange: error: ") and needle in lines[0], err
+    assert not out.exists()
+
+
+def test_derived_size_error_names_the_size_and_an_explicit_size_lifts_it(cli, tmp_path, pano_path):
+    code, _, err = cli(
+        "convert", pano_path, "--to", "perspective", "--fov-deg", "179", "-o", tmp_path / "o.png"
+    )
+    # f = 256 / 2 pi px per radian; 2 f tan(89.5 deg) = 9337.6 px a side: over 8192 x 8192 in all
+    assert code == 2 and "9338x9338 px" in err and "--size" in err
+    code, out, err = cli(
+        "convert",
+        pano_path,
+        "--to",
+        "perspective",
+        "--fov-deg",
+        "179",
+        "--size",
+        "32",
+        "-o",
+        tmp_path / "o.png",
+    )
+    assert code == 0, err
+    fish = _square(tmp_path)
+    code, out, err = cli(
+        "convert",
+        fish,
+        "--from",
+        "fisheye",
+        "--from-fov-deg",
+        "1",
+        "--size",
+        "16",
+        "-o",
+        tmp_path / "f.png",
+        "--json",
+    )
+    assert code == 0 and json.loads(out)["size_wh"] == [16, 16], err
+
+
+def test_an_output_that_is_a_folder_is_refused_before_the_work(cli, tmp_path, pano_path):
+    folder = tmp_path / "o.png"
+    folder.mkdir()
+    code, _, err = cli("convert", pano_path, "-o", folder)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "--output" in err and "is a folder" in err

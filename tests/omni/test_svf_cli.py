@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import io
 import json
 import math
@@ -256,3 +257,57 @@ def test_picture_leaves_the_image_alone_and_checks_sizes():
     assert svf_picture(None, sky, result, lens).shape == (101, 101, 3)
     with pytest.raises(CamrangeError, match="differs from the mask"):
         svf_picture(np.zeros((10, 10, 3), np.uint8), sky, result, lens)
+
+
+def one_line_error(err: str, *words: str) -> bool:
+    lines = err.strip().splitlines()
+    return len(lines) == 1 and lines[0].startswith("camrange: error: ") and all(w in lines[0] for w in words)
+
+
+def test_picture_paths_are_checked_before_the_work(cli, tmp_path):
+    mask = _mask_file(tmp_path, (41, 41))
+    folder = tmp_path / "emptydir"
+    folder.mkdir()
+    cases = [
+        (("--picture", tmp_path / "out.txt"), ("--picture", "image type '.txt'")),  # was cv2.error
+        (("--picture", folder), ("--picture", "is a folder")),
+    ]
+    if importlib.util.find_spec("matplotlib") is not None:
+        cases += [
+            (("--polar-picture", tmp_path / "out.xyz"), ("--polar-picture", "figure type '.xyz'", ".svg")),
+            (("--polar-picture", folder), ("--polar-picture", "is a folder")),  # wrote emptydir.png, exit 0
+            (("--polar-picture", tmp_path / "polar"), ("--polar-picture", "no extension")),
+        ]
+    for extra, words in cases:
+        code, out, err = cli("svf", "--mask", mask, *extra)
+        assert code == 2 and out == "" and one_line_error(err, *words), (extra, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["emptydir", "m.png"]
+
+
+@pytest.mark.parametrize(
+    ("pixels", "words"),
+    [
+        (np.array([[0, 77], [77, 0]], np.uint8), ("has values 0, 77", "expected label ids", "0 and 255")),
+        (np.array([[0, 1000], [1000, 0]], np.uint16), ("has values 0, 1000",)),  # was read as labels 0/4
+        (np.array([[0, 3], [255, 0]], np.uint8), ("has values 0, 3, 255",)),
+    ],
+)
+def test_masks_of_neither_label_ids_nor_binary_values(cli, tmp_path, pixels, words):
+    mask = tmp_path / "odd.png"
+    cv2.imwrite(str(mask), np.kron(pixels, np.ones((20, 20), pixels.dtype)))
+    code, out, err = cli("svf", "--mask", mask)  # was exit 0 with SVF 0.0000
+    assert code == 2 and out == "" and one_line_error(err, "odd.png", *words), err
+
+
+def test_sixteen_bit_masks_and_an_empty_sky(cli, tmp_path):
+    binary = tmp_path / "b16.png"
+    cv2.imwrite(str(binary), np.full((41, 41), 65535, np.uint16))
+    code, out, err = cli("svf", "--mask", binary, "--json", "--method", "pixel")
+    assert code == 0 and json.loads(out)["svf"] == 1.0, err
+    labels = tmp_path / "l16.png"
+    cv2.imwrite(str(labels), np.full((41, 41), LABEL_IDS["sky"], np.uint16))  # was scaled to 0: no sky
+    code, out, err = cli("svf", "--mask", labels, "--json", "--method", "pixel")
+    assert code == 0 and json.loads(out)["svf"] == 1.0, err
+    for sky in ("", ","):  # was SVF 0, silently
+        code, out, err = cli("svf", "--mask", labels, "--sky", sky)
+        assert code == 2 and out == "" and one_line_error(err, "--sky", "one or more label classes"), err

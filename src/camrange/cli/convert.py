@@ -19,7 +19,16 @@ images or two other cameras they are the output's orientation in the
 input's frame.
 
 Without ``--size`` the output keeps the input's resolution at its centre
-(the same pixels per radian as the input's focal length).
+(the same pixels per radian as the input's focal length). That size grows
+without bound as a perspective view nears 180 degrees or an input's field of
+view nears 0; past 16384 px a side or 8192 x 8192 px in all it is an error
+that names the size and asks for ``--size`` (a silently smaller image would
+not keep the resolution, and a larger one would not fit in memory).
+
+Fields of view are checked before the image is read: a perspective one in
+(0, 180) degrees, a fisheye one in (0, its projection's largest] (180 for
+orthographic, 360 for the others but stereographic's 359.64), a cube face's
+in [90, 180).
 """
 
 from __future__ import annotations
@@ -34,6 +43,7 @@ import cv2
 import numpy as np
 import typer
 
+from camrange import native_stderr
 from camrange.camera import (
     Camera,
     Equirectangular,
@@ -48,16 +58,23 @@ from camrange.camera import (
     save_camera,
 )
 from camrange.camera.base import CameraModel, model_name
+from camrange.camera.fisheye import _MAX_THETA  # each projection's own limit, as Fisheye checks it
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import CubeMap, equirect_to_cube, join_cube, split_cube
 from camrange.omni.project import Interpolation, remap, valid_mask, view_rotation
+from camrange.viz.files import check_picture_path
 
 __all__ = ["ImageFormat", "convert"]
 
 ImageFormat = Literal["equirect", "fisheye", "perspective", "cube"]
 CubeFileLayout = Literal["dice", "strip"]
 _MAX_SIDE = 16384
+#: The largest output size derived from the input (no ``--size``): 8192 x 8192 px,
+#: about 1.3 GB of sampling maps at the peak.
+_MAX_DEFAULT_PIXELS = 8192 * 8192
+#: The field of view (deg) of an input or output camera given without ``--fov-deg``/``--from-fov-deg``.
+_DEFAULT_FOV_DEG: dict[str, float] = {"fisheye": 180.0, "perspective": 90.0, "cube": 90.0}
 
 
 def _read_image(path: Path) -> np.ndarray:
@@ -65,7 +82,8 @@ def _read_image(path: Path) -> np.ndarray:
         data = np.fromfile(path, dtype=np.uint8)  # decoded from memory: OpenCV logs nothing
     except OSError as exc:
         raise CamrangeError(f"cannot read image {path}: {exc.strerror or exc}") from None
-    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    with native_stderr.quiet():
+        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
     if img is None or img.size == 0:
         raise CamrangeError(f"cannot read image {path} (not an image OpenCV can decode)")
     return img
@@ -89,8 +107,51 @@ def _finite(option: str, value: float | None) -> None:
         raise CamrangeError(f"{option} must be a finite number, got {value}")
 
 
-def _side(px: float) -> int:
-    return int(min(_MAX_SIDE, max(8, round(px))))
+def _fov_deg(option: str, value: float | None, kind: ImageFormat, projection: FisheyeProjection) -> float:
+    """The field of view of a *kind* camera (its default for None), in the range its model can take.
+
+    An equirectangular image sees the whole sphere: 360, and *value* is not used.
+    Raises :class:`CamrangeError` naming *option* and the range otherwise.
+    """
+    if kind == "equirect":
+        return 360.0
+    fov = _DEFAULT_FOV_DEG[kind] if value is None else value
+    half = math.radians(fov) / 2.0 if math.isfinite(fov) else math.nan
+    if kind == "perspective":
+        where, ok = "(0, 180) for a perspective image", 0.0 < fov < 180.0 and math.tan(half) > 0.0
+    elif kind == "cube":
+        where, ok = "[90, 180) for cube faces", 90.0 <= fov < 180.0
+    else:
+        limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[projection]))
+        article = "an" if projection[0] in "aeiou" else "a"
+        where = f"(0, {limit:g}] for {article} {projection} fisheye"
+        ok = 0.0 < fov <= limit and float(radius_of_angle(projection, np.asarray(half))) > 0.0
+    if not ok:  # NaN fails every comparison
+        raise CamrangeError(f"{option} must be in {where}, got {fov:g}")
+    return fov
+
+
+def _default_size(w_px: float, h_px: float, what: str) -> tuple[int, int]:
+    """The output size that keeps the input's resolution, or an error asking for ``--size``.
+
+    Parameters
+    ----------
+    w_px, h_px : float
+        The derived width and height (px); may be huge or infinite.
+    what : str
+        The output, for the message (``"a 179.99-degree perspective view"``).
+    """
+    if not (math.isfinite(w_px) and math.isfinite(h_px)) or max(w_px, h_px) > 1e9:
+        shown = "more than 1e9 px a side"
+    else:
+        w, h = max(8, round(w_px)), max(8, round(h_px))
+        if w <= _MAX_SIDE and h <= _MAX_SIDE and w * h <= _MAX_DEFAULT_PIXELS:
+            return w, h
+        shown = f"{w}x{h} px"
+    raise CamrangeError(
+        f"the output, {what} at the input's resolution, would be {shown}; without --size it may be "
+        f"at most {_MAX_SIDE} px a side and 8192x8192 px in all: give --size WxH"
+    )
 
 
 def _cube_layout_of(img: np.ndarray, path: Path) -> CubeFileLayout:
@@ -107,7 +168,7 @@ def _source(
     path: Path,
     kind: ImageFormat,
     projection: FisheyeProjection,
-    fov_deg: float | None,
+    fov_deg: float,
     camera_file: Path | None,
 ) -> tuple[CameraModel, np.ndarray]:
     h, w = img.shape[:2]
@@ -118,7 +179,7 @@ def _source(
     if kind == "cube":
         layout = _cube_layout_of(img, path)
         strip = img if layout == "strip" else np.asarray(join_cube(split_cube(img, "dice"), "strip"))
-        return CubeMap(h if layout == "strip" else h // 3, 90.0 if fov_deg is None else fov_deg), strip
+        return CubeMap(h if layout == "strip" else h // 3, fov_deg), strip
     if camera_file is not None:
         model = load_camera_model(camera_file)  # an OpenCV file, without pose, will do
         wanted = (Fisheye,) if kind == "fisheye" else (Pinhole, FovLinear)
@@ -133,53 +194,47 @@ def _source(
             model = model.scaled(w, h)
         return model, img
     if kind == "fisheye":
-        return Fisheye.from_fov(projection, 180.0 if fov_deg is None else fov_deg, w, h), img
-    return pinhole_from_fov(90.0 if fov_deg is None else fov_deg, None, w, h), img
+        return Fisheye.from_fov(projection, fov_deg, w, h), img
+    return pinhole_from_fov(fov_deg, None, w, h), img
 
 
 def _target(
     kind: ImageFormat,
     projection: FisheyeProjection,
-    fov_deg: float | None,
+    fov_deg: float,
     size: tuple[int, int] | None,
     layout: CubeFileLayout,
     src: CameraModel,
 ) -> CameraModel:
+    """The output camera; *fov_deg* is checked (:func:`_fov_deg`), *size* None derives it from *src*."""
     f = float(src.fx)  # px per radian at the input's centre
     if kind == "equirect":
-        w, h = size or (2 * _side(math.pi * f), _side(math.pi * f))
+        w, h = size or _default_size(2.0 * math.pi * f, math.pi * f, "an equirectangular panorama")
         if w != 2 * h:
             raise CamrangeError(f"--size: an equirectangular image must be 2:1, got {w}x{h}")
         return Equirectangular(w, h)
     if kind == "cube":
-        face_fov = 90.0 if fov_deg is None else fov_deg
-        if not 90.0 <= face_fov < 180.0:
-            raise CamrangeError(f"--fov-deg of cube faces must be in [90, 180), got {face_fov:g}")
-        if size is None:
-            return CubeMap(_side(2.0 * f * math.tan(math.radians(face_fov) / 2.0)), face_fov)
-        w, h = size
         cells = (4, 3) if layout == "dice" else (6, 1)
+        if size is None:
+            face = 2.0 * f * math.tan(math.radians(fov_deg) / 2.0)
+            what = f"a {layout} cube map of {fov_deg:g}-degree faces"
+            w, _ = _default_size(cells[0] * face, cells[1] * face, what)
+            return CubeMap(w // cells[0], fov_deg)
+        w, h = size
         if w == h:  # a single number: the face side
-            return CubeMap(w, face_fov)
+            return CubeMap(w, fov_deg)
         if w * cells[1] != h * cells[0] or h % cells[1]:
             raise CamrangeError(f"--size {w}x{h} is not a {layout} cube map ({cells[0]}:{cells[1]} faces)")
-        return CubeMap(h // cells[1], face_fov)
+        return CubeMap(h // cells[1], fov_deg)
     if kind == "fisheye":
-        fov = 180.0 if fov_deg is None else fov_deg
-        limit = 180.0 if projection == "orthographic" else 360.0
-        if not 0.0 < fov <= limit:
-            raise CamrangeError(f"--fov-deg must be in (0, {limit:g}] for {projection}, got {fov:g}")
         if size is None:
-            s = _side(2.0 * f * float(radius_of_angle(projection, np.radians(fov) / 2.0)))
-            size = (s, s)
-        return Fisheye.from_fov(projection, fov, *size)
-    fov = 90.0 if fov_deg is None else fov_deg
-    if not 0.0 < fov < 180.0:
-        raise CamrangeError(f"--fov-deg of a perspective view must be in (0, 180), got {fov:g}")
+            s = 2.0 * f * float(radius_of_angle(projection, np.radians(fov_deg) / 2.0))
+            size = _default_size(s, s, f"a {fov_deg:g}-degree {projection} fisheye")
+        return Fisheye.from_fov(projection, fov_deg, *size)
     if size is None:
-        s = _side(2.0 * f * math.tan(math.radians(fov) / 2.0))
-        size = (s, s)
-    return pinhole_from_fov(fov, None, *size)
+        s = 2.0 * f * math.tan(math.radians(fov_deg) / 2.0)
+        size = _default_size(s, s, f"a {fov_deg:g}-degree perspective view")
+    return pinhole_from_fov(fov_deg, None, *size)
 
 
 def _view_pose(
@@ -216,11 +271,6 @@ def _view_pose(
         return Pose(height_m, pitch_deg, roll_deg, yaw_deg)
     except ValueError as exc:
         raise CamrangeError(f"--camera-out: {exc}") from None
-
-
-def _check_writable(path: Path) -> None:
-    if not cv2.haveImageWriter(str(path)):
-        raise CamrangeError(f"cannot write {path}: unknown image type {path.suffix!r} (.png, .jpg, .tif)")
 
 
 def _write(path: Path, img: np.ndarray) -> None:
@@ -289,15 +339,17 @@ def convert(
         ("--fill", fill),
     ):
         _finite(option, value)
+    src_fov = _fov_deg("--from-fov-deg", from_fov_deg, from_, from_projection)
+    dst_fov = _fov_deg("--fov-deg", fov_deg, to, projection)
     size_wh = _parse_size(size)
-    for path in (output, valid_out):
+    for option, path in (("--output", output), ("--valid-out", valid_out)):
         if path is not None:
-            _check_writable(path)
+            check_picture_path(option, path)
     pose = _view_pose(camera_out, height_m, from_, to, yaw_deg, pitch_deg, roll_deg)
     img = _read_image(image)
     try:
-        src, src_img = _source(img, image, from_, from_projection, from_fov_deg, from_camera)
-        dst = _target(to, projection, fov_deg, size_wh, layout, src)
+        src, src_img = _source(img, image, from_, from_projection, src_fov, from_camera)
+        dst = _target(to, projection, dst_fov, size_wh, layout, src)
     except ValueError as exc:  # a camera model refusing a value: one line
         raise CamrangeError(str(exc)) from None
     v = view_rotation(yaw_deg, pitch_deg, roll_deg)

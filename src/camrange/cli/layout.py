@@ -8,7 +8,9 @@ The boundaries come from a label mask (``--mask``, a PNG of
 corners / pixel points (``--corners``: LayoutMP3D or PanoAnnotator ``.json``,
 or a ``.csv`` with ``u,v,kind``) or from the automatic finder (``--auto``, the
 default). ``--json`` prints :meth:`camrange.omni.layout.RoomLayout.to_dict`
-plus ``source`` and ``boundary_points``.
+plus ``source`` and ``boundary_points``. A ``--picture`` path OpenCV cannot
+write (a folder, an unknown extension) is an error before any work; boundaries
+that cannot make a room are an error naming their file.
 """
 
 from __future__ import annotations
@@ -22,17 +24,20 @@ import cv2
 import numpy as np
 import typer
 
+from camrange import native_stderr
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.boundaries import boundaries_from_mask, find_boundaries
 from camrange.omni.layout import Boundaries, estimate_layout
 from camrange.omni.layout_io import read_boundaries
+from camrange.viz.files import check_picture_path, write_picture
 
 __all__ = ["BOUNDARY_SOURCES", "layout"]
 
 
 def _read_image(path: Path, what: str, flags: int) -> np.ndarray:
-    img = cv2.imread(str(path), flags)
+    with native_stderr.quiet():
+        img = cv2.imread(str(path), flags)
     if img is None:
         raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
     return img
@@ -108,6 +113,8 @@ def layout(
     for flag, value in (("--camera-height-m", camera_height_m), ("--room-height-m", room_height_m)):
         if value is not None and not (math.isfinite(value) and value > 0):  # before any image work
             raise CamrangeError(f"{flag} must be a positive number of metres, got {value}")
+    if picture is not None:
+        check_picture_path("--picture", picture)
     image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)
     if image.shape[1] != 2 * image.shape[0]:
         raise CamrangeError(
@@ -115,12 +122,14 @@ def layout(
         )
     arg = {"mask": mask, "corners": corners, "auto": None}[source]
     boundaries = BOUNDARY_SOURCES[source](image, arg)  # type: ignore[arg-type]
-    result = estimate_layout(boundaries, camera_height_m, room_height_m=room_height_m, estimate_tilt=tilt)
+    try:
+        result = estimate_layout(boundaries, camera_height_m, room_height_m=room_height_m, estimate_tilt=tilt)
+    except CamrangeError as exc:  # the boundaries cannot make a room: say whose they are
+        raise CamrangeError(f"{arg if arg is not None else pano}: {exc}") from None
     if picture is not None:
         from camrange.viz.layout_plot import draw_layout
 
-        if not cv2.imwrite(str(picture), draw_layout(image, boundaries, result)):
-            raise CamrangeError(f"cannot write picture {picture}")
+        write_picture("--picture", picture, draw_layout(image, boundaries, result))
     doc: dict[str, object] = {
         "panorama": str(pano),
         "source": source,

@@ -11,6 +11,10 @@ with the keys of :class:`camrange.omni.svf.SvfResult` plus ``image``, ``mask``,
 ``sky``, ``channel``, ``gamma`` and ``threshold``. IMAGE may be a folder of
 photos: one CSV row per photo (:data:`FOLDER_COLUMNS`), or with ``--json``
 one document per line, written as each photo is done.
+
+A mask with other values (neither label ids nor binary), an empty ``--sky``,
+and a ``--picture``/``--polar-picture`` path that is a folder or has an
+extension OpenCV / matplotlib cannot write are errors before any work.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import cv2
 import numpy as np
 import typer
 
+from camrange import native_stderr
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
@@ -39,21 +44,53 @@ from camrange.omni.svf import (
     sky_view_factor,
 )
 from camrange.semantic import LABEL_IDS, label_mask
+from camrange.viz.files import check_figure_path, check_picture_path, write_picture
 
 __all__ = ["read_sky_mask", "svf", "svf_report"]
 
 OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one is 0.996+ at 50 px)
 
 
-def _read(path: Path, what: str) -> np.ndarray:
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+def _read(path: Path, what: str, scale_16bit: bool = True) -> np.ndarray:
+    """The pixels of *path* without alpha; 16-bit scaled to 8-bit if *scale_16bit* (photos, not masks)."""
+    with native_stderr.quiet():
+        img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
-    if img.dtype == np.uint16:
+    if scale_16bit and img.dtype == np.uint16:
         img = (img / 257.0).round().astype(np.uint8)
     if img.ndim == 3 and img.shape[2] == 4:
         img = img[..., :3]
     return img
+
+
+def _check_sky(sky: list[str]) -> None:
+    """Raise :class:`CamrangeError` unless *sky* names one or more classes of :data:`LABEL_IDS`."""
+    if not sky:
+        raise CamrangeError("--sky: give one or more label classes, e.g. sky or sky,ceiling,window,door")
+    unknown = [name for name in sky if name not in LABEL_IDS]
+    if unknown:
+        raise CamrangeError(f"--sky: unknown label {unknown[0]!r}; known: {', '.join(LABEL_IDS)}")
+
+
+def _mask_kind(path: Path, values: np.ndarray) -> str:
+    """``"binary"`` (0 and 255, or 0 and 65535 in 16 bits) or ``"labels"`` (ids of :data:`LABEL_IDS`).
+
+    Raises :class:`CamrangeError` listing the values found otherwise.
+    """
+    found = set(values.tolist())
+    if any(found <= {0, top} and top in found for top in (255, 65535)):
+        return "binary"
+    if found <= set(LABEL_IDS.values()):
+        return "labels"
+    shown = ", ".join(f"{v:g}" for v in values[:8])
+    if values.size > 8:
+        shown += f", ... ({values.size} values)"
+    ids = ", ".join(f"{i} {name}" for name, i in LABEL_IDS.items())
+    raise CamrangeError(
+        f"mask {path} has values {shown}: expected label ids ({ids}) "
+        "or a binary mask of 0 and 255 (255 = sky; 65535 in a 16-bit file)"
+    )
 
 
 def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | None]:
@@ -63,9 +100,11 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
     ----------
     path : Path
         Single-channel PNG (a 3-channel file with equal channels is accepted):
-        either binary (values only 0 and 255; 255 = sky) or label ids.
+        either binary (values only 0 and 255, or 0 and 65535 in a 16-bit
+        file; the high value = sky) or label ids (values of :data:`LABEL_IDS`,
+        0-7, in 8 or 16 bits).
     sky : list of str
-        Classes counted as sky in a label image.
+        Classes counted as sky in a label image (one or more).
 
     Returns
     -------
@@ -76,23 +115,20 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
     Raises
     ------
     CamrangeError
-        Unreadable file, a colour image, unknown class names.
+        Unreadable file, a colour image, values that are neither label ids nor
+        binary (listing those found), no or unknown class names.
     """
-    unknown = [name for name in sky if name not in LABEL_IDS]
-    if unknown:
-        raise CamrangeError(f"--sky: unknown label {unknown[0]!r}; known: {', '.join(LABEL_IDS)}")
-    img = _read(path, "mask")
+    _check_sky(sky)
+    img = _read(path, "mask", scale_16bit=False)
     if img.ndim == 3:
         if not (np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2])):
             raise CamrangeError(f"mask {path} must be single-channel (label ids or 0/255), not colour")
         img = img[..., 0]
     values = np.unique(img)
-    if values.size and set(values.tolist()) <= {0, 255} and 255 in values:
-        return img == 255, None
-    try:
-        return label_mask(img, sky), img
-    except ValueError as exc:
-        raise CamrangeError(f"--sky: {exc}") from None
+    if _mask_kind(path, values) == "binary":
+        return img == values[-1], None
+    labels = img.astype(np.uint8)
+    return label_mask(labels, sky), labels
 
 
 def _circle_of_labels(labels: np.ndarray) -> ImageCircle:
@@ -171,6 +207,8 @@ def svf_report(
     if image_path is None and mask_path is None:
         raise CamrangeError("give an IMAGE to classify, or --mask MASK")
     the_lens, th = _lens_and_threshold(lens, max_zenith_deg, gamma, threshold)
+    if mask_path is not None:
+        _check_sky(list(sky))
     image = _read(image_path, "image") if image_path is not None else None
     given = ImageCircle(*circle) if circle is not None else None
 
@@ -297,16 +335,20 @@ def svf(
             if value is not None:
                 raise CamrangeError(f"{flag} is for one image, not a folder ({image})")
         raise typer.Exit(_svf_folder(image, options, json_out))
+    if picture is not None:  # before the work: a bad extension or a folder is one line, not a lost result
+        check_picture_path("--picture", picture)
+    if polar_picture is not None:
+        check_figure_path("--polar-picture", polar_picture, "the SVF polar plot")
     doc, result, sky_mask, img = svf_report(image, mask, **options)
     if picture is not None:
         from camrange.viz.svf_plots import svf_picture
 
         pic = svf_picture(img, sky_mask, result, parse_lens(lens, max_zenith_deg))
-        if not cv2.imwrite(str(picture), pic):
-            raise CamrangeError(f"cannot write picture {picture}")
+        write_picture("--picture", picture, pic)
     if polar_picture is not None:
         from camrange.viz.svf_plots import polar_sky_plot
 
+        polar_picture.parent.mkdir(parents=True, exist_ok=True)
         polar_sky_plot(result, polar_picture)
     _warn_if_cut(result)
     if json_out:

@@ -623,6 +623,9 @@ def _corner_layout(
     p = floor_points_m(b.floor_uv, pano, 1.0)
     if p.shape[0] < 3 or not np.isfinite(p).all():
         raise CamrangeError("corner layouts need at least three floor corners below the horizon")
+    area = 0.5 * abs(float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1))))
+    if not area > 1e-6 * float(np.max(np.abs(p))) ** 2:
+        raise CamrangeError("the floor corners enclose no area (all on one line): not a room outline")
     walls = []
     seg = np.roll(p, -1, axis=0) - p
     yaw = _dominant_yaw(np.vstack([p, p[:1]]), np.hypot(*seg.T))

@@ -19,7 +19,6 @@ as the format defines them (LGT-Net reads it the same way).
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -29,6 +28,7 @@ import numpy as np
 
 from camrange.camera import Equirectangular
 from camrange.errors import CamrangeError
+from camrange.omni._files import read_csv_rows, read_text
 from camrange.omni.layout import Boundaries
 
 __all__ = ["AnnotatedLayout", "read_boundaries", "read_boundary_csv", "read_layout_json"]
@@ -82,6 +82,33 @@ def _num(doc: dict[str, Any], key: str, path: Path) -> float:
     return value
 
 
+def _check_corners(path: Path, xyz: np.ndarray) -> None:
+    """Raise :class:`CamrangeError` naming *path* unless the corners ``(N, 3)`` can make a room.
+
+    Each corner must be finite and off the camera's vertical axis (a corner
+    straight below the camera has no direction), and the corners, in wall
+    order, must enclose an area (not all on one line, nor all one point).
+    """
+    bad = [i for i in range(xyz.shape[0]) if not np.isfinite(xyz[i]).all()]
+    if bad:
+        raise CamrangeError(f"{path}: corner xyz must be finite numbers, got {xyz[bad[0]].tolist()}")
+    ground = xyz[:, [0, 2]]
+    distance = np.hypot(ground[:, 0], ground[:, 1])
+    scale = float(distance.max())
+    at_camera = np.flatnonzero(distance <= 1e-6 * max(scale, 1.0))
+    if at_camera.size:
+        raise CamrangeError(
+            f"{path}: {at_camera.size} of the {xyz.shape[0]} room corners have xyz x = z = 0, the "
+            "camera's own position: a corner must lie to one side of the camera"
+        )
+    x, z = ground[:, 0], ground[:, 1]
+    area = 0.5 * abs(float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1))))
+    if area <= 1e-6 * scale**2:
+        raise CamrangeError(
+            f"{path}: the {xyz.shape[0]} corners enclose no floor area (all on one line): not a room outline"
+        )
+
+
 def read_layout_json(path: str | Path, width: int = 1024, height: int = 512) -> AnnotatedLayout:
     """Read a LayoutMP3D / PanoAnnotator layout JSON.
 
@@ -98,13 +125,13 @@ def read_layout_json(path: str | Path, width: int = 1024, height: int = 512) -> 
     Raises
     ------
     CamrangeError
-        Unreadable file, missing keys, fewer than three corners.
+        Unreadable or non-UTF-8 file, missing keys, fewer than three corners,
+        or degenerate corners (not finite, at the camera's position, or
+        enclosing no area), naming the file.
     """
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {path}: {exc.strerror or exc}") from exc
+        doc = json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not JSON ({exc.msg}, line {exc.lineno})") from exc
     if not isinstance(doc, dict):
@@ -122,25 +149,29 @@ def read_layout_json(path: str | Path, width: int = 1024, height: int = 512) -> 
         coords = np.array([p.get("coords", [np.nan, np.nan]) for p in points], dtype=np.float64)
         coords = coords.reshape(-1, 2)
         walls = doc.get("layoutWalls", {}).get("walls", [])
-        order = [int(w["pointsIdx"][0]) for w in walls] if walls else list(range(len(points)))
+        pairs = [(int(w["pointsIdx"][0]), int(w["pointsIdx"][1])) for w in walls]
+        order = [a for a, _ in pairs] if walls else list(range(len(points)))
         planes = np.array([abs(float(w["planeEquation"][3])) for w in walls if "planeEquation" in w])
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         raise CamrangeError(f"{path}: malformed layoutPoints/layoutWalls ({exc})") from exc
-    if len(order) < 3 or any(not 0 <= i < xyz.shape[0] for i in order):
+    indices = order + [b for _, b in pairs]
+    if len(order) < 3 or any(not 0 <= i < xyz.shape[0] for i in indices):
         raise CamrangeError(f"{path}: need at least three room corners with valid pointsIdx")
     pano = Equirectangular(width, height)
     xyz = xyz[order]
     coords = coords[order]
+    _check_corners(path, xyz)
     # annotation frame (x right, y up, -z forward) -> camrange camera frame (x right, y down, z forward)
     cam = np.stack([xyz[:, 0], -xyz[:, 1], -xyz[:, 2]], axis=1)
     uv_stored = pano.project(cam)
     stored = np.stack([coords[:, 0] * width - 0.5, coords[:, 1] * height - 0.5], axis=1)
     du = np.abs((uv_stored[:, 0] - stored[:, 0] + width / 2) % width - width / 2)
-    err = np.nanmax(np.hypot(du, uv_stored[:, 1] - stored[:, 1])) if np.isfinite(stored).any() else math.nan
+    off = np.hypot(du, uv_stored[:, 1] - stored[:, 1])
+    err = float(off[np.isfinite(off)].max()) if np.isfinite(off).any() else math.nan  # coords are optional
     floor = np.stack([xyz[:, 0], np.full(len(order), cam_h), -xyz[:, 2]], axis=1)
     ceiling = np.stack([xyz[:, 0], np.full(len(order), -cam_c), -xyz[:, 2]], axis=1)
     b = Boundaries(pano.project(floor), pano.project(ceiling), width, height, source="corners", corners=True)
-    return AnnotatedLayout(b, cam_h, cam_c, np.stack([xyz[:, 0], -xyz[:, 2]], axis=1), planes, float(err))
+    return AnnotatedLayout(b, cam_h, cam_c, np.stack([xyz[:, 0], -xyz[:, 2]], axis=1), planes, err)
 
 
 def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
@@ -149,14 +180,11 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
     Raises
     ------
     CamrangeError
-        Unreadable file, missing columns, a bad number or kind (naming the line).
+        Unreadable or non-UTF-8 file, missing columns, a bad number or kind
+        (naming the line), or floor points none of which is below the horizon.
     """
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    rows = read_csv_rows(path)
     if not rows or not {"u", "v", "kind"} <= set(rows[0]):
         raise CamrangeError(f"{path}: need a header with columns u,v,kind and at least one row")
     pts: dict[str, list[tuple[float, float]]] = {"floor": [], "ceiling": []}
@@ -171,6 +199,12 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
         if not (math.isfinite(u) and math.isfinite(v) and -0.5 <= v <= height - 0.5):
             raise CamrangeError(f"{path}:{line}: pixel ({u}, {v}) is outside the {width}x{height} panorama")
         pts[kind].append((u, v))
+    horizon = (height - 1) / 2.0
+    if pts["floor"] and all(v <= horizon for _, v in pts["floor"]):
+        raise CamrangeError(
+            f"{path}: none of the {len(pts['floor'])} floor points is below the horizon (v > {horizon:g} px "
+            f"in the {width}x{height} panorama): floor-wall boundaries lie in its lower half"
+        )
     return Boundaries(
         np.array(pts["floor"]).reshape(-1, 2),
         np.array(pts["ceiling"]).reshape(-1, 2),

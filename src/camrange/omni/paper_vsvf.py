@@ -14,7 +14,6 @@ columns disagree with the recomputation.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ import numpy as np
 
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
+from camrange.omni._files import read_csv_rows
 
 __all__ = [
     "ED_BOUNDS",
@@ -334,11 +334,7 @@ def fit_ed_regression(
 
 
 def _read_csv(path: Path, required: Sequence[str]) -> list[dict[str, str]]:
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    rows = read_csv_rows(path)
     if not rows:
         raise CamrangeError(f"{path}: no data rows")
     missing = [c for c in required if c not in rows[0]]
@@ -348,10 +344,13 @@ def _read_csv(path: Path, required: Sequence[str]) -> list[dict[str, str]]:
 
 
 def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
+    """The finite number in column *key* of *row* (line *line* of *path*), or one line naming the cell."""
     try:
         value = float(row[key])
     except (TypeError, ValueError) as exc:
         raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {row[key]!r}") from exc
+    if not math.isfinite(value):
+        raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {row[key]!r}")
     return value
 
 
@@ -362,6 +361,12 @@ def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     -------
     dict
         ``{zone: {"width": (n,), "height": (n,)}}`` in metres, shots in file order.
+
+    Raises
+    ------
+    CamrangeError
+        Unreadable or non-UTF-8 file, a missing column, or a cell that is not
+        a finite number (named ``path:line`` and column).
     """
     path = Path(path)
     cols = ["zone", "shot", "estimated_width_m", "estimated_height_m"]
@@ -385,6 +390,11 @@ def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
     -------
     dict
         ``{zone: {column: value}}`` with the file's column names.
+
+    Raises
+    ------
+    CamrangeError
+        As :func:`read_table2`.
     """
     path = Path(path)
     required = ["zone", "true_width_m", "true_height_m"] + [
