@@ -62,8 +62,9 @@ def test_demo_table_and_open_without_display(cli, tmp_path, monkeypatch):
     ("args", "message"),
     [
         (["--camera", "nope"], "neither a preset"),
-        (["--distance-range-m", "5", "1"], "distance_range_m"),
-        (["--max-error-pct", "0"], "max_error_pct"),
+        (["--distance-range-m", "5", "1"], "--distance-range-m must be LO HI"),
+        (["--max-error-pct", "0"], "--max-error-pct must be a positive"),
+        (["--max-error-pct", "nan"], "--max-error-pct must be a positive"),
     ],
 )
 def test_demo_bad_input(cli, tmp_path, args, message):

@@ -10,7 +10,10 @@ the line and column:
 
 * the file cannot be read, or holds no header / no data rows;
 * a requested column is missing (the message lists the columns found);
-* a row has another number of cells than the header (with ``ragged=False``);
+* a row has another number of cells than the header (unless ``ragged=True``):
+  a stray cell is more likely a shifted row or an unquoted decimal comma
+  (``1,5`` in a comma file) than a note to ignore, so every command refuses it
+  (``path:line: expected 2 cells like the header (a, b), got 3``);
 * a cell is empty, not a number, or not finite (``path:line: column 'x' ...``);
   with ``missing=`` the listed tokens (e.g. :data:`MISSING_CELLS`) read as NaN.
 """
@@ -89,7 +92,7 @@ def read_columns(
     names: Sequence[str],
     *,
     missing: Collection[str] = (),
-    ragged: bool = True,
+    ragged: bool = False,
 ) -> Columns:
     r"""Read the numeric columns *names* of a CSV file with a header row.
 
@@ -105,11 +108,11 @@ def read_columns(
         Columns to read; others are ignored.
     missing : collection of str
         Cell texts (lower-case) that read as NaN instead of an error, e.g.
-        :data:`MISSING_CELLS`; a cell beyond the end of a short row counts as
-        ``""``. None by default: every requested cell must hold a number.
+        :data:`MISSING_CELLS`; with *ragged*, a cell beyond the end of a short
+        row counts as ``""``. None by default: every requested cell must hold a number.
     ragged : bool
-        Accept rows with more or fewer cells than the header (default); False
-        makes such a row an error.
+        Accept rows with more or fewer cells than the header; by default
+        (False) such a row is an error naming ``file:line``.
 
     Returns
     -------
@@ -120,7 +123,7 @@ def read_columns(
     ------
     CamrangeError
         Unreadable or empty file, a missing column (named, with the columns
-        found), a row of the wrong length (``ragged=False``), or a cell that is
+        found), a row of the wrong length (unless *ragged*), or a cell that is
         empty, non-numeric or not finite (named by ``file:line`` and column).
 
     Examples
@@ -163,7 +166,9 @@ def read_columns(
     for (lineno, _), row in zip(numbered[1:], rows[1:], strict=True):
         where = f"{path}:{lineno}"
         if not ragged and len(row) != len(header):
-            raise CamrangeError(f"{where}: expected {len(header)} cells, got {len(row)}")
+            raise CamrangeError(
+                f"{where}: expected {len(header)} cells like the header ({', '.join(header)}), got {len(row)}"
+            )
         for name, col in index.items():
             cell = row[col] if col < len(row) else None
             values[name].append(_parse(cell, where, name, tokens, decimal_comma=delimiter == ";"))

@@ -115,7 +115,8 @@ def test_wrong_board_size_finds_nothing(cli, images):
     [
         (["--board", "9"], "--board"),
         (["--board", "1x6"], "2x2"),
-        (["--square-m", "0"], "square_m"),
+        (["--square-m", "0"], "--square-m must be a positive"),
+        (["--square-m", "nan"], "--square-m must be a positive"),
         (["--out", "c.json"], "--height-m"),
     ],
 )
@@ -152,3 +153,23 @@ def test_api_reprojects_its_own_corners(images):
     cam_points = obj @ rot.T + tvec.ravel()
     ours = model.project(cam_points)  # camrange's own distortion model
     assert np.sqrt(np.mean(np.sum((ours - corners.reshape(-1, 2)) ** 2, axis=1))) < 0.5
+
+
+def test_the_most_common_size_is_the_reference(cli, images, tmp_path):
+    # one 1280x960 image named first: before, it set the size and the three boards were rejected
+    big = tmp_path / "a_big.jpg"
+    cv2.imwrite(str(big), cv2.resize(cv2.imread(str(images[0])), (1280, 960)))
+    code, out, err = cli("calibrate", "chessboard", big, *images[:3], "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert (doc["width"], doc["height"]) == (640, 480) and len(doc["per_image_rms_px"]) == 3
+    reason = "size 1280x960 differs from the most common size 640x480 (3 of 4 readable images)"
+    assert doc["rejected"] == [{"image": str(big), "reason": reason}]
+    assert err == f"camrange: warning: {big}: {reason}\n"
+
+
+def test_a_size_tie_keeps_the_first_size():
+    from camrange.calibrate.chessboard import _common_size
+
+    assert _common_size([(1280, 960), (640, 480), (640, 480), (1280, 960)]) == (1280, 960)
+    assert _common_size([]) is None

@@ -115,6 +115,10 @@ def test_invalid_values(args, name):
         ("distance_m,object_height_px\n", "0.86", "no data rows"),
         ("distance_m,object_height_px\n3,120\n-3,120\n", "0.86", "s.csv:3: distance_m must be positive"),
         ("distance_m,object_height_px\n3,120\n", "0", "--object-height-m must be a positive"),
+        ("distance_m,object_height_px\n3,120\n", "inf", "--object-height-m must be a positive, finite"),
+        ("distance_m,object_height_px\n3,120\n", "nan", "--object-height-m must be a positive, finite"),
+        # a row with more cells than the header: refused as eval table does
+        ("distance_m,object_height_px\n1.0,2.0,9\n", "0.86", "s.csv:2: expected 2 cells like the header"),
     ],
 )
 def test_bad_input_exit_2_one_line(cli, tmp_path, text, height, needle):

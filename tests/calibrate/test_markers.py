@@ -153,6 +153,9 @@ H_HEAD = "camera_height_m,ground_distance_m,marker_span_m\n"
         ("--horizontal", "camera_height_m,ground_distance_m\n1,2\n", "missing column 'marker_span_m'"),
         ("--horizontal", H_HEAD + "1,2,x\n", "v.csv:2: column 'marker_span_m'"),
         ("--horizontal", H_HEAD + "1,-2,1\n", "ground_distance_m must be non-negative"),
+        # a row with more cells than the header: refused as eval table does
+        ("--vertical", V_HEAD + "1.0,2.0,9\n", "v.csv:2: expected 2 cells like the header"),
+        ("--horizontal", H_HEAD + "1,2,3\n1,2\n", "v.csv:3: expected 3 cells like the header"),
     ],
 )
 def test_malformed_csv_exit_2_one_line(cli, tmp_path, flag, text, needle):
@@ -162,6 +165,25 @@ def test_malformed_csv_exit_2_one_line(cli, tmp_path, flag, text, needle):
     assert code == 2
     assert needle in err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("pitch", ["nan", "inf", "-100", "91"])
+def test_readings_pitch_must_be_a_finite_angle(cli, tmp_path, pitch):
+    path = tmp_path / "v.csv"
+    path.write_text(V_HEAD + "1.0,2.0\n")
+    code, out, err = cli("calibrate", "markers", "--vertical", path, "--readings-pitch-deg", pitch)
+    assert code == 2 and out == ""
+    assert err.startswith("camrange: error: --readings-pitch-deg must be a finite angle within +-90")
+    assert len(err.splitlines()) == 1
+    with pytest.raises(CamrangeError, match="readings_pitch_deg"):
+        calibrate_markers(path, readings_pitch_deg=float(pitch))
+
+
+def test_a_pitch_giving_no_fov_below_180_is_refused(cli, tmp_path):
+    path = tmp_path / "v.csv"
+    path.write_text(V_HEAD + "1.0,2.0\n")  # beta 63.4 deg: a pitch of -80 would give 2 * 106.6 deg
+    code, _, err = cli("calibrate", "markers", "--vertical", path, "--readings-pitch-deg", "-80")
+    assert code == 2 and "v.csv:2: blind area and pitch give no vertical FOV in (0, 180)" in err
 
 
 def test_missing_file_and_no_input(cli, tmp_path):

@@ -79,6 +79,22 @@ def test_bad_values_exit_2(cli, args, needle):
     assert code == 2 and needle in err and "Traceback" not in err
 
 
+def test_out_naming_a_folder_or_inside_a_file_is_one_line(cli, tmp_path):
+    args = ["calibrate", "spec", "--sensor-mm", "6", "4", "--focal-mm", "4", "--size", "400x300"]
+    code, _, err = cli(*args, "--out", tmp_path, "--height-m", "1")
+    assert code == 2 and err.startswith(
+        f"camrange: error: --out {tmp_path}: is a folder; give the camera file"
+    )
+    assert len(err.splitlines()) == 1
+    taken = tmp_path / "taken"
+    taken.write_text("")
+    code, _, err = cli(*args, "--out", taken / "cam.json", "--height-m", "1")
+    assert (
+        code == 2
+        and err == f"camrange: error: --out {taken / 'cam.json'}: {taken} exists and is not a folder\n"
+    )
+
+
 def test_api_rejects_bad_values():
     with pytest.raises(ValueError, match="focal_mm"):
         pinhole_from_spec((36.0, 24.0), float("nan"), 600, 400)

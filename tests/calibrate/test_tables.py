@@ -42,7 +42,8 @@ def test_bom_spaces_and_comment_lines(tmp_path):
         ("x,y\n1,2\n", ["a"], "missing column 'a' (columns found: x, y)"),
         ("a,b\n1,2\n3,oops\n", ["a", "b"], ":3: column 'b': 'oops' is not a number"),
         ("a,b\n1,\n", ["a", "b"], ":2: column 'b' is empty"),
-        ("a,b\n1\n", ["a", "b"], ":2: column 'b' is empty"),
+        ("a,b\n1\n", ["a", "b"], ":2: expected 2 cells like the header (a, b), got 1"),
+        ("a,b\n1,2,3\n", ["a", "b"], ":2: expected 2 cells like the header (a, b), got 3"),
         ("a\nnan\n", ["a"], ":2: column 'a': 'nan' is not a finite number"),
         ("a\n-inf\n", ["a"], ":2: column 'a': '-inf' is not a finite number"),
     ],
@@ -82,12 +83,12 @@ def test_a_semicolon_file_reads_decimal_commas(tmp_path):
         read_columns(write(tmp_path, 'a,b\n"1,5",2\n'), ["a"])
 
 
-def test_missing_tokens_read_as_nan_and_ragged_rows_can_be_refused(tmp_path):
+def test_missing_tokens_read_as_nan_and_ragged_rows_are_refused_unless_asked(tmp_path):
     path = write(tmp_path, "a,b\n1,N\n2,\n3\n4,-\n")
-    table = read_columns(path, ["a", "b"], missing=MISSING_CELLS)
+    table = read_columns(path, ["a", "b"], missing=MISSING_CELLS, ragged=True)
     assert table["a"].tolist() == [1.0, 2.0, 3.0, 4.0]
     assert np.isnan(table["b"]).all()  # "N" (the nfd paper's), empty, absent, "-"
-    with pytest.raises(CamrangeError, match=r":4: expected 2 cells, got 1"):
-        read_columns(path, ["a", "b"], missing=MISSING_CELLS, ragged=False)
+    with pytest.raises(CamrangeError, match=r":4: expected 2 cells like the header \(a, b\), got 1"):
+        read_columns(path, ["a", "b"], missing=MISSING_CELLS)
     with pytest.raises(CamrangeError, match=r":2: column 'b': 'N' is not a number"):
         read_columns(path, ["a", "b"])  # no missing tokens: every cell must be a number

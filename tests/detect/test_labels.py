@@ -36,10 +36,12 @@ def test_yolo_default_names_and_empty(tmp_path):
     ("text", "match"),
     [
         ("0 0.5 0.5 0.1\n", r"a\.txt:1: expected"),
-        ("0 0.5 0.5 0.1 0.1\n1 x 0.5 0.1 0.1\n", r"a\.txt:2: not a number"),
+        ("0 0.5 0.5 0.1 0.1\n1 x 0.5 0.1 0.1\n", r"a\.txt:2: cx 'x' is not a number"),
+        ("0 abc 0.5 0.2 0.3\n", r"a\.txt:1: cx 'abc' is not a number"),
+        ("0 0.5 0.5 -0.2 0.3\n", r"a\.txt:1: w and h must be >= 0"),
         ("0.5 0.5 0.5 0.1 0.1\n", r"a\.txt:1: class id"),
         ("\n5 0.5 0.5 0.1 0.1\n", r"a\.txt:2: class id 5 outside"),
-        ("0 nan 0.5 0.1 0.1\n", r"a\.txt:1: non-finite"),
+        ("0 nan 0.5 0.1 0.1\n", r"a\.txt:1: cx 'nan' is not a finite number"),
     ],
 )
 def test_yolo_malformed(tmp_path, text, match):
@@ -88,7 +90,7 @@ def test_kitti(tmp_path):
     [
         ("Car 0 0 0 1 2 3\n", r"000001\.txt:1: expected 15 fields"),
         (KITTI_LINES + "Bus" + KITTI_LINES.splitlines()[0][5:] + "\n", r":4: unknown KITTI class"),
-        ("Car 0 0 0 1 2 3 x 1 1 1 1 1 1 1\n", r":1: not a number"),
+        ("Car 0 0 0 1 2 3 x 1 1 1 1 1 1 1\n", r":1: y2 'x' is not a number"),
     ],
 )
 def test_kitti_malformed(tmp_path, text, match):

@@ -90,6 +90,9 @@ def test_sniff_label_format(tmp_path):
     p.write_text("1 2 3\n")
     with pytest.raises(CamrangeError, match=r"x\.txt:1: neither YOLO"):
         sniff_label_format(p)
+    # a YOLO line with a bad value is YOLO: its reader names the value, not the field count
+    p.write_text("0 abc 0.5 0.2 0.3\n")
+    assert sniff_label_format(p) == "yolo"
 
 
 def test_labels_coco_json(tmp_path):

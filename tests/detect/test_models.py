@@ -162,3 +162,84 @@ def test_models_list_in_a_subprocess(default_model):
     )
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["models"][0]["name"] == "yolov3-tiny"
+
+
+def corrupt_weights(folder: Path, edit) -> Path:
+    from camrange.detect.darknet_cfg import write_weights
+
+    params = random_params(np.random.default_rng(1))
+    edit(params)
+    return write_weights(folder / "bad.weights", params)
+
+
+def set_first_variance(params, value):
+    params[3][0] = value  # conv 0: bias, BN scale, BN mean, BN variance, weights
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            lambda p: set_first_variance(p, -1.0),
+            "[convolutional] (layer 0): batch-norm variance -1 < 0 (filter 0)",
+        ),
+        (
+            lambda p: p.__setitem__(slice(None), [np.full_like(a, np.nan) for a in p]),
+            "(layer 0): 8 of its 8 bias",
+        ),
+        (lambda p: p[-1].fill(np.inf), "(layer 18): 504 of its 504 weight values are not finite"),
+    ],
+)
+def test_convert_refuses_corrupt_weights(tmp_path, cli, edit, message):
+    cfg, _, _ = write_tiny(tmp_path / "src")
+    bad = corrupt_weights(tmp_path, edit)
+    out = tmp_path / "out.onnx"
+    code, stdout, err = cli("models", "convert", cfg, bad, "-o", out)
+    assert code == 2 and stdout == "" and not out.exists()
+    assert err.startswith(f"camrange: error: {bad}: ") and message in err and len(err.splitlines()) == 1
+    assert "RuntimeWarning" not in err
+
+
+def test_convert_refuses_a_batch_norm_that_overflows_float32(tmp_path, cli):
+    cfg, _, _ = write_tiny(tmp_path / "src")
+
+    def huge_scale(params):  # conv 1 (layer 2): scale 3e38 over a variance of 0
+        params[6][0], params[8][0] = 3e38, 0.0
+
+    code, _, err = cli(
+        "models", "convert", cfg, corrupt_weights(tmp_path, huge_scale), "-o", tmp_path / "o.onnx"
+    )
+    assert code == 2 and f"{cfg}: [convolutional] (layer 2): folding the batch norm" in err
+    assert len(err.splitlines()) == 1 and "RuntimeWarning" not in err
+
+
+def test_convert_output_checks(tmp_path, cli):
+    cfg, weights, names = write_tiny(tmp_path / "src")
+    cfg_text = cfg.read_text()
+    code, _, err = cli("models", "convert", cfg, weights, "-o", tmp_path)
+    assert code == 2 and err.startswith(f"camrange: error: --output {tmp_path}: is a folder;")
+    assert not list(tmp_path.glob("*.part"))
+    for target in (cfg, weights, names, tmp_path / "src" / "." / "tiny.cfg"):
+        code, _, err = cli("models", "convert", cfg, weights, "--names", names, "-o", target)
+        assert code == 2 and "writing the model there would destroy it" in err, target
+    assert cfg.read_text() == cfg_text  # the input is intact
+    taken = tmp_path / "taken"
+    taken.write_text("")
+    code, _, err = cli("models", "convert", cfg, weights, "-o", taken / "m.onnx")
+    assert (
+        code == 2
+        and err == f"camrange: error: --output {taken / 'm.onnx'}: {taken} exists and is not a folder\n"
+    )
+
+
+def test_convert_with_cfg_and_weights_swapped_says_so(tmp_path, cli):
+    cfg, weights, _ = write_tiny(tmp_path / "src")
+    code, _, err = cli("models", "convert", weights, cfg, "-o", tmp_path / "o.onnx")
+    assert code == 2 and err == (
+        f"camrange: error: {weights}: binary data, not a Darknet cfg (text); "
+        "are the cfg and the weights swapped?\n"
+    )
+    latin1 = tmp_path / "latin1.cfg"
+    latin1.write_bytes(TINY_CFG.replace("# comments", "# caf\xe9").encode("latin-1"))
+    code, _, err = cli("models", "convert", latin1, weights, "-o", tmp_path / "o.onnx")
+    assert code == 2 and "latin1.cfg: not UTF-8 text (byte 0xe9 at offset" in err

@@ -66,3 +66,50 @@ def test_bad_folder_exit_2(cli, tmp_path, make):
     folder = tmp_path / "nope" if make == "missing" else tmp_path
     code, _, err = cli("eval", "synth", folder)
     assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def copy_frames(frames, folder):
+    folder.mkdir()
+    for path in frames.glob("*.json"):
+        (folder / path.name).write_text(path.read_text())
+    return sorted(folder.glob("*.json"))
+
+
+def break_first_seen_object(path, field, value):
+    doc = json.loads(path.read_text())
+    k = next(i for i, o in enumerate(doc["objects"]) if o["xyxy"] is not None)
+    doc["objects"][k][field] = value
+    path.write_text(json.dumps(doc))
+    return k
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("distance_m", -5, "distance_m: a true distance must be a positive number of metres, got -5"),
+        ("distance_m", None, "distance_m: a true distance must be a positive number of metres, got null"),
+        ("xyxy", "abc", 'xyxy: expected 4 finite numbers or null, got "abc"'),
+        ("xyxy", [500, 500, 10, 10], "xyxy: expected x0 <= x1 and y0 <= y1, got [500, 500, 10, 10]"),
+        ("class_name", 7, "class_name: expected a string, got 7"),
+    ],
+)
+def test_a_malformed_object_skips_its_frame_only(cli, frames, tmp_path, field, value, message):
+    paths = copy_frames(frames, tmp_path / "f")
+    k = break_first_seen_object(paths[1], field, value)
+    code, out, err = cli("eval", "synth", tmp_path / "f", "--json")
+    assert code == 1  # the batch goes on past the bad frame, then exits 1
+    doc = json.loads(out)
+    assert doc["n_frames"] == 1 and doc["n"] > 0
+    assert [s["frame"] for s in doc["skipped"]] == [paths[1].stem]
+    assert doc["skipped"][0]["reason"] == f"{paths[1]}: objects[{k}].{message}"
+    assert (
+        "Error" not in err and err.count("\n") == 1 and err.startswith(f"camrange: skipped {paths[1].stem}: ")
+    )
+
+
+def test_report_naming_a_file_is_one_line_exit_2(cli, frames, tmp_path):
+    taken = tmp_path / "taken"
+    taken.write_text("")
+    code, out, err = cli("eval", "synth", frames, "--report", taken)
+    assert code == 2 and out == ""
+    assert err == f"camrange: error: --report {taken}: exists and is not a folder\n"

@@ -83,15 +83,64 @@ def test_table_output(cli, tmp_path):
     ("args", "message"),
     [
         (["street", "--camera", "nope"], "neither a preset"),
-        (["street", "--distance-range-m", "9", "3"], "distance_range_m"),
+        (["street", "--distance-range-m", "9", "3"], "--distance-range-m must be LO HI"),
         (["street", "--classes", "fence,dragon"], "unknown class 'dragon'"),
         (["street", "--camera-height-m", "-1"], "--camera-height-m"),
-        (["corridor", "--width-m", "-2"], "width_m"),
+        (["corridor", "--width-m", "-2"], "--width-m must be a positive, finite number of metres"),
         (["corridor", "--position-m", "5", "0"], "outside the corridor"),
         (["corridor", "--camera-height-m", "4"], "outside the corridor"),
+        # empty class lists (were a ZeroDivisionError)
+        (["street", "--classes", ""], "--classes: give at least one class"),
+        (["street", "--classes", " , "], "--classes: give at least one class"),
+        # every float option finite, the message naming the flag and the value given
+        (["corridor", "--length-m", "inf"], "--length-m must be a positive, finite number of metres"),
+        (
+            ["corridor", "--height-m", "-1"],
+            "--height-m must be a positive, finite number of metres up to 10000, got -1",
+        ),
+        (["corridor", "--width-m", "nan"], "--width-m must be a positive, finite number of metres"),
+        (
+            ["corridor", "--height-m", "1e308"],
+            "--height-m must be a positive, finite number of metres up to 10000",
+        ),
+        (["corridor", "--position-m", "nan", "0"], "--position-m must be finite X Y (m), got nan 0"),
+        (["corridor", "--length-m", "1"], "--length-m must be at least 1.1 m for --doors"),
+        (["street", "--distance-range-m", "2", "inf"], "--distance-range-m must be LO HI"),
+        (["street", "--camera-height-m", "inf"], "--camera-height-m must be a positive, finite number"),
+        (["street", "--seed", "-1"], "--seed must be a non-negative integer, got -1"),
+        (["corridor", "--seed", "-1"], "--seed must be a non-negative integer, got -1"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(cli, tmp_path, args, message):
     code, _, err = cli("synth", *args, "--out", tmp_path)
     assert code == 2
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("kind", ["street", "corridor"])
+def test_out_naming_a_file_is_one_line_exit_2(cli, tmp_path, kind):
+    taken = tmp_path / "taken"
+    taken.write_text("")
+    code, _, err = cli("synth", kind, "--out", taken)
+    assert code == 2 and err == f"camrange: error: --out {taken}: exists and is not a folder\n"
+    code, _, err = cli("synth", kind, "--out", taken / "sub")
+    assert (
+        code == 2 and err == f"camrange: error: --out {taken / 'sub'}: {taken} exists and is not a folder\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--seed", "-1"], "--seed must be a non-negative integer, got -1"),
+        (["--max-error-pct", "nan"], "--max-error-pct must be a positive, finite number of percent, got nan"),
+        (
+            ["--distance-range-m", "2", "inf"],
+            "--distance-range-m must be LO HI with 0 < LO <= HI (m), both finite",
+        ),
+    ],
+)
+def test_demo_bad_options_name_their_flag(cli, tmp_path, args, message):
+    code, _, err = cli("demo", "--out", tmp_path / "d", *args)
+    assert code == 2 and message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "d").exists()  # refused before any work

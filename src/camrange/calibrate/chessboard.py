@@ -5,9 +5,10 @@ Not a method of the two papers: the standard Zhang calibration as OpenCV's
 the inner corners (adaptive threshold, normalised image), ``cv2.cornerSubPix``
 refines them (11 x 11 window), then ``cv2.calibrateCameraExtended`` fits
 ``fx, fy, cx, cy`` and Brown-Conrady ``k1, k2, p1, p2, k3`` to all boards.
-Images that cannot be read, whose size differs from the first readable image,
-or where the board is not found are *rejected* and reported, not fatal, as
-long as at least :data:`MIN_IMAGES` boards remain.
+Images that cannot be read, whose size differs from the most common size of
+the readable images (on a tie, the size met first), or where the board is not
+found are *rejected* and reported, not fatal, as long as at least
+:data:`MIN_IMAGES` boards remain.
 
 Errors: ``rms_px`` is OpenCV's overall RMS reprojection error over all
 corners (px); ``per_image_rms_px`` the RMS per image. With
@@ -18,6 +19,7 @@ the default fits both, which assumes nothing about the pixels.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +28,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from camrange import native_stderr
 from camrange.camera.base import Camera
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose
@@ -56,7 +59,8 @@ class Rejected:
     image : str
         The path as given.
     reason : str
-        ``"unreadable: ..."``, ``"size WxH differs from ..."`` or ``"board not found"``.
+        ``"unreadable: ..."``, ``"size WxH differs from the most common size ..."``
+        or ``"board not found"``.
     """
 
     image: str
@@ -170,10 +174,55 @@ def _read_gray(path: Path) -> np.ndarray | str:
         return "unreadable: a directory, not an image"
     if not path.is_file():
         return "unreadable: no such file"
-    gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    with native_stderr.quiet():
+        gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if gray is None or gray.size == 0:
         return "unreadable: not an image OpenCV can decode"
     return gray
+
+
+@dataclass(frozen=True, eq=False)
+class _View:
+    """One image as read: its size ``(W, H)`` and corners, or why it could not be read."""
+
+    image: str
+    size_wh: tuple[int, int] | None = None
+    corners: np.ndarray | None = None
+    unreadable: str = ""
+
+
+def _view(image: str | Path, board: tuple[int, int]) -> _View:
+    gray = _read_gray(Path(image))
+    if isinstance(gray, str):
+        return _View(str(image), unreadable=gray)
+    return _View(str(image), (gray.shape[1], gray.shape[0]), find_board(gray, board))
+
+
+def _common_size(sizes: Sequence[tuple[int, int]]) -> tuple[int, int] | None:
+    """The most common image size, the first met on a tie; None without images.
+
+    Examples
+    --------
+    >>> _common_size([(1280, 960), (640, 480), (640, 480)])
+    (640, 480)
+    >>> _common_size([(1280, 960), (640, 480)])
+    (1280, 960)
+    """
+    counts = Counter(sizes)
+    return counts.most_common(1)[0][0] if counts else None
+
+
+def _rejection(view: _View, size: tuple[int, int] | None, sizes: Sequence[tuple[int, int]]) -> str:
+    """Why *view* is left out ("" if it is used); *size* is the reference of *sizes*."""
+    if view.size_wh is None:
+        return view.unreadable
+    if view.size_wh != size:
+        (w, h), (rw, rh) = view.size_wh, size or (0, 0)
+        return (
+            f"size {w}x{h} differs from the most common size {rw}x{rh} "
+            f"({sizes.count((rw, rh))} of {len(sizes)} readable images)"
+        )
+    return "" if view.corners is not None else "board not found"
 
 
 def calibrate_chessboard(
@@ -188,7 +237,8 @@ def calibrate_chessboard(
     Parameters
     ----------
     images : sequence of str or Path
-        Photos of the board from different angles, all the same size.
+        Photos of the board from different angles, all the same size: those
+        of another size than the most common one are rejected.
     board : (int, int)
         Inner corners per row and per column, each >= 2.
     square_m : float
@@ -216,30 +266,19 @@ def calibrate_chessboard(
     if not np.isfinite(square_m) or square_m <= 0:
         raise CamrangeError(f"square_m must be a positive length in metres, got {square_m}")
     template = board_points(board, square_m)
+    views = [_view(item, board) for item in images]
+    sizes = [v.size_wh for v in views if v.size_wh is not None]
+    size = _common_size(sizes)
     used: list[str] = []
     corners: list[np.ndarray] = []
     rejected: list[Rejected] = []
-    size: tuple[int, int] | None = None
-    first = ""
-    for item in images:
-        name = str(item)
-        gray = _read_gray(Path(item))
-        if isinstance(gray, str):
-            rejected.append(Rejected(name, gray))
-            continue
-        shape = (gray.shape[1], gray.shape[0])
-        if size is None:
-            size, first = shape, name
-        elif shape != size:
-            why = f"size {shape[0]}x{shape[1]} differs from {first} ({size[0]}x{size[1]})"
-            rejected.append(Rejected(name, why))
-            continue
-        found = find_board(gray, board)
-        if found is None:
-            rejected.append(Rejected(name, "board not found"))
-            continue
-        used.append(name)
-        corners.append(found)
+    for v in views:
+        reason = _rejection(v, size, sizes)
+        if reason:
+            rejected.append(Rejected(v.image, reason))
+        elif v.corners is not None:
+            used.append(v.image)
+            corners.append(v.corners)
     if len(used) < min_images:
         why = "; ".join(f"{r.image}: {r.reason}" for r in rejected[:3])
         more = f" (+{len(rejected) - 3} more)" if len(rejected) > 3 else ""

@@ -51,7 +51,8 @@ def focal_length_px(
     Raises
     ------
     ValueError
-        A non-positive or non-finite input, naming it (and the index).
+        A non-positive or non-finite input, naming it (and the index), or a
+        focal length too large for a float.
 
     Examples
     --------
@@ -69,7 +70,13 @@ def focal_length_px(
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"{name} must be positive and finite, got {value.flat[i]} at index {i}")
-    return h_px * d / object_height_m
+    focal = h_px * d / object_height_m
+    if not np.isfinite(focal).all():
+        i = int(np.flatnonzero(~np.isfinite(focal))[0])
+        raise ValueError(
+            f"the focal length overflows (object_height_m {object_height_m:g} is too small) at index {i}"
+        )
+    return focal
 
 
 @dataclass(frozen=True, eq=False)

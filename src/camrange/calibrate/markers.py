@@ -76,18 +76,20 @@ def vertical_fov_from_blind_area_deg(
         Ground distance ``b`` (m) from the foot of the camera to the nearest
         ground point the bottom image row sees, on the centre line; > 0.
     pitch_deg : float
-        Downward pitch ``delta`` of the optical axis (deg); the paper uses 0.
+        Downward pitch ``delta`` of the optical axis (deg), finite and within
+        +-90; the paper uses 0.
 
     Returns
     -------
     numpy.ndarray, shape (...)
         ``2 * alpha = 2 * (90 deg - beta - delta)`` with ``beta = atan(b / h)``.
-        Values <= 0 mean the readings contradict the pitch.
+        Values outside (0, 180) mean the readings contradict the pitch.
 
     Raises
     ------
     ValueError
-        A non-positive or non-finite height or blind area.
+        A non-positive or non-finite height or blind area, or a pitch that is
+        not a finite angle within +-90 degrees.
 
     Examples
     --------
@@ -100,8 +102,24 @@ def vertical_fov_from_blind_area_deg(
     b = np.asarray(blind_area_m, dtype=np.float64)
     _positive("camera_height_m", h)
     _positive("blind_area_m", b)
+    _check_pitch_deg("pitch_deg", pitch_deg)
     beta = np.degrees(np.arctan2(b, h))
     return 2.0 * (90.0 - beta - pitch_deg)
+
+
+def _check_pitch_deg(name: str, pitch_deg: float) -> None:
+    """Raise ``ValueError`` naming *name* unless *pitch_deg* is finite and within +-90 degrees.
+
+    Examples
+    --------
+    >>> _check_pitch_deg("pitch_deg", 5.0)
+    >>> _check_pitch_deg("pitch_deg", float("nan"))
+    Traceback (most recent call last):
+    ...
+    ValueError: pitch_deg must be a finite angle within +-90 degrees, got nan
+    """
+    if not (np.isfinite(pitch_deg) and abs(pitch_deg) <= 90.0):
+        raise ValueError(f"{name} must be a finite angle within +-90 degrees, got {pitch_deg:g}")
 
 
 def horizontal_fov_from_markers_deg(
@@ -379,15 +397,23 @@ def calibrate_markers(
     """
     if vertical is None and horizontal is None:
         raise CamrangeError("give the vertical readings, the horizontal readings, or both")
+    try:
+        _check_pitch_deg("readings_pitch_deg", readings_pitch_deg)
+    except ValueError as exc:
+        raise CamrangeError(str(exc)) from exc
     v = h = None
     if vertical is not None:
         t = read_columns(vertical, VERTICAL_COLUMNS)
         v = _checked(
             t, vertical_readings, t["camera_height_m"], t["blind_area_m"], readings_pitch_deg, t.lines
         )
-        bad = np.flatnonzero(v.vertical_fov_deg <= 0)
+        bad = np.flatnonzero(~((v.vertical_fov_deg > 0) & (v.vertical_fov_deg < 180)))
         if bad.size:
-            raise CamrangeError(f"{t.where(int(bad[0]))}: blind area and pitch give no vertical FOV")
+            i = int(bad[0])
+            raise CamrangeError(
+                f"{t.where(i)}: blind area and pitch give no vertical FOV in (0, 180) degrees "
+                f"(got {v.vertical_fov_deg[i]:.2f})"
+            )
     if horizontal is not None:
         t = read_columns(horizontal, HORIZONTAL_COLUMNS)
         h = _checked(

@@ -1,4 +1,4 @@
-"""Shared output helpers for the CLI: JSON documents and rich tables."""
+"""Shared output helpers for the CLI: JSON documents, rich tables, output folders."""
 
 from __future__ import annotations
 
@@ -11,7 +11,9 @@ from typing import Any
 import numpy as np
 import typer
 
-__all__ = ["dump_json", "echo_json", "to_jsonable"]
+from camrange.errors import CamrangeError
+
+__all__ = ["check_out_folder", "dump_json", "echo_json", "to_jsonable"]
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -50,3 +52,26 @@ def dump_json(obj: Any, indent: int | None = 2) -> str:
 def echo_json(obj: Any) -> None:
     """Print *obj* as one JSON document on stdout."""
     typer.echo(dump_json(obj))
+
+
+def check_out_folder(flag: str, path: Path) -> None:
+    """Refuse an output folder that is an existing file (or lies under one), before any work.
+
+    Parameters
+    ----------
+    flag : str
+        The option that named it (``--out``, ``--report``), for the message.
+    path : Path
+        The folder; it need not exist yet.
+
+    Raises
+    ------
+    CamrangeError
+        ``--out x: exists and is not a folder``, or ``--out a/b: a exists and is not a folder``.
+    """
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                what = "" if p == path else f" {p}"
+                raise CamrangeError(f"{flag} {path}:{what} exists and is not a folder")
+            return

@@ -8,6 +8,7 @@ where the calibration does not give it).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any
@@ -42,7 +43,27 @@ PitchOpt = Annotated[float, typer.Option("--pitch-deg", help="Camera pitch (deg)
 RollOpt = Annotated[float, typer.Option("--roll-deg", help="Camera roll (deg), for --out.")]
 
 
+def _check_out(out: Path | None) -> None:
+    """Refuse an ``--out`` that cannot become a camera file, before any work is done."""
+    if out is None:
+        return
+    if out.is_dir():
+        raise CamrangeError(
+            f"--out {out}: is a folder; give the camera file to write ({out / 'camera.json'})"
+        )
+    folder = next((p for p in out.parents if p.exists()), None)
+    if folder is not None and not folder.is_dir():
+        raise CamrangeError(f"--out {out}: {folder} exists and is not a folder")
+
+
+def _positive(flag: str, value: float, unit: str) -> None:
+    """Refuse a value of *flag* that is not a positive, finite number of *unit*."""
+    if not (math.isfinite(value) and value > 0):
+        raise CamrangeError(f"{flag} must be a positive, finite number of {unit}, got {value:g}")
+
+
 def _pose_for_out(out: Path | None, height_m: float | None, pitch_deg: float, roll_deg: float) -> Pose | None:
+    _check_out(out)
     if out is None:
         return None
     if height_m is None:
@@ -106,8 +127,12 @@ def markers(
     roll_deg: RollOpt = 0.0,
 ) -> None:
     """Horizontal and vertical FOV from ground markers (the paper's section 4.1)."""
-    wh = _size_for_out(out, size)
+    if not (math.isfinite(readings_pitch_deg) and abs(readings_pitch_deg) <= 90):
+        raise CamrangeError(
+            f"--readings-pitch-deg must be a finite angle within +-90 degrees, got {readings_pitch_deg:g}"
+        )
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    wh = _size_for_out(out, size)
     result = calibrate_markers(vertical, horizontal, readings_pitch_deg)
     doc = result.to_dict()
     text: list[str] = []
@@ -157,10 +182,9 @@ def focal(
     roll_deg: RollOpt = 0.0,
 ) -> None:
     """Focal length (px) from photos of an object of known height, f = h_px * D / H (eq. 13)."""
-    wh = _size_for_out(out, size)
+    _positive("--object-height-m", object_height_m, "metres")
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
-    if not object_height_m > 0:
-        raise CamrangeError(f"--object-height-m must be a positive height in metres, got {object_height_m}")
+    wh = _size_for_out(out, size)
     result = calibrate_focal(readings, object_height_m)
     doc = result.to_dict()
     text = [
@@ -200,6 +224,7 @@ def chessboard(
     from camrange.measure.sources import images_in
 
     pattern = _parse_board(board)
+    _positive("--square-m", square_m, "metres")
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
     images = [p for path in images for p in (images_in(path) if path.is_dir() else (path,))]
     result = calibrate_chessboard(images, pattern, square_m, fix_aspect_ratio)

@@ -22,8 +22,8 @@ import cv2
 import numpy as np
 import typer
 
-from camrange.cli._output import dump_json, echo_json
-from camrange.cli.synth import camera_from_spec
+from camrange.cli._output import check_out_folder, dump_json, echo_json
+from camrange.cli.synth import camera_from_spec, check_distance_range, check_positive, check_seed
 from camrange.errors import CamrangeError
 from camrange.synth.demo import DEMO_METHODS, DemoRun, run_demo
 from camrange.synth.generate import SYNTH_CAMERAS
@@ -176,8 +176,10 @@ def demo(
     as_json: Annotated[bool, typer.Option("--json", help="Print results.json instead of tables.")] = False,
 ) -> None:
     """Run the whole pipeline on a synthetic street and score it (no network, no model)."""
-    if out.exists() and not out.is_dir():
-        raise CamrangeError(f"--out {out}: exists and is not a folder")
+    check_out_folder("--out", out)
+    check_seed(seed)
+    check_distance_range("--distance-range-m", distance_range_m)
+    check_positive("--max-error-pct", max_error_pct, "percent")
     cam = camera_from_spec(camera, "paper")
     try:
         run = run_demo(

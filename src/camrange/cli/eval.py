@@ -23,11 +23,17 @@ import typer
 from typer.core import TyperGroup
 
 from camrange.camera import PoseUncertainty
-from camrange.cli._output import echo_json
+from camrange.cli._output import check_out_folder, echo_json
 from camrange.distance import DistanceMethod, Poi, PositionModel
 from camrange.errors import CamrangeError
 from camrange.evaluate.frames import FrameResult, FrameSkipped, ObjectSet, SelfCal, concat_results, summarize
-from camrange.evaluate.kitti import KittiSetup, KittiTarget, iter_kitti_results, kitti_visible_doc
+from camrange.evaluate.kitti import (
+    KittiSetup,
+    KittiTarget,
+    check_kitti_calib,
+    iter_kitti_results,
+    kitti_visible_doc,
+)
 from camrange.evaluate.metrics import DistanceMetrics, binned_metrics, distance_metrics
 from camrange.evaluate.table import read_distance_columns
 
@@ -187,6 +193,13 @@ def kitti(
     for d in dirs:
         if not d.is_dir():
             raise CamrangeError(f"{d}: no such folder")
+    if calib is not None:
+        try:
+            check_kitti_calib(calib)
+        except CamrangeError as exc:
+            raise CamrangeError(f"--calib {exc}") from exc
+    if report is not None:
+        check_out_folder("--report", report)
     head: dict[str, Any] = {
         "dataset": "kitti",
         "dirs": dirs,
@@ -223,6 +236,8 @@ def synth(
     from camrange.evaluate.synth import SynthSetup, iter_synth_results, synth_visible_doc
 
     setup = SynthSetup(selfcal=selfcal, target=target, position_model=position_model, poi=poi)
+    if report is not None:
+        check_out_folder("--report", report)
     head: dict[str, Any] = {
         "dataset": "synth",
         "dirs": dirs,

@@ -21,7 +21,7 @@ from typing import Annotated, Any
 
 import typer
 
-from camrange.cli._output import dump_json, echo_json, to_jsonable
+from camrange.cli._output import check_out_folder, dump_json, echo_json, to_jsonable
 from camrange.errors import CamrangeError
 
 __all__ = ["measure"]
@@ -134,8 +134,8 @@ def measure(
         selfcal=_choice("--selfcal", selfcal, SELFCAL_CHOICES),
         selfcal_frames=selfcal_frames,
     )
-    if out is not None and out.exists() and not out.is_dir():
-        raise CamrangeError(f"--out {out}: exists and is not a folder")
+    if out is not None:
+        check_out_folder("--out", out)
     cam = load_camera(camera)
     source = open_source(input, stride=stride)
     # flags that do nothing here: said once, the run goes on

@@ -125,10 +125,11 @@ def convert(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document.")] = False,
 ) -> None:
     """Convert a Darknet YOLO model (v3, v3-tiny, v4, v4-tiny) to ONNX."""
-    from camrange.detect.darknet import DEFAULT_INPUT_FORMAT, convert_darknet
+    from camrange.detect.darknet import DEFAULT_INPUT_FORMAT, check_output_path, convert_darknet
     from camrange.detect.labels.yolo import read_class_names
     from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 
+    check_output_path(output, [p for p in (cfg, weights, names) if p is not None], "--output")
     input_format = input_format or DEFAULT_INPUT_FORMAT
     if input_format not in INPUT_FORMATS:
         raise CamrangeError(f"--input-format must be one of {', '.join(INPUT_FORMATS)}, got {input_format!r}")

@@ -10,20 +10,29 @@ gives its own). ``--camera`` takes a preset name
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from camrange.camera import Camera, load_camera
-from camrange.cli._output import echo_json
+from camrange.cli._output import check_out_folder, echo_json
 from camrange.errors import CamrangeError
 from camrange.synth import render
 from camrange.synth.generate import SYNTH_CAMERAS, random_corridor, random_street, with_class_priors
 from camrange.synth.io import save_rendering
 from camrange.synth.scene import CLASS_SIZES_M
 
-__all__ = ["app", "camera_from_spec"]
+__all__ = [
+    "app",
+    "camera_from_spec",
+    "check_distance_range",
+    "check_positive",
+    "check_seed",
+    "parse_classes",
+]
 
 app = typer.Typer(help="Synthetic scenes with exact ground truth (streets, corridors).", no_args_is_help=True)
 
@@ -38,6 +47,29 @@ FramesOpt = Annotated[
 ]
 HeightOpt = Annotated[float | None, typer.Option("--camera-height-m", help="Override the camera height (m).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document.")]
+
+#: Largest corridor size (m) accepted: far beyond any room, well inside float range.
+MAX_SIZE_M = 1e4
+
+
+def check_seed(seed: int) -> None:
+    """Refuse a negative ``--seed`` (numpy's generators take none)."""
+    if seed < 0:
+        raise CamrangeError(f"--seed must be a non-negative integer, got {seed}")
+
+
+def check_positive(flag: str, value: float, unit: str = "metres", maximum: float = math.inf) -> None:
+    """Refuse a value of *flag* that is not a positive, finite number of *unit* up to *maximum*."""
+    if not (math.isfinite(value) and 0 < value <= maximum):
+        most = f" up to {maximum:g}" if math.isfinite(maximum) else ""
+        raise CamrangeError(f"{flag} must be a positive, finite number of {unit}{most}, got {value:g}")
+
+
+def check_distance_range(flag: str, range_m: tuple[float, float]) -> None:
+    """Refuse a ``LO HI`` distance range unless ``0 < LO <= HI`` and both are finite."""
+    lo, hi = range_m
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
+        raise CamrangeError(f"{flag} must be LO HI with 0 < LO <= HI (m), both finite, got {lo:g} {hi:g}")
 
 
 def camera_from_spec(spec: str | None, default: str, height_m: float | None = None) -> Camera:
@@ -67,11 +99,32 @@ def camera_from_spec(spec: str | None, default: str, height_m: float | None = No
             f"--camera {name!r} is neither a preset ({', '.join(SYNTH_CAMERAS)}) nor a camera file"
         )
     if height_m is not None:
+        check_positive("--camera-height-m", height_m)
         try:
             camera = camera.with_pose(camera.pose.replace(height_m=height_m))
         except ValueError as exc:
             raise CamrangeError(f"--camera-height-m: {exc}") from exc
     return camera
+
+
+def parse_classes(text: str) -> tuple[str, ...]:
+    """The class names of ``--classes`` (comma-separated, at least one, each known).
+
+    Examples
+    --------
+    >>> parse_classes("fence, person")
+    ('fence', 'person')
+    """
+    names = tuple(c.strip() for c in text.split(",") if c.strip())
+    known = ", ".join(CLASS_SIZES_M)
+    if not names:
+        raise CamrangeError(
+            f"--classes: give at least one class (comma-separated), got {text!r}; known: {known}"
+        )
+    unknown = [c for c in names if c not in CLASS_SIZES_M]
+    if unknown:
+        raise CamrangeError(f"--classes: unknown class {unknown[0]!r}; known: {known}")
+    return names
 
 
 def _report(kind: str, rows: list[dict], as_json: bool, out: Path) -> None:
@@ -109,6 +162,14 @@ def _frame_row(path: Path, rendering) -> dict:
     }
 
 
+_CORRIDOR_FLAGS = re.compile(r"\b(width_m|height_m|length_m|doors|windows|position_m)\b")
+
+
+def _as_flags(message: str) -> str:
+    """A :func:`random_corridor` message with its parameter names as the CLI's flags."""
+    return _CORRIDOR_FLAGS.sub(lambda m: "--" + m.group(1).replace("_", "-"), message)
+
+
 @app.command("street")
 def street(
     camera: CameraOpt = None,
@@ -126,10 +187,10 @@ def street(
     as_json: JsonOpt = False,
 ) -> None:
     """Objects (fences, pillars, people, cars, boxes) on a textured ground, all whole and in view."""
-    names = tuple(c.strip() for c in classes.split(",") if c.strip())
-    unknown = [c for c in names if c not in CLASS_SIZES_M]
-    if unknown:
-        raise CamrangeError(f"--classes: unknown class {unknown[0]!r}; known: {', '.join(CLASS_SIZES_M)}")
+    check_seed(seed)
+    check_out_folder("--out", out)
+    check_distance_range("--distance-range-m", distance_range_m)
+    names = parse_classes(classes)
     cam = with_class_priors(camera_from_spec(camera, "paper", camera_height_m), names)
     rows = []
     for k in range(frames):
@@ -166,6 +227,12 @@ def corridor(
     as_json: JsonOpt = False,
 ) -> None:
     """A corridor (floor, walls, ceiling, doors, windows) around the camera; 360 by default."""
+    check_seed(seed)
+    check_out_folder("--out", out)
+    for flag, value in (("--width-m", width_m), ("--height-m", height_m), ("--length-m", length_m)):
+        check_positive(flag, value, maximum=MAX_SIZE_M)
+    if not all(math.isfinite(v) for v in position_m):
+        raise CamrangeError(f"--position-m must be finite X Y (m), got {position_m[0]:g} {position_m[1]:g}")
     cam = with_class_priors(camera_from_spec(camera, "equirect", camera_height_m), ("person",))
     rows = []
     for k in range(frames):
@@ -181,6 +248,9 @@ def corridor(
                 objects=objects,
                 position_m=position_m,
             )
+        except ValueError as exc:
+            raise CamrangeError(_as_flags(str(exc))) from exc
+        try:
             rendering = render(scene, cam, position_m=position_m, seed=s)
         except ValueError as exc:
             raise CamrangeError(str(exc)) from exc

@@ -49,7 +49,7 @@ from camrange.detect.darknet_cfg import (
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 from camrange.errors import CamrangeError, require
 
-__all__ = ["DEFAULT_INPUT_FORMAT", "OPSET", "build_onnx", "convert_darknet"]
+__all__ = ["DEFAULT_INPUT_FORMAT", "OPSET", "build_onnx", "check_output_path", "convert_darknet"]
 
 #: ONNX opset of the converted models (onnxruntime >= 1.10 runs it).
 OPSET = 13
@@ -98,7 +98,15 @@ def _activation(g: _Graph, x: str, act: str) -> str:
     raise CamrangeError(f"activation {act!r} is not supported")
 
 
-def _conv(g: _Graph, x: str, layer: ConvLayer, bgr255: bool = False) -> str:
+def _folded(layer: ConvLayer, bgr255: bool, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Float32 weights and bias of a convolution with its batch norm folded in.
+
+    Raises
+    ------
+    CamrangeError
+        Naming *where* when a folded value does not fit a float32 (a huge
+        scale over a tiny variance).
+    """
     weight = layer.weight.astype(np.float64)
     bias = layer.bias.astype(np.float64)
     if layer.scale is not None and layer.mean is not None and layer.variance is not None:
@@ -107,9 +115,21 @@ def _conv(g: _Graph, x: str, layer: ConvLayer, bgr255: bool = False) -> str:
         bias = bias - layer.mean * factor
     if bgr255:  # w . rgb/255 == (w[:, ::-1] / 255) . bgr; zero padding is zero in both
         weight = weight[:, ::-1] / 255.0
+    with np.errstate(over="ignore"):
+        w32, b32 = weight.astype(np.float32), bias.astype(np.float32)
+    if not (np.isfinite(w32).all() and np.isfinite(b32).all()):
+        raise CamrangeError(
+            f"{where}: folding the batch norm into the convolution gives values beyond float32 "
+            "(scale / sqrt(variance) overflows); the weights are corrupt"
+        )
+    return w32, b32
+
+
+def _conv(g: _Graph, x: str, layer: ConvLayer, where: str, bgr255: bool = False) -> str:
+    weight, bias = _folded(layer, bgr255, where)
     y = g.op(
         "Conv",
-        [x, g.const("w", weight.astype(np.float32)), g.const("b", bias.astype(np.float32))],
+        [x, g.const("w", weight), g.const("b", bias)],
         kernel_shape=[layer.size, layer.size],
         strides=[layer.stride, layer.stride],
         pads=[layer.pad] * 4,
@@ -240,7 +260,7 @@ def build_onnx(
     prev = "images"
     for k, layer in enumerate(model.layers):
         if isinstance(layer, ConvLayer):
-            y = _conv(g, prev, layer, bgr255=bgr255 and k == 0)
+            y = _conv(g, prev, layer, f"{model.cfg_path}: [convolutional] (layer {k})", bgr255 and k == 0)
         elif isinstance(layer, MaxPoolLayer):
             y = _maxpool(g, prev, layer)
         elif isinstance(layer, UpsampleLayer):
@@ -342,15 +362,53 @@ def convert_darknet(
     Raises
     ------
     CamrangeError
-        For unsupported layers, mismatched weights or a wrong number of class names.
+        For unsupported layers, mismatched or corrupt weights, a wrong number
+        of class names, or an *onnx_path* that is a folder or one of the
+        inputs (:func:`check_output_path`).
     OptionalDependencyError
         If the ``onnx`` package (extra ``convert``) is not installed.
     """
+    out = Path(onnx_path)
+    check_output_path(out, (Path(cfg_path), Path(weights_path)))
     model = load_darknet(cfg_path, weights_path, input_size_wh)
     proto = build_onnx(model, class_names, dynamic, input_format)
-    out = Path(onnx_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".part")
-    tmp.write_bytes(proto.SerializeToString())
-    tmp.replace(out)  # never leave a half-written model where the cache looks
+    try:
+        tmp.write_bytes(proto.SerializeToString())
+        tmp.replace(out)  # never leave a half-written model where the cache looks
+    finally:
+        tmp.unlink(missing_ok=True)
     return out
+
+
+def check_output_path(out: Path, inputs: Sequence[Path], name: str = "output") -> None:
+    """Refuse to write a model to *out* when it is a folder, lies in a file, or is one of *inputs*.
+
+    Parameters
+    ----------
+    out : Path
+        The file to write.
+    inputs : sequence of Path
+        Files the conversion reads (the cfg, the weights); overwriting one would lose it.
+    name : str
+        How the messages call *out* (the CLI passes its flag).
+
+    Raises
+    ------
+    CamrangeError
+        ``"{name} DIR: is a folder ..."``, ``"{name} F/x.onnx: F exists and is not a
+        folder"`` or ``"{name} tiny.cfg: is the input tiny.cfg ..."``.
+    """
+    if out.is_dir():
+        raise CamrangeError(
+            f"{name} {out}: is a folder; give the ONNX file to write (e.g. {out / 'model.onnx'})"
+        )
+    folder = next((p for p in out.parents if p.exists()), None)
+    if folder is not None and not folder.is_dir():
+        raise CamrangeError(f"{name} {out}: {folder} exists and is not a folder")
+    for source in inputs:
+        if out.resolve() == source.resolve() or (out.exists() and source.exists() and out.samefile(source)):
+            raise CamrangeError(
+                f"{name} {out}: is the input {source}; writing the model there would destroy it"
+            )

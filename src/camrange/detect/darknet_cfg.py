@@ -165,13 +165,25 @@ def parse_cfg(path: str | Path) -> list[Section]:
     Raises
     ------
     CamrangeError
-        Naming the file and line of an option outside a section or without ``=``.
+        Naming the file and line of an option outside a section or without
+        ``=``; or the file is binary (a ``.weights`` file given as the cfg) or
+        not UTF-8 text.
     """
     path = Path(path)
     try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+        data = path.read_bytes()
     except OSError as exc:
-        raise CamrangeError(f"{path}: cannot read Darknet cfg ({exc})") from exc
+        raise CamrangeError(f"{path}: cannot read Darknet cfg ({exc.strerror or exc})") from exc
+    if b"\0" in data:
+        raise CamrangeError(
+            f"{path}: binary data, not a Darknet cfg (text); are the cfg and the weights swapped?"
+        )
+    try:
+        lines = data.decode("utf-8-sig").splitlines()
+    except UnicodeDecodeError as exc:
+        raise CamrangeError(
+            f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}), not a Darknet cfg"
+        ) from None
     sections: list[Section] = []
     for number, raw in enumerate(lines, start=1):
         line = raw.split("#", 1)[0].split(";", 1)[0].strip()
@@ -197,7 +209,7 @@ def read_weights(path: str | Path) -> tuple[WeightsHeader, np.ndarray]:
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise CamrangeError(f"{path}: cannot read Darknet weights ({exc})") from exc
+        raise CamrangeError(f"{path}: cannot read Darknet weights ({exc.strerror or exc})") from exc
     if len(data) < 16:
         raise CamrangeError(f"{path}: too short for a Darknet weights file ({len(data)} bytes)")
     major, minor, revision = (int(v) for v in np.frombuffer(data, "<i4", 3))
@@ -249,6 +261,28 @@ def _floats(sec: Section, key: str, path: Path) -> list[float]:
         raise CamrangeError(f"{path}:{sec.line}: [{sec.kind}] {key} must be numbers") from exc
 
 
+def _check_parameters(layer: ConvLayer, where: str) -> None:
+    """Refuse non-finite parameters and negative batch-norm variances (corrupt or foreign weights)."""
+    arrays = {"bias": layer.bias, "weight": layer.weight}
+    if layer.scale is not None and layer.mean is not None and layer.variance is not None:
+        arrays["batch-norm scale"] = layer.scale
+        arrays["batch-norm mean"] = layer.mean
+        arrays["batch-norm variance"] = layer.variance
+    for name, values in arrays.items():
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise CamrangeError(
+                f"{where}: {bad.size} of its {values.size} {name} values are not finite (NaN or inf); "
+                "the weights file is corrupt"
+            )
+    if layer.variance is not None and (layer.variance < 0).any():
+        bad = np.flatnonzero(layer.variance < 0)
+        raise CamrangeError(
+            f"{where}: batch-norm variance {float(layer.variance[bad[0]]):g} < 0 (filter {int(bad[0])}); "
+            "the weights are corrupt or do not belong to this cfg"
+        )
+
+
 def load_darknet(
     cfg_path: str | Path,
     weights_path: str | Path,
@@ -271,7 +305,9 @@ def load_darknet(
     ------
     CamrangeError
         For an unsupported layer or option (naming file, line and section),
-        a shape mismatch, or a weights file whose size does not fit the cfg.
+        a shape mismatch, a weights file whose size does not fit the cfg, or
+        a convolution with non-finite parameters or a negative batch-norm
+        variance (naming the layer).
     """
     path = Path(cfg_path)
     sections = parse_cfg(path)
@@ -317,6 +353,7 @@ def load_darknet(
                 bn = (take(filters), take(filters), take(filters))
             weight = take(filters * (c // groups) * size * size).reshape(filters, c // groups, size, size)
             layer = ConvLayer(filters, size, stride, pad, groups, act, weight, bias, *(bn or ()))
+            _check_parameters(layer, f"{weights_path}: {where}")
             c, h, w = filters, (h + 2 * pad - size) // stride + 1, (w + 2 * pad - size) // stride + 1
         elif sec.kind in ("maxpool", "max"):
             size = _int(sec, "size", 1, path)

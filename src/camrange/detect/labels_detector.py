@@ -45,7 +45,7 @@ def sniff_label_format(path: Path) -> Literal["yolo", "kitti"] | None:
             continue
         if len(fields) in (15, 16) and not _is_number(fields[0]):
             return "kitti"
-        if len(fields) in (5, 6) and all(_is_number(f) for f in fields):
+        if len(fields) in (5, 6) and _is_number(fields[0]):  # its reader names a bad value
             return "yolo"
         raise CamrangeError(
             f"{path}:{number}: neither YOLO txt ('class cx cy w h') nor KITTI label_2 "

@@ -31,6 +31,7 @@ from typing import Literal
 
 import numpy as np
 
+from camrange import native_stderr
 from camrange.camera import Camera, Pose, PoseUncertainty, read_kitti_calib
 from camrange.detect.detections import Detections
 from camrange.detect.labels.kitti import (
@@ -59,6 +60,7 @@ __all__ = [
     "KittiFrame",
     "KittiSetup",
     "KittiTarget",
+    "check_kitti_calib",
     "evaluate_frame",
     "footprint_distance_m",
     "image_size",
@@ -72,6 +74,8 @@ __all__ = [
 
 #: Height of KITTI's cameras above the road (m), KITTI setup page / Geiger et al. 2013.
 KITTI_CAMERA_HEIGHT_M = 1.65
+#: Typical size (px) of KITTI's rectified colour images (they vary by a few pixels per drive).
+KITTI_IMAGE_SIZE_WH = (1242, 375)
 
 KittiTarget = Literal["nearest", "center"]
 #: Choices of the true-distance target point (the CLI's ``--target``).
@@ -198,7 +202,8 @@ def image_size(path: str | Path) -> tuple[int, int]:
             return int(width), int(height)
     import cv2
 
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    with native_stderr.quiet():
+        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
         raise CamrangeError(f"{path}: not a readable image")
     return int(image.shape[1]), int(image.shape[0])
@@ -243,7 +248,8 @@ def iter_kitti_frames(
         Folder with ``label_2`` and ``image_2`` (and ``calib``); the layout is
         tracking when ``image_2`` holds sub-folders (one per sequence).
     calib : str or Path, optional
-        A calib file to use for every frame instead of ``calib/``.
+        A calib file to use for every frame instead of ``calib/``, checked
+        once up front (:func:`check_kitti_calib`).
 
     Yields
     ------
@@ -254,14 +260,15 @@ def iter_kitti_frames(
     Raises
     ------
     CamrangeError
-        *root* has no ``label_2`` or ``image_2`` folder.
+        *root* has no ``label_2`` or ``image_2`` folder, or *calib* is not a
+        readable calib file with a valid P2.
     """
     root = Path(root)
     label_dir, image_dir, calib_dir = root / "label_2", root / "image_2", root / "calib"
     for d in (label_dir, image_dir):
         if not d.is_dir():
             raise CamrangeError(f"{root}: not a KITTI object or tracking folder (no {d.name}/)")
-    fixed_calib = Path(calib) if calib is not None else None
+    fixed_calib = check_kitti_calib(calib) if calib is not None else None
     sequences = sorted(p for p in image_dir.iterdir() if p.is_dir())
     if not sequences:  # object layout
         names = sorted({p.stem for p in label_dir.glob("*.txt")} | {p.stem for p in image_dir.glob("*.png")})
@@ -272,7 +279,7 @@ def iter_kitti_frames(
                 fixed_calib or calib_dir / f"{name}.txt",
                 label_dir / f"{name}.txt",
             )
-            problem = _missing(frame)
+            problem = _missing(frame, fixed_calib is None)
             yield FrameSkipped(name, problem) if problem else frame
         return
     for seq_dir in sequences:
@@ -293,18 +300,39 @@ def iter_kitti_frames(
                 label_path,
                 per_frame.get(number, _empty_labels()),
             )
-            problem = _missing(frame)
+            problem = _missing(frame, fixed_calib is None)
             yield FrameSkipped(name, problem) if problem else frame
 
 
-def _missing(frame: KittiFrame) -> str:
+def _missing(frame: KittiFrame, per_frame_calib: bool) -> str:
     if not frame.label_path.is_file():
         return f"no label file {frame.label_path}"
     if not frame.image_path.is_file():
         return f"no image {frame.image_path}"
     if not frame.calib_path.is_file():
-        return f"no calib file {frame.calib_path} (pass --calib FILE to use one P2 for all frames)"
+        hint = " (pass --calib FILE to use one P2 for all frames)" if per_frame_calib else ""
+        return f"no calib file {frame.calib_path}{hint}"
     return ""
+
+
+def check_kitti_calib(path: str | Path) -> Path:
+    """*path* if it is a KITTI calib file with a valid P2 (12 numbers, positive focal lengths).
+
+    The image size does not enter the check (KITTI calib files hold none).
+
+    Raises
+    ------
+    CamrangeError
+        Naming the file and the problem: missing, a folder, unreadable, no
+        P2 line or a malformed one.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise CamrangeError(f"{path}: is a folder, not a KITTI calib file")
+    if not path.exists():
+        raise CamrangeError(f"{path}: no such calib file")
+    read_kitti_calib(path, *KITTI_IMAGE_SIZE_WH)
+    return path
 
 
 @dataclass(frozen=True)
@@ -383,7 +411,8 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
     Raises
     ------
     CamrangeError
-        The image, label or calib file cannot be read.
+        The image, label or calib file cannot be read, or an object's 3D box
+        puts the camera inside its footprint (a true distance of 0).
     """
     setup = setup or KittiSetup()
     labels = frame.read_labels()
@@ -392,6 +421,14 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
     camera = Camera(model, _pose(setup), setup.uncertainty)
     names = labels.detections.class_name
     xyxy = labels.detections.xyxy
+    truth = true_distance_m(labels, center, setup.target)
+    bad = np.flatnonzero(~(truth > 0))
+    if bad.size:
+        k = int(bad[0])
+        raise CamrangeError(
+            f"{frame.label_path}: object {k} ({names[k]}) of frame {frame.frame}: its 3D box gives a true "
+            f"distance of {truth[k]:g} m (the camera would stand inside its footprint)"
+        )
     camera = self_calibrate(camera, xyxy, names, setup.selfcal)
     estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi)
     return FrameResult(
@@ -400,7 +437,7 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
         truncation=labels.truncation,
         occlusion=labels.occlusion,
         visible=visible_mask(labels),
-        truth_m=true_distance_m(labels, center, setup.target),
+        truth_m=truth,
         estimate_m=estimates,
         status=statuses,
         box_height_px=xyxy[:, 3] - xyxy[:, 1],

@@ -17,7 +17,7 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -48,8 +48,65 @@ class SynthSetup(EstimationSetup):
     """
 
 
-def _number(value: Any) -> float:
-    return math.nan if value is None else float(value)
+@dataclass(frozen=True, eq=False)
+class _SeenObjects:
+    """The objects in view of one frame, as parallel arrays of shape (N,) (``xyxy`` (N, 4))."""
+
+    class_name: list[str]
+    xyxy: np.ndarray
+    truth_m: np.ndarray
+    truncated: np.ndarray
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value) if not isinstance(value, float) else f"{value:g}"
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _is_number(value: Any) -> TypeGuard[float]:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _seen_objects(objects: Any, key: str) -> _SeenObjects:
+    """The objects with a box, checked field by field; ``ValueError`` names the object and field."""
+    if not isinstance(objects, list):
+        raise ValueError(f"objects: expected a list, got {_short(objects)}")
+    names: list[str] = []
+    boxes: list[list[float]] = []
+    truth: list[float] = []
+    truncated: list[bool] = []
+    for k, o in enumerate(objects):
+        if not isinstance(o, dict):
+            raise ValueError(f"objects[{k}]: expected an object, got {_short(o)}")
+        box = o.get("xyxy")
+        if box is None or (isinstance(box, list) and None in box):
+            continue  # out of view
+        if not (isinstance(box, list) and len(box) == 4 and all(_is_number(v) for v in box)):
+            raise ValueError(f"objects[{k}].xyxy: expected 4 finite numbers or null, got {_short(box)}")
+        if not (box[0] <= box[2] and box[1] <= box[3]):
+            raise ValueError(f"objects[{k}].xyxy: expected x0 <= x1 and y0 <= y1, got {_short(box)}")
+        name = o.get("class_name")
+        if not isinstance(name, str):
+            raise ValueError(f"objects[{k}].class_name: expected a string, got {_short(name)}")
+        distance = o.get(key)
+        if not (_is_number(distance) and distance > 0):
+            raise ValueError(
+                f"objects[{k}].{key}: a true distance must be a positive number of metres, "
+                f"got {_short(distance)}"
+            )
+        flag = o.get("truncated", False)
+        if not isinstance(flag, bool):
+            raise ValueError(f"objects[{k}].truncated: expected true or false, got {_short(flag)}")
+        names.append(name)
+        boxes.append([float(v) for v in box])
+        truth.append(float(distance))
+        truncated.append(flag)
+    return _SeenObjects(
+        names,
+        np.array(boxes, dtype=np.float64).reshape(-1, 4),
+        np.array(truth, dtype=np.float64),
+        np.array(truncated, dtype=bool),
+    )
 
 
 def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> FrameResult:
@@ -70,7 +127,9 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     Raises
     ------
     CamrangeError
-        The file is not a readable ``camrange-synth/1`` document.
+        The file is not a readable ``camrange-synth/1`` document, or an object
+        in view has a malformed field (named: ``objects[3].xyxy``), such as a
+        true distance that is not a positive number.
     """
     setup = setup or SynthSetup()
     path = Path(path)
@@ -80,25 +139,25 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
     if not isinstance(doc, dict) or doc.get("format") != SYNTH_FORMAT:
         raise CamrangeError(f"{path}: not a {SYNTH_FORMAT} document")
+    for field in ("camera", "objects"):
+        if field not in doc:
+            raise CamrangeError(f"{path}: malformed {SYNTH_FORMAT} document: no {field!r}")
+    camera = camera_from_dict(doc["camera"], str(path))
+    key = "distance_m" if setup.target == "nearest" else "center_distance_m"
     try:
-        camera = camera_from_dict(doc["camera"], str(path))
-        key = "distance_m" if setup.target == "nearest" else "center_distance_m"
-        seen = [o for o in doc["objects"] if o.get("xyxy") is not None and None not in o["xyxy"]]
-        names = [str(o["class_name"]) for o in seen]
-        xyxy = np.array([[float(v) for v in o["xyxy"]] for o in seen], dtype=np.float64).reshape(-1, 4)
-        truth = np.array([_number(o[key]) for o in seen], dtype=np.float64)
-        truncated = np.array([bool(o.get("truncated", False)) for o in seen], dtype=bool)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise CamrangeError(f"{path}: malformed {SYNTH_FORMAT} document ({exc!r})") from exc
-    camera = self_calibrate(camera, xyxy, names, setup.selfcal)
-    estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi)
+        seen = _seen_objects(doc["objects"], key)
+    except ValueError as exc:
+        raise CamrangeError(f"{path}: {exc}") from exc
+    xyxy = seen.xyxy
+    camera = self_calibrate(camera, xyxy, seen.class_name, setup.selfcal)
+    estimates, statuses = estimate_all(camera, xyxy, seen.class_name, setup.position_model, setup.poi)
     return FrameResult(
         frame=path.stem,
-        class_name=np.asarray(names, dtype=str).reshape(-1),
-        truncation=truncated.astype(np.float64),
-        occlusion=np.zeros(len(seen), np.int64),
-        visible=~truncated,
-        truth_m=truth,
+        class_name=np.asarray(seen.class_name, dtype=str).reshape(-1),
+        truncation=seen.truncated.astype(np.float64),
+        occlusion=np.zeros(len(seen.class_name), np.int64),
+        visible=~seen.truncated,
+        truth_m=seen.truth_m,
         estimate_m=estimates,
         status=statuses,
         box_height_px=xyxy[:, 3] - xyxy[:, 1],

@@ -181,7 +181,7 @@ def random_street(
     distance_range_m : (float, float)
         Nearest-point horizontal distances (m), ``0 < lo <= hi``.
     classes : sequence of str
-        Classes drawn in turn (keys of :data:`CLASS_SIZES_M`).
+        Classes drawn in turn (keys of :data:`CLASS_SIZES_M`), at least one.
     position_m : (float, float)
         Camera ground position (m).
     margin_px : float
@@ -204,6 +204,8 @@ def random_street(
         raise ValueError(f"distance_range_m must be 0 < lo <= hi, got {distance_range_m}")
     if objects < 0:
         raise ValueError(f"objects must be >= 0, got {objects}")
+    if not classes:
+        raise ValueError(f"classes must name at least one class; known: {', '.join(CLASS_SIZES_M)}")
     for c in classes:
         if c not in CLASS_SIZES_M:
             raise ValueError(f"unknown class {c!r}; known: {', '.join(CLASS_SIZES_M)}")
@@ -249,6 +251,10 @@ def random_street(
     return Street(tuple(kept))
 
 
+_DOOR_WIDTH_M = 0.9
+_WINDOW_WIDTH_M = 1.0
+
+
 def random_corridor(
     *,
     seed: int = 0,
@@ -268,12 +274,31 @@ def random_corridor(
     side walls too; people stand on the floor away from the walls and at
     least 1 m from the camera position *position_m*.
 
+    Raises
+    ------
+    ValueError
+        A size that is not positive and finite, or side walls too short for
+        the doors or windows asked for (naming the parameter).
+
     Examples
     --------
     >>> c = random_corridor(seed=0, doors=2, windows=1)
     >>> len(c.doors), len(c.windows), c.width_m
     (2, 1, 2.0)
+    >>> random_corridor(length_m=1.0, doors=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: length_m must be at least 1.1 m for doors (0.9 m wide, 0.1 m from each end), got 1
     """
+    for name, value in (("width_m", width_m), ("height_m", height_m), ("length_m", length_m)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive, finite length in metres, got {value:g}")
+    for kind, count, w in (("doors", doors, _DOOR_WIDTH_M), ("windows", windows, _WINDOW_WIDTH_M)):
+        if count > 0 and length_m < w + 0.2:
+            raise ValueError(
+                f"length_m must be at least {w + 0.2:g} m for {kind} ({w:g} m wide, 0.1 m from each end), "
+                f"got {length_m:g}"
+            )
     rng = np.random.default_rng(seed)
     door_h = min(2.0, height_m * 0.9)
     win_h = min(1.0, height_m * 0.4)
@@ -281,8 +306,8 @@ def random_corridor(
     used: dict[str, list[tuple[float, float]]] = {"left": [], "right": []}
     placed: list[tuple[str, Opening]] = []
     for kind, count, w, h, bottom in (
-        ("door", doors, 0.9, door_h, 0.0),
-        ("window", windows, 1.0, win_h, sill),
+        ("door", doors, _DOOR_WIDTH_M, door_h, 0.0),
+        ("window", windows, _WINDOW_WIDTH_M, win_h, sill),
     ):
         for k in range(count):
             wall = ("left", "right")[k % 2]

@@ -41,6 +41,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from camrange import native_stderr
 from camrange.camera import camera_from_dict, camera_to_dict
 from camrange.errors import CamrangeError
 from camrange.semantic import LABEL_IDS
@@ -184,7 +185,8 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
 
 
 def _read_image(path: Path, flags: int) -> np.ndarray:
-    img = cv2.imread(str(path), flags)
+    with native_stderr.quiet():
+        img = cv2.imread(str(path), flags)
     if img is None:
         raise CamrangeError(f"cannot read image {path}")
     return img

@@ -20,9 +20,37 @@ from pathlib import Path
 import numpy as np
 
 from camrange.detect.detections import Detections
+from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
 
-__all__ = ["KITTI_CLASSES", "KITTI_TO_COCO", "KittiLabels", "read_kitti_label", "read_kitti_tracking_label"]
+__all__ = [
+    "KITTI_CLASSES",
+    "KITTI_FIELDS",
+    "KITTI_TO_COCO",
+    "KittiLabels",
+    "read_kitti_label",
+    "read_kitti_tracking_label",
+]
+
+#: The fields of a KITTI label line (devkit names), as the error messages name them.
+KITTI_FIELDS: tuple[str, ...] = (
+    "type",
+    "truncated",
+    "occluded",
+    "alpha",
+    "x1",
+    "y1",
+    "x2",
+    "y2",
+    "h",
+    "w",
+    "l",
+    "x",
+    "y",
+    "z",
+    "rotation_y",
+    "score",
+)
 
 #: The KITTI object classes; the index is the class id of the Detections.
 KITTI_CLASSES: tuple[str, ...] = (
@@ -176,8 +204,8 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
             )
         try:
             frame = int(fields[0])
-        except ValueError as exc:
-            raise CamrangeError(f"{path}:{number}: not a number ({exc})") from exc
+        except ValueError:
+            raise CamrangeError(f"{path}:{number}: frame {fields[0]!r} is not a whole number") from None
         parsed = _object_row(path, number, fields[2:], include_dontcare)
         if parsed is not None:
             ids, rows = frames.setdefault(frame, ([], []))
@@ -207,12 +235,7 @@ def _object_row(
         raise CamrangeError(
             f"{path}:{number}: unknown KITTI class {name!r} (expected one of {', '.join(KITTI_CLASSES)})"
         )
-    try:
-        values = [float(f) for f in fields[1:]]
-    except ValueError as exc:
-        raise CamrangeError(f"{path}:{number}: not a number ({exc})") from exc
-    if not np.isfinite(values).all():
-        raise CamrangeError(f"{path}:{number}: non-finite value")
+    values = parse_fields(path, number, fields[1:], KITTI_FIELDS[1:])
     if name == "DontCare" and not include_dontcare:
         return None
     if len(values) == 14:

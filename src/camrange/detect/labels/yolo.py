@@ -13,9 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from camrange.detect.detections import Detections
+from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
 
-__all__ = ["read_class_names", "read_yolo_txt"]
+__all__ = ["YOLO_FIELDS", "read_class_names", "read_yolo_txt"]
+
+#: The fields of a YOLO txt line, as the error messages name them.
+YOLO_FIELDS = ("class", "cx", "cy", "w", "h", "confidence")
 
 
 def read_class_names(path: str | Path) -> tuple[str, ...]:
@@ -58,8 +62,9 @@ def read_yolo_txt(
     Raises
     ------
     CamrangeError
-        Naming the file and line of a malformed row or a class id outside
-        *class_names*.
+        Naming the file and line of a malformed row (and the field: ``cx
+        'abc' is not a number``), a negative width or height, or a class id
+        outside *class_names*.
 
     Examples
     --------
@@ -86,14 +91,11 @@ def read_yolo_txt(
             raise CamrangeError(
                 f"{path}:{number}: expected 'class cx cy w h [confidence]', got {len(fields)} fields"
             )
-        try:
-            values = [float(f) for f in fields]
-        except ValueError as exc:
-            raise CamrangeError(f"{path}:{number}: not a number ({exc})") from exc
+        values = parse_fields(path, number, fields, YOLO_FIELDS)
         if not values[0].is_integer() or values[0] < 0:
             raise CamrangeError(f"{path}:{number}: class id must be an integer >= 0, got {fields[0]}")
-        if not np.isfinite(values).all():
-            raise CamrangeError(f"{path}:{number}: non-finite value")
+        if values[3] < 0 or values[4] < 0:
+            raise CamrangeError(f"{path}:{number}: w and h must be >= 0, got {fields[3]} {fields[4]}")
         if len(values) == 5:
             values.append(1.0)
         rows.append(values)

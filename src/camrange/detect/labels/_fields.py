@@ -1,0 +1,55 @@
+"""Numbers of one label line, each named by its field, for the readers' one-line errors."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from camrange.errors import CamrangeError
+
+__all__ = ["parse_fields"]
+
+
+def parse_fields(path: Path, number: int, fields: Sequence[str], names: Sequence[str]) -> list[float]:
+    """The fields of line *number* of *path* as finite floats.
+
+    Parameters
+    ----------
+    path : Path
+        The label file (for messages).
+    number : int
+        The 1-based line number (for messages).
+    fields : sequence of str
+        The line's fields, as many as *names* or fewer.
+    names : sequence of str
+        The name of each field, in order (``class``, ``cx``, ...).
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    CamrangeError
+        ``path:line: cx 'abc' is not a number`` (or ``... is not a finite number``).
+
+    Examples
+    --------
+    >>> parse_fields(Path("a.txt"), 3, ["0", "0.5"], ["class", "cx"])
+    [0.0, 0.5]
+    >>> parse_fields(Path("a.txt"), 3, ["0", "abc"], ["class", "cx"])
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: a.txt:3: cx 'abc' is not a number
+    """
+    values = []
+    for text, name in zip(fields, names, strict=False):
+        try:
+            value = float(text)
+        except ValueError:
+            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a finite number")
+        values.append(value)
+    return values
