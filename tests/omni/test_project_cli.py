@@ -426,3 +426,12 @@ def test_an_output_that_is_a_folder_is_refused_before_the_work(cli, tmp_path, pa
     folder.mkdir()
     code, _, err = cli("convert", pano_path, "-o", folder)
     assert code == 2 and len(err.strip().splitlines()) == 1 and "--output" in err and "is a folder" in err
+
+
+def test_a_field_of_view_for_an_equirect_side_is_said_to_have_no_effect(cli, tmp_path, pano_path):
+    out = tmp_path / "back.png"
+    code, _, err = cli(
+        "convert", pano_path, "--to", "equirect", "--fov-deg", "120", "--size", "64x32", "-o", out
+    )
+    assert code == 0 and out.is_file()
+    assert err == "camrange: warning: --fov-deg has no effect: an equirect image sees the whole sphere\n"

@@ -311,3 +311,10 @@ def test_sixteen_bit_masks_and_an_empty_sky(cli, tmp_path):
     for sky in ("", ","):  # was SVF 0, silently
         code, out, err = cli("svf", "--mask", labels, "--sky", sky)
         assert code == 2 and out == "" and one_line_error(err, "--sky", "one or more label classes"), err
+
+
+def test_an_all_void_mask_names_its_file(cli, tmp_path):
+    mask = tmp_path / "void.png"
+    cv2.imwrite(str(mask), np.zeros((41, 41), np.uint8))  # every pixel label 0: no circle to find
+    code, out, err = cli("svf", "--mask", mask)
+    assert code == 2 and out == "" and one_line_error(err, "void.png", "all void"), err

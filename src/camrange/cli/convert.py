@@ -339,6 +339,12 @@ def convert(
         ("--fill", fill),
     ):
         _finite(option, value)
+    for option, value, kind in (("--from-fov-deg", from_fov_deg, from_), ("--fov-deg", fov_deg, to)):
+        if kind == "equirect" and value is not None:  # said once; the conversion goes on
+            typer.echo(
+                f"camrange: warning: {option} has no effect: an equirect image sees the whole sphere",
+                err=True,
+            )
     src_fov = _fov_deg("--from-fov-deg", from_fov_deg, from_, from_projection)
     dst_fov = _fov_deg("--fov-deg", fov_deg, to, projection)
     size_wh = _parse_size(size)

@@ -226,7 +226,10 @@ def svf_report(
         elif image is not None:
             the_circle = find_circle(image)
         elif labels is not None and np.any(labels == LABEL_IDS["void"]):
-            the_circle = _circle_of_labels(labels)
+            try:
+                the_circle = _circle_of_labels(labels)
+            except CamrangeError as exc:  # an all-void mask: say which file
+                raise CamrangeError(f"mask {mask_path}: {exc} (it is all void, label 0)") from None
         else:
             the_circle = ImageCircle((w - 1) / 2.0, (h - 1) / 2.0, min(w, h) / 2.0)
         the_circle.check_in_image(w, h)
