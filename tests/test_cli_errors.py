@@ -141,3 +141,88 @@ def test_native_stderr_quiet_silences_descriptor_2_from_any_thread_and_restores_
         os.write(2, b"shown when off\n")
     err = capfd.readouterr().err
     assert "hidden" not in err and "shown after" in err and "shown when off" in err
+
+
+def _png_claiming(path, width: int, height: int):
+    """A real 8x8 PNG whose header claims *width* x *height* (CRC fixed): OpenCV raises, not returns."""
+    import struct
+    import zlib
+
+    import cv2
+    import numpy as np
+
+    data = bytearray(cv2.imencode(".png", np.zeros((8, 8, 3), np.uint8))[1].tobytes())
+    ihdr = data.index(b"IHDR")
+    data[ihdr + 4 : ihdr + 12] = struct.pack(">II", width, height)
+    data[ihdr + 17 : ihdr + 21] = struct.pack(">I", zlib.crc32(bytes(data[ihdr : ihdr + 17])))
+    path.write_bytes(bytes(data))
+    return path
+
+
+def test_second_sweep_inputs_are_one_line(cli, tmp_path):
+    """Found by a second sweep: each was a traceback (or ran for minutes)."""
+    import json
+
+    from camrange.camera import Camera, Pinhole, Pose, camera_to_dict
+
+    huge = _png_claiming(tmp_path / "huge.png", 100_000, 100_000)  # over CV_IO_MAX_IMAGE_PIXELS
+    good = camera_to_dict(Camera(Pinhole(300.0, 300.0, 3.5, 3.5, 8, 8), Pose(1.5)))
+    camera = tmp_path / "cam.json"
+    camera.write_text(json.dumps(good))
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000)
+    wide = tmp_path / "wide.json"
+    wide.write_text(json.dumps(good | {"intrinsics": good["intrinsics"] | {"width": 2**40}}))
+    import cv2
+    import numpy as np
+
+    sky = tmp_path / "sky.png"
+    cv2.imwrite(str(sky), np.full((41, 41), 255, np.uint8))  # a binary mask, all sky
+    calib = tmp_path / "calib.txt"
+    calib.write_text("P2: 1 0 0 0 0 1 0 0 0 0 0 0\n")  # its left 3x3 is singular
+    cases = [
+        (("measure", huge, "--camera", camera, "--detector", "synth:"), "huge.png", "not a decodable image"),
+        (("svf", huge), "huge.png", ""),
+        (("convert", huge, "-o", tmp_path / "o.png"), "huge.png", ""),
+        (("layout", huge, "--camera-height-m", "1.5"), "huge.png", ""),
+        (("range", "--camera", deep), "deep.json", "nested too deeply"),
+        (("range", "--camera", wide), "width must be from 1 to 65536 px", ""),
+        (("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65"), "singular", ""),
+        (("svf", "--mask", sky, "--rings", "10000000"), "rings must be a whole number from 1 to 3600", ""),
+        (
+            ("svf", "--mask", sky, "--sectors", str(2**64)),
+            "sectors must be a whole number from 1 to 3600",
+            "",
+        ),
+    ]
+    for args, needle, more in cases:
+        code, _, err = cli(*args)
+        assert code == 2 and needle in err and more in err, (args, err)
+        assert err.startswith("camrange: error: ") and len(err.strip().splitlines()) == 1, (args, err)
+
+
+def test_numpy_runtime_warnings_stay_off_the_clis_stderr(cli, tmp_path):
+    import json
+
+    import cv2
+    import numpy as np
+
+    from camrange.camera import Camera, Pinhole, Pose, camera_to_dict
+
+    doc = camera_to_dict(Camera(Pinhole(300.0, 300.0, 159.5, 119.5, 320, 240), Pose(1.5, pitch_deg=3.0)))
+    doc["intrinsics"]["k1"] = 1e300  # overflows in the undistortion's Jacobian
+    camera = tmp_path / "k1.json"
+    camera.write_text(json.dumps(doc))
+    image = tmp_path / "a.png"
+    cv2.imwrite(str(image), np.full((240, 320, 3), 90, np.uint8))
+    code, _, err = cli("measure", image, "--camera", camera, "--detector", "synth:")
+    assert "RuntimeWarning" not in err and all(line.startswith("camrange: ") for line in err.splitlines()), (
+        err
+    )
+    assert code in (0, 2)
+
+
+def test_a_group_without_its_command_shows_its_help_not_an_empty_error(cli):
+    code, out, err = cli("camera")
+    assert code == 2 and "Usage" in out + err and "from-opencv" in out + err
+    assert "camrange: error:" not in err

@@ -117,12 +117,13 @@ def test_wrong_board_size_finds_nothing(cli, images):
         (["--board", "1x6"], "2x2"),
         (["--square-m", "0"], "--square-m must be a positive"),
         (["--square-m", "nan"], "--square-m must be a positive"),
+        (["--square-m", "1e-300"], "OpenCV's calibration failed"),  # was a cv2.error traceback
         (["--out", "c.json"], "--height-m"),
     ],
 )
 def test_bad_flags(cli, images, args, needle):
     code, _, err = cli("calibrate", "chessboard", *images[:3], *args)
-    assert code == 2 and needle in err and "Traceback" not in err
+    assert code == 2 and needle in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_out_writes_a_pinhole_with_distortion(cli, images, tmp_path):

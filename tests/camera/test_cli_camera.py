@@ -512,6 +512,7 @@ def _opencv_yaml(path):
         ("empty.yml", b"", "empty or malformed YAML/XML"),
         ("broken.yaml", b":::: not yaml [", "empty or malformed YAML/XML"),
         ("broken.xml", b"nope", "empty or malformed YAML/XML"),
+        ("digits.json", b'{"width": ' + b"9" * 5000 + b"}", "not a camera file"),  # 4300-digit limit
     ],
 )
 def test_camera_files_that_are_not_text_or_not_yaml_are_one_line(cli, tmp_path, name, content, needle):

@@ -478,7 +478,7 @@ def test_cli_measure_stride(tmp_path, cli):
     assert code == 0, err
     assert json.loads((out / "summary.json").read_text())["n_frames"] == 3  # frames 0, 4, 8
     code, _, err = cli("measure", video, "--camera", camera_file, "--stride", "0")
-    assert code == 2 and err.strip() == "camrange: error: --stride must be at least 1, got 0"
+    assert code == 2 and err.strip() == "camrange: error: --stride must be from 1 to 1000000, got 0"
 
 
 def test_summary_json_records_the_run_settings(tmp_path, cli):
@@ -560,7 +560,9 @@ def test_cli_measure_option_bounds_and_folders_of_odd_entries(tmp_path, cli):
         (("--max-error-pct", "0"), "--max-error-pct must be a positive number"),
         (("--confidence", "2"), "--confidence must be within 0 to 1"),
         (("--confidence", "nan"), "--confidence must be within 0 to 1"),
-        (("--input-size", "32000"), "at most 4096 px a side"),
+        (("--input-size", "32000"), "at most 2048 px a side"),
+        (("--input-size", "4096"), "at most 2048 px a side"),
+        (("--stride", str(2**64)), "--stride must be from 1 to 1000000"),
     ):
         code, out, err = cli(*base, *flags)
         assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, (flags, err)

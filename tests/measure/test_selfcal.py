@@ -202,7 +202,7 @@ def test_running_selfcal_fits_height_too():
     ("flags", "message"),
     [
         (["--selfcal", "roll"], "--selfcal must be one of none, pitch, pitch_height"),
-        (["--selfcal", "pitch", "--selfcal-frames", "0"], "--selfcal-frames must be at least 1"),
+        (["--selfcal", "pitch", "--selfcal-frames", "0"], "--selfcal-frames must be from 1 to 1000000"),
     ],
 )
 def test_measure_selfcal_bad_flags_are_one_line_exit_2(tmp_path, cli, flags, message):

@@ -435,3 +435,15 @@ def test_a_field_of_view_for_an_equirect_side_is_said_to_have_no_effect(cli, tmp
     )
     assert code == 0 and out.is_file()
     assert err == "camrange: warning: --fov-deg has no effect: an equirect image sees the whole sphere\n"
+
+
+@pytest.mark.parametrize("size", [(640, 480), (1, 1), (333, 251)])
+def test_to_equirect_without_size_is_exactly_two_to_one(cli, tmp_path, size):
+    """The derived panorama's height is rounded once (rounding 2 pi f and pi f apart gave 2011x1005)."""
+    image = tmp_path / "p.png"
+    cv2.imwrite(str(image), np.full((size[1], size[0], 3), 90, np.uint8))
+    out = tmp_path / "o.png"
+    code, _, err = cli("convert", image, "--from", "perspective", "--to", "equirect", "-o", out)
+    assert code == 0, err
+    h, w = cv2.imread(str(out)).shape[:2]
+    assert w == 2 * h

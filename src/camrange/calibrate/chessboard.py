@@ -28,7 +28,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.camera.base import Camera
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose
@@ -174,8 +174,7 @@ def _read_gray(path: Path) -> np.ndarray | str:
         return "unreadable: a directory, not an image"
     if not path.is_file():
         return "unreadable: no such file"
-    with native_stderr.quiet():
-        gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    gray = imagefiles.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if gray is None or gray.size == 0:
         return "unreadable: not an image OpenCV can decode"
     return gray
@@ -289,9 +288,13 @@ def calibrate_chessboard(
     if size is None:  # only with min_images < 1
         raise CamrangeError("no readable image to calibrate from")
     flags = cv2.CALIB_FIX_ASPECT_RATIO if fix_aspect_ratio else 0
-    rms, k, dist, _, _, _, _, per_view = cv2.calibrateCameraExtended(
-        [template] * len(corners), corners, size, np.eye(3), np.zeros(5), flags=flags
-    )
+    try:
+        rms, k, dist, _, _, _, _, per_view = cv2.calibrateCameraExtended(
+            [template] * len(corners), corners, size, np.eye(3), np.zeros(5), flags=flags
+        )
+    except cv2.error as exc:  # e.g. a square size so small that its homographies degenerate
+        reason = str(exc).strip().splitlines()[-1]
+        raise CamrangeError(f"OpenCV's calibration failed on these corners ({reason})") from None
     d = np.asarray(dist, dtype=np.float64).ravel()[:5]
     model = Pinhole(
         fx=float(k[0, 0]),

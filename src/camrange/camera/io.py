@@ -48,6 +48,8 @@ __all__ = [
 
 FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
+#: The largest image side a camera file may give (px): a 64K panorama's width.
+MAX_IMAGE_SIDE_PX = 65536
 
 
 def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
@@ -59,6 +61,8 @@ def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
     if integer:
         if int(value) != value:
             raise CamrangeError(f"{where} must be a whole number, got {value}")
+        if not 0 < value <= MAX_IMAGE_SIDE_PX:  # 2^40 asked numpy for 8 TiB
+            raise CamrangeError(f"{where} must be from 1 to {MAX_IMAGE_SIDE_PX} px, got {int(value)}")
         return int(value)
     return float(value)
 
@@ -184,6 +188,10 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be a camera file") from None
+    except ValueError as exc:  # a number of more than 4300 digits
+        raise CamrangeError(f"{path}: not a camera file ({exc})") from None
     return camera_from_dict(doc, str(path))
 
 
@@ -321,7 +329,10 @@ def read_kitti_calib(
                 model = Pinhole(float(k[0, 0]), float(k[1, 1]), float(k[0, 2]), float(k[1, 2]), width, height)
             except ValueError as exc:
                 raise CamrangeError(f"{path}: {matrix}: {exc}") from exc
-            center = -np.linalg.solve(k, p[:, 3])
+            try:
+                center = -np.linalg.solve(k, p[:, 3])
+            except np.linalg.LinAlgError:
+                raise CamrangeError(f"{path}: {matrix}'s left 3x3 is singular (not a projection)") from None
             return model, center
     raise CamrangeError(f"{path}: no {matrix} line")
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 import typer
@@ -106,6 +107,8 @@ def _quiet_libraries() -> None:
     from camrange import native_stderr
 
     os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "8")  # AV_LOG_FATAL; read when a capture opens
+    if not sys.warnoptions:  # numpy's overflow/invalid warnings: results carry NaN and a status
+        warnings.simplefilter("ignore", RuntimeWarning)
     if "OPENCV_LOG_LEVEL" not in os.environ:
         # its decoders' errors too ("readHeader IHDR chunk shall be first"): the CLI names them
         cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
@@ -141,6 +144,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = ctx.command_path if ctx is not None else "camrange"
         hint = f" (see '{command} --help')" if ctx is not None else ""
         message = " ".join(exc.format_message().split())  # click may wrap a long choice list
+        if not message:  # a group without its command: typer has printed the group's help
+            return int(getattr(exc, "exit_code", EXIT_USER_ERROR))
         typer.echo(f"camrange: error: {message}{hint}", err=True)
         return int(getattr(exc, "exit_code", EXIT_USER_ERROR))
     except typer.Abort:

@@ -43,7 +43,7 @@ import cv2
 import numpy as np
 import typer
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.camera import (
     Camera,
     Equirectangular,
@@ -82,8 +82,7 @@ def _read_image(path: Path) -> np.ndarray:
         data = np.fromfile(path, dtype=np.uint8)  # decoded from memory: OpenCV logs nothing
     except OSError as exc:
         raise CamrangeError(f"cannot read image {path}: {exc.strerror or exc}") from None
-    with native_stderr.quiet():
-        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    img = imagefiles.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
     if img is None or img.size == 0:
         raise CamrangeError(f"cannot read image {path} (not an image OpenCV can decode)")
     return img
@@ -209,7 +208,10 @@ def _target(
     """The output camera; *fov_deg* is checked (:func:`_fov_deg`), *size* None derives it from *src*."""
     f = float(src.fx)  # px per radian at the input's centre
     if kind == "equirect":
-        w, h = size or _default_size(2.0 * math.pi * f, math.pi * f, "an equirectangular panorama")
+        if size is None:
+            _, h = _default_size(2.0 * math.pi * f, math.pi * f, "an equirectangular panorama")
+            size = (2 * h, h)  # the height rounded once: exactly 2:1
+        w, h = size
         if w != 2 * h:
             raise CamrangeError(f"--size: an equirectangular image must be 2:1, got {w}x{h}")
         return Equirectangular(w, h)

@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 import typer
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.boundaries import boundaries_from_mask, find_boundaries
@@ -36,8 +36,7 @@ __all__ = ["BOUNDARY_SOURCES", "layout"]
 
 
 def _read_image(path: Path, what: str, flags: int) -> np.ndarray:
-    with native_stderr.quiet():
-        img = cv2.imread(str(path), flags)
+    img = imagefiles.imread(str(path), flags)
     if img is None:
         raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
     return img

@@ -117,8 +117,8 @@ def measure(
     if json_output and csv_output:
         raise CamrangeError("--json and --csv are exclusive")
     for flag, count in (("--selfcal-frames", selfcal_frames), ("--stride", stride)):
-        if count < 1:
-            raise CamrangeError(f"{flag} must be at least 1, got {count}")
+        if not 1 <= count <= MAX_COUNT:  # 2^64 overflowed a C size
+            raise CamrangeError(f"{flag} must be from 1 to {MAX_COUNT}, got {count}")
     if not 0.0 <= confidence <= 1.0:  # NaN fails too
         raise CamrangeError(f"--confidence must be within 0 to 1 (a detector's score), got {confidence}")
     if not (math.isfinite(max_error_pct) and max_error_pct > 0):
@@ -246,9 +246,11 @@ def _aspect_detector(det: Any, spec: str | None, confidence: float, frame_wh: tu
     return det if wanted == tuple(nominal) else make_detector(spec, confidence=confidence, input_size=wanted)
 
 
-#: The largest network input side ``--input-size`` takes (px): a YOLO at 4096x4096 already
-#: needs about 1 GB for its first layer's activations.
-MAX_INPUT_SIDE_PX = 4096
+#: The most frames ``--stride`` skips or ``--selfcal-frames`` pools.
+MAX_COUNT = 1_000_000
+#: The largest network input side ``--input-size`` takes (px): 24x the pixels of 416x416
+#: (4096 took over a minute per frame here, 32000 asked onnxruntime for 65 GB).
+MAX_INPUT_SIDE_PX = 2048
 
 
 def _input_size(text: str | None) -> tuple[int, int] | None:

@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 import typer
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
@@ -53,8 +53,7 @@ OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one
 
 def _read(path: Path, what: str, scale_16bit: bool = True) -> np.ndarray:
     """The pixels of *path* without alpha; 16-bit scaled to 8-bit if *scale_16bit* (photos, not masks)."""
-    with native_stderr.quiet():
-        img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
     if scale_16bit and img.dtype == np.uint16:

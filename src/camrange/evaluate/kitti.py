@@ -31,7 +31,7 @@ from typing import Literal
 
 import numpy as np
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.camera import Camera, Pose, PoseUncertainty, read_kitti_calib
 from camrange.detect.detections import Detections
 from camrange.detect.labels.kitti import (
@@ -202,8 +202,7 @@ def image_size(path: str | Path) -> tuple[int, int]:
             return int(width), int(height)
     import cv2
 
-    with native_stderr.quiet():
-        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    image = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
         raise CamrangeError(f"{path}: not a readable image")
     return int(image.shape[1]), int(image.shape[0])

@@ -137,6 +137,8 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
     if not isinstance(doc, dict) or doc.get("format") != SYNTH_FORMAT:
         raise CamrangeError(f"{path}: not a {SYNTH_FORMAT} document")
     for field in ("camera", "objects"):

@@ -21,7 +21,7 @@ from urllib.parse import urlsplit, urlunsplit
 import cv2
 import numpy as np
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.errors import CamrangeError
 
 __all__ = [
@@ -84,8 +84,7 @@ def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else None
     if data is None:
         return None, "no such file"
-    with native_stderr.quiet():  # libpng's and libjpeg's own lines (the CLI's one line names it)
-        image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    image = imagefiles.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if image is None:
         return None, "not a decodable image (truncated or wrong format)"
     return image, ""

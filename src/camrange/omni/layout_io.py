@@ -134,6 +134,8 @@ def read_layout_json(path: str | Path, width: int = 1024, height: int = 512) -> 
         doc = json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not JSON ({exc.msg}, line {exc.lineno})") from exc
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be a layout annotation") from None
     if not isinstance(doc, dict):
         raise CamrangeError(f"{path}: not a layout annotation (expected a JSON object)")
     cam_h = _num(doc, "cameraHeight", path)

@@ -418,9 +418,14 @@ class SvfResult:
         }
 
 
+#: The most rings or sectors a gap-fraction table takes (a 1-degree grid is 90 x 360;
+#: 10^7 rings ran for minutes, 2^64 overflowed).
+MAX_CELLS_PER_AXIS = 3600
+
+
 def _whole(name: str, value: int) -> int:
-    if isinstance(value, bool) or int(value) != value or value < 1:
-        raise CamrangeError(f"{name} must be a whole number >= 1, got {value}")
+    if isinstance(value, bool) or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
+        raise CamrangeError(f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, got {value}")
     return int(value)
 
 

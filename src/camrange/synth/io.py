@@ -41,7 +41,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from camrange import native_stderr
+from camrange import imagefiles
 from camrange.camera import camera_from_dict, camera_to_dict
 from camrange.errors import CamrangeError
 from camrange.semantic import LABEL_IDS
@@ -185,8 +185,7 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
 
 
 def _read_image(path: Path, flags: int) -> np.ndarray:
-    with native_stderr.quiet():
-        img = cv2.imread(str(path), flags)
+    img = imagefiles.imread(str(path), flags)
     if img is None:
         raise CamrangeError(f"cannot read image {path}")
     return img
@@ -213,8 +212,10 @@ def load_rendering(json_path: str | Path) -> Rendering:
     path = Path(json_path)
     try:
         doc = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise CamrangeError(f"{path} is not a {FORMAT} document")
     folder = path.parent

@@ -142,6 +142,8 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from exc
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be COCO annotations") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise CamrangeError(f"{path}: cannot read COCO JSON ({exc})") from exc
     if not isinstance(doc, dict) or not {"images", "annotations", "categories"} <= doc.keys():
