@@ -226,3 +226,52 @@ def test_a_group_without_its_command_shows_its_help_not_an_empty_error(cli):
     code, out, err = cli("camera")
     assert code == 2 and "Usage" in out + err and "from-opencv" in out + err
     assert "camrange: error:" not in err
+
+
+def test_an_output_onto_an_input_is_refused_before_it_is_destroyed(cli, tmp_path):
+    """Each of these overwrote its input in silence (a second sweep)."""
+    import cv2
+    import numpy as np
+
+    pano = tmp_path / "pano.png"
+    cv2.imwrite(str(pano), np.full((64, 128, 3), 90, np.uint8))
+    photo = tmp_path / "photo.png"
+    cv2.imwrite(str(photo), np.full((41, 41, 3), 200, np.uint8))
+    yml = tmp_path / "left.yml"
+    fs = cv2.FileStorage(str(yml), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", np.array([[520.0, 0, 319.5], [0, 520.0, 239.5], [0, 0, 1]]))
+    fs.release()
+    kitti = tmp_path / "calib.txt"
+    kitti.write_text("P2: 721.5 0 609.6 44.9 0 721.5 172.9 0.2 0 0 1 0.003\n")
+    readings = tmp_path / "v.csv"
+    readings.write_text("camera_height_m,blind_area_m\n1.2,2.4\n1.5,3.0\n")
+    before = {p: p.read_bytes() for p in (pano, photo, yml, kitti, readings)}
+    cases = [
+        (("convert", pano, "-o", pano), "--output", "is the input"),
+        (
+            ("convert", pano, "-o", tmp_path / "o.png", "--valid-out", tmp_path / "o.png"),
+            "--valid-out",
+            "is also",
+        ),
+        (("layout", pano, "--camera-height-m", "1.5", "--picture", pano), "--picture", "is the input"),
+        (("svf", photo, "--picture", photo), "--picture", "is the input"),
+        (("camera", "from-opencv", yml, "--height-m", "1.5", "-o", yml), "--out", "is the input"),
+        (
+            ("camera", "from-kitti", kitti, "--size", "1242x375", "--height-m", "1.65", "-o", kitti),
+            "--out",
+            "",
+        ),
+        (
+            ("calibrate", "markers", "--vertical", readings, "--out", readings, "--height-m", "1.2"),
+            "--out",
+            "is the input",
+        ),
+    ]
+    for args, option, words in cases:
+        code, _, err = cli(*args)
+        assert code == 2 and option in err and words in err, (args, err)
+        assert "destroy" in err or "is also" in err, err
+        assert len(err.strip().splitlines()) == 1, err
+    assert {p: p.read_bytes() for p in before} == before  # nothing was touched

@@ -23,7 +23,7 @@ from camrange.calibrate import (
 )
 from camrange.camera import Camera, Pose
 from camrange.camera.io import save_camera
-from camrange.cli._output import echo_json
+from camrange.cli._output import check_outputs_spare_inputs, echo_json
 from camrange.cli.camera import parse_size, pose_from_flags
 from camrange.errors import CamrangeError
 
@@ -131,6 +131,7 @@ def markers(
         raise CamrangeError(
             f"--readings-pitch-deg must be a finite angle within +-90 degrees, got {readings_pitch_deg:g}"
         )
+    check_outputs_spare_inputs({"--out": out}, [vertical, horizontal])
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
     wh = _size_for_out(out, size)
     result = calibrate_markers(vertical, horizontal, readings_pitch_deg)
@@ -183,6 +184,7 @@ def focal(
 ) -> None:
     """Focal length (px) from photos of an object of known height, f = h_px * D / H (eq. 13)."""
     _positive("--object-height-m", object_height_m, "metres")
+    check_outputs_spare_inputs({"--out": out}, [readings])
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
     wh = _size_for_out(out, size)
     result = calibrate_focal(readings, object_height_m)
@@ -227,6 +229,7 @@ def chessboard(
     _positive("--square-m", square_m, "metres")
     pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
     images = [p for path in images for p in (images_in(path) if path.is_dir() else (path,))]
+    check_outputs_spare_inputs({"--out": out}, images)
     result = calibrate_chessboard(images, pattern, square_m, fix_aspect_ratio)
     for r in result.rejected:
         typer.echo(f"camrange: warning: {r.image}: {r.reason}", err=True)

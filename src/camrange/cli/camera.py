@@ -36,7 +36,7 @@ from camrange.camera import (
     save_camera,
 )
 from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
-from camrange.cli._output import dump_json, echo_json
+from camrange.cli._output import check_outputs_spare_inputs, dump_json, echo_json
 from camrange.errors import CamrangeError
 
 __all__ = ["app", "describe", "format_description", "parse_size", "pose_from_flags", "write_camera"]
@@ -358,6 +358,7 @@ def from_kitti(
     width, height = parse_size(size)
     if matrix not in ("P0", "P1", "P2", "P3"):
         raise CamrangeError(f"--matrix must be one of P0, P1, P2, P3, got {matrix!r}")
+    check_outputs_spare_inputs({"--out": out}, [calib])
     model, centre = read_kitti_calib(calib, width, height, matrix)
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
     if out is not None:
@@ -382,6 +383,7 @@ def from_opencv(
     if calibration.suffix.lower() not in OPENCV_SUFFIXES:
         suffixes = ", ".join(sorted(OPENCV_SUFFIXES))
         raise CamrangeError(f"{calibration}: an OpenCV calibration file ends in {suffixes}")
+    check_outputs_spare_inputs({"--out": out}, [calibration])
     model = read_opencv_yaml(calibration)
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
 

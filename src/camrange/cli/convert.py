@@ -59,7 +59,7 @@ from camrange.camera import (
 )
 from camrange.camera.base import CameraModel, model_name
 from camrange.camera.fisheye import _MAX_THETA  # each projection's own limit, as Fisheye checks it
-from camrange.cli._output import echo_json
+from camrange.cli._output import check_outputs_spare_inputs, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import CubeMap, equirect_to_cube, join_cube, split_cube
 from camrange.omni.project import Interpolation, remap, valid_mask, view_rotation
@@ -353,6 +353,9 @@ def convert(
     for option, path in (("--output", output), ("--valid-out", valid_out)):
         if path is not None:
             check_picture_path(option, path)
+    check_outputs_spare_inputs(
+        {"--output": output, "--valid-out": valid_out, "--camera-out": camera_out}, [image, from_camera]
+    )
     pose = _view_pose(camera_out, height_m, from_, to, yaw_deg, pitch_deg, roll_deg)
     img = _read_image(image)
     try:

@@ -25,7 +25,7 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
-from camrange.cli._output import echo_json
+from camrange.cli._output import check_outputs_spare_inputs, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.boundaries import boundaries_from_mask, find_boundaries
 from camrange.omni.layout import Boundaries, estimate_layout
@@ -114,6 +114,7 @@ def layout(
             raise CamrangeError(f"{flag} must be a positive number of metres, got {value}")
     if picture is not None:
         check_picture_path("--picture", picture)
+    check_outputs_spare_inputs({"--picture": picture}, [pano, mask, corners])
     image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)
     if image.shape[1] != 2 * image.shape[0]:
         raise CamrangeError(

@@ -30,7 +30,7 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
-from camrange.cli._output import dump_json, echo_json
+from camrange.cli._output import check_outputs_spare_inputs, dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
 from camrange.omni.lens import ImageCircle, Lens, parse_lens
@@ -341,6 +341,7 @@ def svf(
         check_picture_path("--picture", picture)
     if polar_picture is not None:
         check_figure_path("--polar-picture", polar_picture, "the SVF polar plot")
+    check_outputs_spare_inputs({"--picture": picture, "--polar-picture": polar_picture}, [image, mask])
     doc, result, sky_mask, img = svf_report(image, mask, **options)
     if picture is not None:
         from camrange.viz.svf_plots import svf_picture
