@@ -129,6 +129,19 @@ def test_cfg_spec_converts_once_into_cache(empty_cache, tmp_path):
     assert converted[0].stem.endswith("-bgr255") and infos[0].input_format == "bgr255"
 
 
+def test_a_newer_converter_redoes_a_cached_conversion(empty_cache, tmp_path, monkeypatch):
+    """A conversion an older converter made (one whose checks let bad weights through) is not reused."""
+    from camrange.detect import darknet
+    from camrange.detect.models import cached_conversion
+
+    cfg, _, _ = write_tiny(tmp_path / "src")
+    first = cached_conversion(cfg)
+    assert cached_conversion(cfg) == first  # same converter: reused
+    monkeypatch.setattr(darknet, "CONVERTER_REVISION", darknet.CONVERTER_REVISION + 1)
+    second = cached_conversion(cfg)
+    assert second != first and second.is_file()
+
+
 @pytest.mark.slow
 def test_install_and_list_default_model(default_model, cli, monkeypatch):
     assert default_model == default_model_path()

@@ -55,6 +55,10 @@ __all__ = ["DEFAULT_INPUT_FORMAT", "OPSET", "build_onnx", "check_output_path", "
 OPSET = 13
 #: Pixel format the converter writes unless told otherwise (part of the model cache's keys).
 DEFAULT_INPUT_FORMAT: InputFormat = "bgr255"
+#: Raised when the converter's output or its checks change (part of the cache's keys, so
+#: that a conversion an older converter let through is redone, not reused). 2: non-finite
+#: weights and negative batch-norm variances are refused.
+CONVERTER_REVISION = 2
 
 
 class _Graph:

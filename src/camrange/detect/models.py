@@ -250,8 +250,8 @@ def install_default_model(
     return target
 
 
-def _file_digest(paths: Sequence[Path]) -> str:
-    digest = hashlib.sha256()
+def _file_digest(paths: Sequence[Path], salt: str = "") -> str:
+    digest = hashlib.sha256(salt.encode())
     for path in paths:
         digest.update(path.name.encode())
         digest.update(_sha256(path).encode())
@@ -280,6 +280,7 @@ def cached_conversion(
     Path
         ``models_dir() / "converted" / "<stem>-<hash>-bgr255.onnx"``.
     """
+    from camrange.detect import darknet
     from camrange.detect.darknet import DEFAULT_INPUT_FORMAT, convert_darknet
     from camrange.detect.labels.yolo import read_class_names
 
@@ -295,9 +296,10 @@ def cached_conversion(
     else:
         names_file = Path(names_path)
     inputs = [cfg, weights, *([names_file] if names_file else [])]
-    # the converter's output format is part of the key: conversions by an older
-    # camrange (RGB 0-1 input) are redone once rather than reused
-    out = models_dir() / "converted" / f"{cfg.stem}-{_file_digest(inputs)}-{DEFAULT_INPUT_FORMAT}.onnx"
+    # the converter's output format and revision are part of the key: conversions by an
+    # older camrange (RGB 0-1 input, or weights its checks now refuse) are redone once
+    key = _file_digest(inputs, salt=f"converter-{darknet.CONVERTER_REVISION}")
+    out = models_dir() / "converted" / f"{cfg.stem}-{key}-{DEFAULT_INPUT_FORMAT}.onnx"
     if not out.is_file():
         names = read_class_names(names_file) if names_file else None
         convert_darknet(cfg, weights, out, names, input_format=DEFAULT_INPUT_FORMAT)
