@@ -1,19 +1,17 @@
-"""Shared output helpers for the CLI: JSON documents, rich tables, output folders."""
+"""Shared output helpers for the CLI: JSON documents and rich tables (paths: :mod:`camrange.outputs`)."""
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import typer
 
-from camrange.errors import CamrangeError
-
-__all__ = ["check_out_folder", "check_outputs_spare_inputs", "dump_json", "echo_json", "to_jsonable"]
+__all__ = ["dump_json", "echo_json", "to_jsonable"]
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -52,65 +50,3 @@ def dump_json(obj: Any, indent: int | None = 2) -> str:
 def echo_json(obj: Any) -> None:
     """Print *obj* as one JSON document on stdout."""
     typer.echo(dump_json(obj))
-
-
-def check_out_folder(flag: str, path: Path) -> None:
-    """Refuse an output folder that is an existing file (or lies under one), before any work.
-
-    Parameters
-    ----------
-    flag : str
-        The option that named it (``--out``, ``--report``), for the message.
-    path : Path
-        The folder; it need not exist yet.
-
-    Raises
-    ------
-    CamrangeError
-        ``--out x: exists and is not a folder``, or ``--out a/b: a exists and is not a folder``.
-    """
-    for p in (path, *path.parents):
-        if p.exists():
-            if not p.is_dir():
-                what = "" if p == path else f" {p}"
-                raise CamrangeError(f"{flag} {path}:{what} exists and is not a folder")
-            return
-
-
-def check_outputs_spare_inputs(outputs: Mapping[str, Path | None], inputs: Sequence[Path | None]) -> None:
-    """Refuse an output that would overwrite an input, or two outputs that are one file.
-
-    Parameters
-    ----------
-    outputs : mapping of str to Path or None
-        Each output's option (``-o``, ``--picture``) and its path; None when not asked.
-    inputs : sequence of Path or None
-        The files the command reads.
-
-    Raises
-    ------
-    CamrangeError
-        ``--picture p.png: is the input p.png; writing there would destroy it``, or
-        ``--valid-out o.png: is also -o``.
-    """
-    seen: dict[Path, str] = {}
-    sources = [p for p in inputs if p is not None]
-    for option, path in outputs.items():
-        if path is None:
-            continue
-        for source in sources:
-            if _same_file(path, source):
-                raise CamrangeError(f"{option} {path}: is the input {source}; writing there would destroy it")
-        key = path.resolve()
-        if key in seen:
-            raise CamrangeError(f"{option} {path}: is also {seen[key]}; give each output its own file")
-        seen[key] = option
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    if a.resolve() == b.resolve():
-        return True
-    try:
-        return a.exists() and b.exists() and a.samefile(b)
-    except OSError:
-        return False

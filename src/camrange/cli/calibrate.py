@@ -23,9 +23,10 @@ from camrange.calibrate import (
 )
 from camrange.camera import Camera, Pose
 from camrange.camera.io import save_camera
-from camrange.cli._output import check_outputs_spare_inputs, echo_json
+from camrange.cli._output import echo_json
 from camrange.cli.camera import parse_size, pose_from_flags
 from camrange.errors import CamrangeError
+from camrange.outputs import check_out_file, check_outputs_spare_inputs
 
 __all__ = ["app"]
 
@@ -45,15 +46,8 @@ RollOpt = Annotated[float, typer.Option("--roll-deg", help="Camera roll (deg), f
 
 def _check_out(out: Path | None) -> None:
     """Refuse an ``--out`` that cannot become a camera file, before any work is done."""
-    if out is None:
-        return
-    if out.is_dir():
-        raise CamrangeError(
-            f"--out {out}: is a folder; give the camera file to write ({out / 'camera.json'})"
-        )
-    folder = next((p for p in out.parents if p.exists()), None)
-    if folder is not None and not folder.is_dir():
-        raise CamrangeError(f"--out {out}: {folder} exists and is not a folder")
+    if out is not None:
+        check_out_file("--out", out, "camera file", "camera.json")
 
 
 def _positive(flag: str, value: float, unit: str) -> None:

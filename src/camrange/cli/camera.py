@@ -36,8 +36,9 @@ from camrange.camera import (
     save_camera,
 )
 from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
-from camrange.cli._output import check_outputs_spare_inputs, dump_json, echo_json
+from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
+from camrange.outputs import check_outputs_spare_inputs
 
 __all__ = ["app", "describe", "format_description", "parse_size", "pose_from_flags", "write_camera"]
 

@@ -59,10 +59,11 @@ from camrange.camera import (
 )
 from camrange.camera.base import CameraModel, model_name
 from camrange.camera.fisheye import _MAX_THETA  # each projection's own limit, as Fisheye checks it
-from camrange.cli._output import check_outputs_spare_inputs, echo_json
+from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import CubeMap, equirect_to_cube, join_cube, split_cube
 from camrange.omni.project import Interpolation, remap, valid_mask, view_rotation
+from camrange.outputs import check_outputs_spare_inputs
 from camrange.viz.files import check_picture_path
 
 __all__ = ["ImageFormat", "convert"]
@@ -82,7 +83,7 @@ def _read_image(path: Path) -> np.ndarray:
         data = np.fromfile(path, dtype=np.uint8)  # decoded from memory: OpenCV logs nothing
     except OSError as exc:
         raise CamrangeError(f"cannot read image {path}: {exc.strerror or exc}") from None
-    img = imagefiles.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    img = imagefiles.imdecode(data, cv2.IMREAD_UNCHANGED)  # None for an empty file too
     if img is None or img.size == 0:
         raise CamrangeError(f"cannot read image {path} (not an image OpenCV can decode)")
     return img

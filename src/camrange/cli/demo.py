@@ -22,9 +22,10 @@ import cv2
 import numpy as np
 import typer
 
-from camrange.cli._output import check_out_folder, dump_json, echo_json
+from camrange.cli._output import dump_json, echo_json
 from camrange.cli.synth import camera_from_spec, check_distance_range, check_positive, check_seed
 from camrange.errors import CamrangeError
+from camrange.outputs import check_out_folder
 from camrange.synth.demo import DEMO_METHODS, DemoRun, run_demo
 from camrange.synth.generate import SYNTH_CAMERAS
 from camrange.synth.io import save_rendering

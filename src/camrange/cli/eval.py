@@ -23,7 +23,7 @@ import typer
 from typer.core import TyperGroup
 
 from camrange.camera import PoseUncertainty
-from camrange.cli._output import check_out_folder, echo_json
+from camrange.cli._output import echo_json
 from camrange.distance import DistanceMethod, Poi, PositionModel
 from camrange.errors import CamrangeError
 from camrange.evaluate.frames import FrameResult, FrameSkipped, ObjectSet, SelfCal, concat_results, summarize
@@ -36,6 +36,7 @@ from camrange.evaluate.kitti import (
 )
 from camrange.evaluate.metrics import DistanceMetrics, binned_metrics, distance_metrics
 from camrange.evaluate.table import read_distance_columns
+from camrange.outputs import check_out_folder
 
 __all__ = ["app", "in_range_keys"]
 

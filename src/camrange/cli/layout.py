@@ -25,11 +25,12 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
-from camrange.cli._output import check_outputs_spare_inputs, echo_json
+from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.boundaries import boundaries_from_mask, find_boundaries
 from camrange.omni.layout import Boundaries, estimate_layout
 from camrange.omni.layout_io import read_boundaries
+from camrange.outputs import check_outputs_spare_inputs
 from camrange.viz.files import check_picture_path, write_picture
 
 __all__ = ["BOUNDARY_SOURCES", "layout"]

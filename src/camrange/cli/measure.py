@@ -21,8 +21,9 @@ from typing import Annotated, Any
 
 import typer
 
-from camrange.cli._output import check_out_folder, dump_json, echo_json, to_jsonable
+from camrange.cli._output import dump_json, echo_json, to_jsonable
 from camrange.errors import CamrangeError
+from camrange.outputs import check_out_folder
 
 __all__ = ["measure"]
 

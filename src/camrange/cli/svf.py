@@ -30,7 +30,7 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
-from camrange.cli._output import check_outputs_spare_inputs, dump_json, echo_json
+from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.classify import Channel, classify_sky, find_circle
 from camrange.omni.lens import ImageCircle, Lens, parse_lens
@@ -43,6 +43,7 @@ from camrange.omni.svf import (
     hemisphere_geometry,
     sky_view_factor,
 )
+from camrange.outputs import check_outputs_spare_inputs
 from camrange.semantic import LABEL_IDS, label_mask
 from camrange.viz.files import check_figure_path, check_picture_path, write_picture
 

@@ -18,8 +18,9 @@ from typing import Annotated
 import typer
 
 from camrange.camera import Camera, load_camera
-from camrange.cli._output import check_out_folder, echo_json
+from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
+from camrange.outputs import check_out_folder
 from camrange.synth import render
 from camrange.synth.generate import SYNTH_CAMERAS, random_corridor, random_street, with_class_priors
 from camrange.synth.io import save_rendering

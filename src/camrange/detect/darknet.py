@@ -48,6 +48,7 @@ from camrange.detect.darknet_cfg import (
 )
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat
 from camrange.errors import CamrangeError, require
+from camrange.outputs import check_out_file, same_file
 
 __all__ = ["DEFAULT_INPUT_FORMAT", "OPSET", "build_onnx", "check_output_path", "convert_darknet"]
 
@@ -404,15 +405,9 @@ def check_output_path(out: Path, inputs: Sequence[Path], name: str = "output") -
         ``"{name} DIR: is a folder ..."``, ``"{name} F/x.onnx: F exists and is not a
         folder"`` or ``"{name} tiny.cfg: is the input tiny.cfg ..."``.
     """
-    if out.is_dir():
-        raise CamrangeError(
-            f"{name} {out}: is a folder; give the ONNX file to write (e.g. {out / 'model.onnx'})"
-        )
-    folder = next((p for p in out.parents if p.exists()), None)
-    if folder is not None and not folder.is_dir():
-        raise CamrangeError(f"{name} {out}: {folder} exists and is not a folder")
+    check_out_file(name, out, "ONNX file", "model.onnx")
     for source in inputs:
-        if out.resolve() == source.resolve() or (out.exists() and source.exists() and out.samefile(source)):
+        if same_file(out, source):
             raise CamrangeError(
                 f"{name} {out}: is the input {source}; writing the model there would destroy it"
             )

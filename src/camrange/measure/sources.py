@@ -84,7 +84,7 @@ def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else None
     if data is None:
         return None, "no such file"
-    image = imagefiles.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    image = imagefiles.imdecode(data, cv2.IMREAD_COLOR)  # None for an empty file too
     if image is None:
         return None, "not a decodable image (truncated or wrong format)"
     return image, ""

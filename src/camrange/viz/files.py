@@ -16,13 +16,9 @@ import cv2
 import numpy as np
 
 from camrange.errors import CamrangeError, require
+from camrange.outputs import check_out_file
 
 __all__ = ["check_figure_path", "check_picture_path", "write_picture"]
-
-
-def _check_not_a_folder(option: str, path: Path) -> None:
-    if path.is_dir():
-        raise CamrangeError(f"{option} {path} is a folder: give a file name, e.g. {path / 'picture.png'}")
 
 
 def check_picture_path(option: str, path: str | Path) -> None:
@@ -45,7 +41,7 @@ def check_picture_path(option: str, path: str | Path) -> None:
     camrange.errors.CamrangeError: --picture out.txt: unknown image type '.txt' (.png, .jpg, .tif, ...)
     """
     path = Path(path)
-    _check_not_a_folder(option, path)
+    check_out_file(option, path, "picture", "picture.png")
     if not cv2.haveImageWriter(str(path)):
         kind = repr(path.suffix) if path.suffix else "(no extension)"
         raise CamrangeError(f"{option} {path}: unknown image type {kind} (.png, .jpg, .tif, ...)")
@@ -68,7 +64,7 @@ def check_figure_path(option: str, path: str | Path, feature: str) -> None:
         What needs matplotlib, for the missing-extra message.
     """
     path = Path(path)
-    _check_not_a_folder(option, path)
+    check_out_file(option, path, "picture", "picture.png")
     figure = require("matplotlib.figure", "plot", feature)
     formats = figure.Figure().canvas.get_supported_filetypes()
     if path.suffix[1:].lower() not in formats:
