@@ -544,3 +544,28 @@ def test_opencv_calibration_needs_a_pose_where_distances_are_measured(cli, tmp_p
     assert code == 0 and "blind area" in out_text
     code, _, err = cli("camera", "from-opencv", tmp_path / "cam.json", "--height-m", "1.4")
     assert code == 2 and "an OpenCV calibration file ends in .xml, .yaml, .yml" in err
+
+
+def test_camera_json_with_a_byte_order_mark_is_read(cli, tmp_path):
+    """Windows editors write a UTF-8 BOM; camera files are read as CSVs were (it was refused)."""
+    plain = tmp_path / "plain.json"
+    code, _, err = cli(
+        "camera",
+        "new",
+        "--model",
+        "pinhole",
+        "--fx",
+        "700",
+        "--size",
+        "640x480",
+        "--height-m",
+        "1.5",
+        "-o",
+        plain,
+    )
+    assert code == 0, err
+    marked = tmp_path / "bom.json"
+    marked.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    assert load_camera(marked) == load_camera(plain)
+    code, _, err = cli("range", "--camera", marked)
+    assert code == 0, err

@@ -33,6 +33,7 @@ from camrange.camera.base import CAMERA_MODELS, Camera, CameraModel, model_name
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = [
     "FORMAT",
@@ -183,7 +184,7 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
                 f"file with 'camrange camera from-opencv {path} --height-m H [--pitch-deg P] -o camera.json'"
             )
         return Camera(model, pose)
-    text = _read_text(path, "camera file")
+    text = read_text(path, "camera file")
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -208,16 +209,6 @@ def load_camera_model(path: str | Path) -> CameraModel:
     if path.suffix.lower() in OPENCV_SUFFIXES:
         return read_opencv_yaml(path)
     return load_camera(path).model
-
-
-def _read_text(path: Path, what: str) -> str:
-    """The UTF-8 text of *path*, or one line naming it (missing, unreadable, binary)."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise CamrangeError(f"{path}: not a {what} (not UTF-8 text; an image or a binary file?)") from None
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {what} {path}: {exc.strerror or exc}") from exc
 
 
 def save_camera(camera: Camera, path: str | Path) -> Path:
@@ -313,7 +304,7 @@ def read_kitti_calib(
         camera 2 rather than camera 0.
     """
     path = Path(path)
-    lines = _read_text(path, "KITTI calib").splitlines()
+    lines = read_text(path, "KITTI calib").splitlines()
     for line in lines:
         key, _, rest = line.partition(":")
         if key.strip() == matrix:

@@ -3,7 +3,7 @@
 A missing file, a binary one (an image given for a CSV) or one in another
 encoding (UTF-16 from a spreadsheet) and a CSV the ``csv`` module cannot
 parse each become one :class:`~camrange.errors.CamrangeError` naming the file;
-a UTF-8 byte-order mark is accepted.
+a UTF-8 byte-order mark is accepted (:func:`camrange.textfiles.read_text`).
 """
 
 from __future__ import annotations
@@ -13,31 +13,9 @@ import io
 from pathlib import Path
 
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = ["read_csv_rows", "read_text"]
-
-
-def read_text(path: Path) -> str:
-    """The UTF-8 text of *path* (a byte-order mark dropped), or a :class:`CamrangeError` naming it.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = Path(d) / "t.csv"; _ = p.write_bytes(bytes([0xFF, 0xFE, 0]))
-    ...     read_text(p)  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    camrange.errors.CamrangeError: .../t.csv: not a UTF-8 text file (binary, or another encoding ...)
-    """
-    try:
-        return path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise CamrangeError(
-            f"{path}: not a UTF-8 text file (binary, or another encoding such as UTF-16)"
-        ) from None
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {path}: {exc.strerror or exc}") from exc
 
 
 def read_csv_rows(path: Path) -> list[dict[str, str]]:
