@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import time
 from pathlib import Path
@@ -577,3 +578,17 @@ def test_cli_measure_option_bounds_and_folders_of_odd_entries(tmp_path, cli):
     )
     code, _, err = cli(*base[:2], "--camera", wide, "--detector", "synth:")  # 2:1 camera, 4:3 image
     assert code == 2 and "aspect" in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs need a POSIX system")
+def test_an_image_that_is_a_fifo_is_named_as_one_and_not_read(tmp_path, cli):
+    """A FIFO named like an image is refused at once (it used to say "no such file")."""
+    fifo = tmp_path / "pipe.png"
+    os.mkfifo(fifo)
+    cam = save_camera(CAM, tmp_path / "cam.json")
+    code, _, err = cli("measure", fifo, "--camera", cam, "--detector", "synth:")
+    assert code == 2 and "not a regular file" in err and str(fifo) in err, err
+    assert len(err.strip().splitlines()) == 1
+    missing = tmp_path / "missing.png"
+    code, _, err = cli("measure", missing, "--camera", cam, "--detector", "synth:")
+    assert code == 2 and "input not found" in err, err

@@ -81,9 +81,9 @@ def read_image(path: str | Path) -> np.ndarray:
 
 def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     """The image at *path*, or None and why not (without the path: the caller names it)."""
-    data = np.fromfile(str(path), dtype=np.uint8) if path.is_file() else None
-    if data is None:
-        return None, "no such file"
+    if not path.is_file():  # a FIFO or a device would block or never end: not read
+        return None, "not a regular file (a FIFO or a device?)" if path.exists() else "no such file"
+    data = np.fromfile(str(path), dtype=np.uint8)
     image = imagefiles.imdecode(data, cv2.IMREAD_COLOR)  # None for an empty file too
     if image is None:
         return None, "not a decodable image (truncated or wrong format)"
