@@ -3,13 +3,18 @@
 OpenCV raises (rather than returning ``None``) for a file whose header claims
 more pixels than ``CV_IO_MAX_IMAGE_PIXELS`` (2^30 by default): a damaged or
 hostile PNG that says it is 100000 x 100000. Every reader of user images
-goes through these two functions, so that such a file is one more
+goes through these functions, so that such a file is one more
 "not a decodable image" for the caller to name, and libpng's and libjpeg's
 own lines stay off the CLI's stderr (:mod:`camrange.native_stderr`).
+
+OpenCV turns a photo upright by its EXIF Orientation tag for ``IMREAD_COLOR``
+and ``IMREAD_GRAYSCALE``, not for ``IMREAD_UNCHANGED``; :func:`imdecode_upright`
+keeps every channel and bit depth and turns the image as OpenCV's own decoder would.
 """
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import cv2
@@ -17,7 +22,7 @@ import numpy as np
 
 from camrange import native_stderr
 
-__all__ = ["imdecode", "imread"]
+__all__ = ["imdecode", "imdecode_upright", "imread"]
 
 
 def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
@@ -56,3 +61,76 @@ def imdecode(data: np.ndarray, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | No
             return cv2.imdecode(data, flags)
         except cv2.error:
             return None
+
+
+#: EXIF Orientation 2-8 as OpenCV applies it: (transpose first, then the axes flipped).
+_EXIF_TURNS: dict[int, tuple[bool, tuple[int, ...]]] = {
+    2: (False, (1,)),
+    3: (False, (0, 1)),
+    4: (False, (0,)),
+    5: (True, ()),
+    6: (True, (1,)),
+    7: (True, (0, 1)),
+    8: (True, (0,)),
+}
+
+
+def _exif_orientation(exif: bytes) -> int:
+    """The Orientation tag (0x0112) of an EXIF block in TIFF form; 1 (upright) if absent or unreadable."""
+    tiff = exif[6:] if exif.startswith(b"Exif\0\0") else exif
+    order = {b"II": "<", b"MM": ">"}.get(tiff[:2])
+    if order is None or len(tiff) < 8:
+        return 1
+    (ifd,) = struct.unpack_from(order + "I", tiff, 4)
+    if ifd + 2 > len(tiff):
+        return 1
+    (n,) = struct.unpack_from(order + "H", tiff, ifd)
+    for at in range(ifd + 2, min(ifd + 2 + 12 * n, len(tiff) - 11), 12):
+        tag, kind = struct.unpack_from(order + "HH", tiff, at)
+        if tag == 0x0112 and kind == 3:  # SHORT
+            (value,) = struct.unpack_from(order + "H", tiff, at + 8)
+            return value if value in _EXIF_TURNS else 1
+    return 1
+
+
+def imdecode_upright(data: np.ndarray) -> tuple[np.ndarray, int] | None:
+    """``IMREAD_UNCHANGED`` decode of a file's bytes, turned upright by its EXIF Orientation tag.
+
+    Alpha, one channel and 16 bits are kept (unlike ``IMREAD_COLOR``), and the
+    image is the way up ``IMREAD_COLOR`` reads it (unlike ``IMREAD_UNCHANGED``).
+    OpenCV before 4.12 (no ``cv2.imdecodeWithMetadata``) gives no EXIF: the
+    image is then as stored, orientation 1.
+
+    Parameters
+    ----------
+    data : numpy.ndarray, shape (N,), uint8
+        The file's bytes.
+
+    Returns
+    -------
+    (image, orientation) or None
+        The upright image and the EXIF orientation turned (1-8, 1 = none), or
+        None where OpenCV will not decode the bytes.
+    """
+    if data.size == 0:
+        return None
+    img: np.ndarray | None
+    with native_stderr.quiet():
+        try:
+            if hasattr(cv2, "imdecodeWithMetadata"):
+                img, kinds, blocks = cv2.imdecodeWithMetadata(data, cv2.IMREAD_UNCHANGED)
+            else:  # pragma: no cover - OpenCV < 4.12
+                img, kinds, blocks = cv2.imdecode(data, cv2.IMREAD_UNCHANGED), (), ()
+        except cv2.error:
+            return None
+    if img is None or img.size == 0:
+        return None
+    exif_kind = getattr(cv2, "IMAGE_METADATA_EXIF", 0)
+    exif = [np.asarray(b, np.uint8).tobytes() for k, b in zip(kinds, blocks, strict=False) if k == exif_kind]
+    orientation = _exif_orientation(exif[0]) if exif else 1
+    transpose, flipped = _EXIF_TURNS.get(orientation, (False, ()))
+    if transpose:
+        img = np.swapaxes(img, 0, 1)
+    if flipped:
+        img = np.flip(img, flipped)
+    return np.ascontiguousarray(img), orientation

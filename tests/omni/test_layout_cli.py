@@ -13,6 +13,10 @@ import numpy as np
 import pytest
 
 from camrange.camera import Camera, Equirectangular, Pose
+from camrange.errors import CamrangeError
+from camrange.omni.boundaries import boundaries_from_mask
+from camrange.omni.layout import estimate_layout
+from camrange.semantic import LABEL_IDS
 from camrange.synth import Corridor, render
 from tests.conftest import data_path
 
@@ -214,3 +218,48 @@ def test_degenerate_corner_annotations(cli, zone2, tmp_path):
     assert json.loads(out)["width_m"] == pytest.approx(2.0) and json.loads(out)["height_m"] == pytest.approx(
         2.7
     )
+
+
+def test_a_mask_of_other_values_than_label_ids_is_refused_as_svf_refuses_it(cli, zone2, tmp_path):
+    labels = cv2.imread(str(zone2 / "labels.png"), cv2.IMREAD_UNCHANGED)
+    odd = labels.copy()
+    odd[240:260, 100:120] = 77  # not a label id: was read, the patch ignored, exit 0
+    binary = np.where(labels == LABEL_IDS["ground"], 255, 0).astype(np.uint8)  # svf's kind, not layout's
+    colour = cv2.merge([labels, labels, labels + 1])
+    cases = [
+        (odd, ("has values 2, 3, 4, 77", "expected label ids (0 void")),
+        (binary, ("has values 0, 255",)),
+        (colour, ("single-channel", "not colour")),
+    ]
+    for pixels, words in cases:
+        mask = tmp_path / "odd.png"
+        cv2.imwrite(str(mask), pixels)
+        code, out, err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--mask", mask)
+        assert code == 2 and out == "" and one_line_error(err, "mask", "odd.png", *words), err
+    # the same check and message as camrange svf --mask, which also takes a binary mask
+    cv2.imwrite(str(mask), odd)
+    _, _, layout_err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--mask", mask)
+    _, _, svf_err = cli("svf", "--mask", mask)
+    assert svf_err.startswith(layout_err.rstrip("\n")) and "or a binary mask of 0 and 255" in svf_err
+
+
+def test_a_mask_of_label_ids_without_a_floor_boundary_names_its_file(cli, zone2, tmp_path):
+    mask = tmp_path / "sky.png"
+    cv2.imwrite(str(mask), np.full((512, 1024), LABEL_IDS["sky"], np.uint8))
+    code, out, err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--mask", mask)
+    assert code == 2 and out == "" and one_line_error(err, "mask", "sky.png", "no floor-wall boundary"), err
+
+
+def test_room_height_without_ceiling_points_names_the_flags(cli, zone2, tmp_path):
+    labels = cv2.imread(str(zone2 / "labels.png"), cv2.IMREAD_UNCHANGED)
+    labels[labels == LABEL_IDS["ceiling"]] = LABEL_IDS["void"]
+    mask = tmp_path / "noceil.png"
+    cv2.imwrite(str(mask), labels)
+    code, out, err = cli("layout", zone2 / "pano.png", "--room-height-m", "2.7", "--mask", mask)
+    assert code == 2 and out == "", err
+    # was "room_height_m needs ...": the API's argument, not the flag
+    words = ("noceil.png", "--room-height-m needs ceiling-wall boundary points", "give --camera-height-m")
+    assert one_line_error(err, *words) and "room_height_m" not in err, err
+    # the API names its own arguments
+    with pytest.raises(CamrangeError, match=r"room_height_m needs .*; give camera_height_m instead"):
+        estimate_layout(boundaries_from_mask(labels), room_height_m=2.7)

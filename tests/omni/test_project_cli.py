@@ -447,3 +447,39 @@ def test_to_equirect_without_size_is_exactly_two_to_one(cli, tmp_path, size):
     assert code == 0, err
     h, w = cv2.imread(str(out)).shape[:2]
     assert w == 2 * h
+
+
+def _with_orientation(path, bgr: np.ndarray, orientation: int):
+    """Write *bgr* as stored pixels with an EXIF Orientation tag (274), by Pillow, not OpenCV."""
+    image = pytest.importorskip("PIL.Image")
+    exif = image.Exif()
+    exif[0x0112] = orientation  # EXIF 2.32, tag 274: 6 = turn 90 deg clockwise to view, 8 = anticlockwise
+    image.fromarray(np.ascontiguousarray(bgr[..., ::-1])).save(path, quality=95, exif=exif.tobytes())
+    return path
+
+
+def test_the_input_is_turned_upright_by_its_exif_orientation_as_layout_and_measure_read_it(cli, tmp_path):
+    stored = np.full((64, 96, 3), 40, np.uint8)
+    stored[:16, :16] = 250  # the stored top-left: the top-right once turned 90 deg clockwise
+    photo = _with_orientation(tmp_path / "photo.jpg", stored, 6)
+    upright = cv2.imread(str(photo), cv2.IMREAD_COLOR)  # how layout and measure read it
+    assert upright.shape == (96, 64, 3)
+    out = tmp_path / "out.png"
+    args = ("convert", photo, "-o", out, "--from", "perspective", "--to", "perspective", "--size", "64x96")
+    code, _, err = cli(*args)  # the same 90-degree camera, as shown: the identity
+    assert code == 0 and err == "", err
+    got = cv2.imread(str(out), cv2.IMREAD_UNCHANGED)
+    assert got.shape == upright.shape and np.abs(got.astype(int) - upright).max() <= 1
+    assert got[:16, -16:].min() > 200 and got[:16, :16].max() < 80
+
+
+def test_a_panorama_is_the_way_up_its_exif_orientation_shows_it(cli, tmp_path):
+    pano = pano_image(64)  # 128x64
+    turned = _with_orientation(tmp_path / "turned.jpg", np.rot90(pano, 1), 6)  # stored 64x128, shown 2:1
+    code, _, err = cli("convert", turned, "-o", tmp_path / "fish.png", "--size", "64")
+    assert code == 0 and err == "", err  # was "an equirectangular image must be 2:1, got 64x128"
+    # stored 2:1 but shown 1:2: not a panorama as every viewer shows it; the message says why
+    sideways = _with_orientation(tmp_path / "sideways.jpg", pano, 8)
+    code, out, err = cli("convert", sideways, "-o", tmp_path / "fish.png", "--size", "64")
+    words = ("sideways.jpg", "must be 2:1, got 64x128", "EXIF orientation 8", "stored 128x64")
+    assert code == 2 and out == "" and err.count("\n") == 1 and all(w in err for w in words), err

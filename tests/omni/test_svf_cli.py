@@ -318,3 +318,27 @@ def test_an_all_void_mask_names_its_file(cli, tmp_path):
     cv2.imwrite(str(mask), np.zeros((41, 41), np.uint8))  # every pixel label 0: no circle to find
     code, out, err = cli("svf", "--mask", mask)
     assert code == 2 and out == "" and one_line_error(err, "void.png", "all void"), err
+
+
+def test_a_folders_skipped_photo_is_named_first_as_measure_names_it(cli, tmp_path):
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "a.png"), _photo())
+    (folder / "b.jpg").write_bytes(b"not a jpeg")
+    code, out, err = cli("svf", folder, "--circle", "150", "150", "150.5")
+    assert code == 1 and len(out.splitlines()) == 2  # the header and a.png
+    # measure's form, "camrange: skipped SOURCE: reason"; was "camrange: skipped: cannot read image DIR/b.jpg"
+    skipped, summary = err.splitlines()
+    assert skipped == f"camrange: skipped {folder / 'b.jpg'}: cannot read image (missing or not an image)"
+    assert summary == "camrange: 1 of 2 image(s) measured, 1 failed"
+
+
+def test_an_all_zero_mask_is_refused_saying_how_to_read_it_as_binary_without_sky(cli, tmp_path):
+    mask = tmp_path / "zero.png"
+    cv2.imwrite(str(mask), np.zeros((41, 41), np.uint8))
+    code, out, err = cli("svf", "--mask", mask)
+    words = ("zero.png is all 0", "all void", "binary mask without sky (SVF 0)", "--circle 20 20 20.5")
+    assert code == 2 and out == "" and one_line_error(err, *words), err
+    # the circle given, as the message says: no sky in it, SVF 0 (the label and the binary reading agree)
+    code, out, err = cli("svf", "--mask", mask, "--circle", "20", "20", "20.5", "--json")
+    assert code == 0 and err == "" and json.loads(out)["svf"] == 0.0, err

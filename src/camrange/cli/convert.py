@@ -1,7 +1,10 @@
 """``camrange convert``: reproject an image between equirectangular, fisheye, perspective and cube map.
 
-One resampling through :mod:`camrange.omni.project`. The input camera is the
-whole 2:1 image (``--from equirect``), a centred fisheye or pinhole of
+One resampling through :mod:`camrange.omni.project` of the input turned
+upright by its EXIF orientation, as ``layout`` and ``measure`` read photos
+(every channel and bit depth kept; the output carries no EXIF, so it shows the
+way the input does). The input camera is the whole 2:1 image (``--from
+equirect``), a centred fisheye or pinhole of
 ``--from-projection``/``--from-fov-deg`` (or the intrinsics of a camera file,
 ``--from-camera``), or a cube map whose layout (dice 4:3 or strip 6:1) is read
 from its shape. The output camera is a centred fisheye (``--projection``,
@@ -78,15 +81,25 @@ _MAX_DEFAULT_PIXELS = 8192 * 8192
 _DEFAULT_FOV_DEG: dict[str, float] = {"fisheye": 180.0, "perspective": 90.0, "cube": 90.0}
 
 
-def _read_image(path: Path) -> np.ndarray:
+def _read_image(path: Path) -> tuple[np.ndarray, str]:
+    """The image upright by its EXIF orientation, as ``layout`` and ``measure`` read photos.
+
+    Every channel and bit depth is kept. The text is what a size in a message
+    adds when the orientation swapped the sides (else ``""``).
+    """
     try:
         data = np.fromfile(path, dtype=np.uint8)  # decoded from memory: OpenCV logs nothing
     except OSError as exc:
         raise CamrangeError(f"cannot read image {path}: {exc.strerror or exc}") from None
-    img = imagefiles.imdecode(data, cv2.IMREAD_UNCHANGED)  # None for an empty file too
-    if img is None or img.size == 0:
+    decoded = imagefiles.imdecode_upright(data)  # None for an empty file too
+    if decoded is None:
         raise CamrangeError(f"cannot read image {path} (not an image OpenCV can decode)")
-    return img
+    img, orientation = decoded
+    h, w = img.shape[:2]
+    turned = (
+        f" (turned upright by its EXIF orientation {orientation}; stored {h}x{w})" if orientation >= 5 else ""
+    )
+    return img, turned
 
 
 def _parse_size(text: str | None) -> tuple[int, int] | None:
@@ -154,13 +167,13 @@ def _default_size(w_px: float, h_px: float, what: str) -> tuple[int, int]:
     )
 
 
-def _cube_layout_of(img: np.ndarray, path: Path) -> CubeFileLayout:
+def _cube_layout_of(img: np.ndarray, path: Path, turned: str = "") -> CubeFileLayout:
     h, w = img.shape[:2]
     if 3 * w == 4 * h and h % 3 == 0:
         return "dice"
     if w == 6 * h:
         return "strip"
-    raise CamrangeError(f"{path}: a cube map must be a 4:3 dice or a 6:1 strip, got {w}x{h}")
+    raise CamrangeError(f"{path}: a cube map must be a 4:3 dice or a 6:1 strip, got {w}x{h}{turned}")
 
 
 def _source(
@@ -170,14 +183,16 @@ def _source(
     projection: FisheyeProjection,
     fov_deg: float,
     camera_file: Path | None,
+    turned: str = "",
 ) -> tuple[CameraModel, np.ndarray]:
+    """The input camera and image; *turned* (:func:`_read_image`) follows the image's size in messages."""
     h, w = img.shape[:2]
     if kind == "equirect":
         if w != 2 * h:
-            raise CamrangeError(f"{path}: an equirectangular image must be 2:1, got {w}x{h}")
+            raise CamrangeError(f"{path}: an equirectangular image must be 2:1, got {w}x{h}{turned}")
         return Equirectangular(w, h), img
     if kind == "cube":
-        layout = _cube_layout_of(img, path)
+        layout = _cube_layout_of(img, path, turned)
         strip = img if layout == "strip" else np.asarray(join_cube(split_cube(img, "dice"), "strip"))
         return CubeMap(h if layout == "strip" else h // 3, fov_deg), strip
     if camera_file is not None:
@@ -189,7 +204,8 @@ def _source(
         if (model.width, model.height) != (w, h):
             if model.width * h != model.height * w:
                 raise CamrangeError(
-                    f"--from-camera {camera_file}: camera is {model.width}x{model.height}, image {w}x{h}"
+                    f"--from-camera {camera_file}: camera is {model.width}x{model.height}, "
+                    f"image {w}x{h}{turned}"
                 )
             model = model.scaled(w, h)
         return model, img
@@ -358,9 +374,9 @@ def convert(
         {"--output": output, "--valid-out": valid_out, "--camera-out": camera_out}, [image, from_camera]
     )
     pose = _view_pose(camera_out, height_m, from_, to, yaw_deg, pitch_deg, roll_deg)
-    img = _read_image(image)
+    img, turned = _read_image(image)
     try:
-        src, src_img = _source(img, image, from_, from_projection, src_fov, from_camera)
+        src, src_img = _source(img, image, from_, from_projection, src_fov, from_camera, turned)
         dst = _target(to, projection, dst_fov, size_wh, layout, src)
     except ValueError as exc:  # a camera model refusing a value: one line
         raise CamrangeError(str(exc)) from None

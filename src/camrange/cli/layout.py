@@ -10,12 +10,16 @@ or a ``.csv`` with ``u,v,kind``) or from the automatic finder (``--auto``, the
 default). ``--json`` prints :meth:`camrange.omni.layout.RoomLayout.to_dict`
 plus ``source`` and ``boundary_points``. A ``--picture`` path OpenCV cannot
 write (a folder, an unknown extension) is an error before any work; boundaries
-that cannot make a room are an error naming their file.
+that cannot make a room are an error naming their file (and the flags, not the
+API's arguments). A mask of other values than label ids (an unknown id, a
+binary 0/255 mask) is refused with the check and message of ``camrange svf
+--mask`` (:func:`camrange.omni._files.read_mask`).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
@@ -27,6 +31,7 @@ import typer
 from camrange import imagefiles
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
+from camrange.omni._files import read_mask
 from camrange.omni.boundaries import boundaries_from_mask, find_boundaries
 from camrange.omni.layout import Boundaries, estimate_layout
 from camrange.omni.layout_io import read_boundaries
@@ -44,17 +49,16 @@ def _read_image(path: Path, what: str, flags: int) -> np.ndarray:
 
 
 def _from_mask(image: np.ndarray, arg: Path) -> Boundaries:
-    mask = _read_image(arg, "mask", cv2.IMREAD_UNCHANGED)
-    if mask.ndim == 3:
-        if not (np.array_equal(mask[..., 0], mask[..., 1]) and np.array_equal(mask[..., 0], mask[..., 2])):
-            raise CamrangeError(f"mask {arg} must be single-channel label ids, not colour")
-        mask = mask[..., 0]
+    mask, _ = read_mask(arg, binary=False)  # label ids only: the check camrange svf --mask makes
     if mask.shape[:2] != image.shape[:2]:
         raise CamrangeError(
             f"mask {arg} is {mask.shape[1]}x{mask.shape[0]} "
             f"but the panorama is {image.shape[1]}x{image.shape[0]}"
         )
-    return boundaries_from_mask(mask)
+    try:
+        return boundaries_from_mask(mask)
+    except CamrangeError as exc:  # say which file
+        raise CamrangeError(f"mask {arg}: {exc}") from None
 
 
 def _from_corners(image: np.ndarray, arg: Path) -> Boundaries:
@@ -63,6 +67,14 @@ def _from_corners(image: np.ndarray, arg: Path) -> Boundaries:
 
 def _auto(image: np.ndarray, arg: Path | None) -> Boundaries:
     return find_boundaries(image)
+
+
+_HEIGHT_ARGS = re.compile(r"\b(camera_height_m|room_height_m)\b")
+
+
+def _as_flags(message: str) -> str:
+    """An :func:`estimate_layout` message with its arguments named as the flags (``--room-height-m``)."""
+    return _HEIGHT_ARGS.sub(lambda m: "--" + m.group(1).replace("_", "-"), message)
 
 
 #: Where the boundaries come from, by the name of the CLI flag.
@@ -126,7 +138,7 @@ def layout(
     try:
         result = estimate_layout(boundaries, camera_height_m, room_height_m=room_height_m, estimate_tilt=tilt)
     except CamrangeError as exc:  # the boundaries cannot make a room: say whose they are
-        raise CamrangeError(f"{arg if arg is not None else pano}: {exc}") from None
+        raise CamrangeError(f"{arg if arg is not None else pano}: {_as_flags(str(exc))}") from None
     if picture is not None:
         from camrange.viz.layout_plot import draw_layout
 

@@ -32,6 +32,7 @@ import typer
 from camrange import imagefiles
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
+from camrange.omni._files import read_mask
 from camrange.omni.classify import Channel, classify_sky, find_circle
 from camrange.omni.lens import ImageCircle, Lens, parse_lens
 from camrange.omni.svf import (
@@ -52,12 +53,12 @@ __all__ = ["read_sky_mask", "svf", "svf_report"]
 OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one is 0.996+ at 50 px)
 
 
-def _read(path: Path, what: str, scale_16bit: bool = True) -> np.ndarray:
-    """The pixels of *path* without alpha; 16-bit scaled to 8-bit if *scale_16bit* (photos, not masks)."""
+def _read(path: Path, what: str) -> np.ndarray:
+    """The pixels of photo *path* without alpha, 16-bit scaled to 8-bit (masks: :func:`read_mask`)."""
     img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
-    if scale_16bit and img.dtype == np.uint16:
+    if img.dtype == np.uint16:
         img = (img / 257.0).round().astype(np.uint8)
     if img.ndim == 3 and img.shape[2] == 4:
         img = img[..., :3]
@@ -73,26 +74,6 @@ def _check_sky(sky: list[str]) -> None:
         raise CamrangeError(f"--sky: unknown label {unknown[0]!r}; known: {', '.join(LABEL_IDS)}")
 
 
-def _mask_kind(path: Path, values: np.ndarray) -> str:
-    """``"binary"`` (0 and 255, or 0 and 65535 in 16 bits) or ``"labels"`` (ids of :data:`LABEL_IDS`).
-
-    Raises :class:`CamrangeError` listing the values found otherwise.
-    """
-    found = set(values.tolist())
-    if any(found <= {0, top} and top in found for top in (255, 65535)):
-        return "binary"
-    if found <= set(LABEL_IDS.values()):
-        return "labels"
-    shown = ", ".join(f"{v:g}" for v in values[:8])
-    if values.size > 8:
-        shown += f", ... ({values.size} values)"
-    ids = ", ".join(f"{i} {name}" for name, i in LABEL_IDS.items())
-    raise CamrangeError(
-        f"mask {path} has values {shown}: expected label ids ({ids}) "
-        "or a binary mask of 0 and 255 (255 = sky; 65535 in a 16-bit file)"
-    )
-
-
 def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | None]:
     """Read a sky mask file.
 
@@ -102,7 +83,8 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
         Single-channel PNG (a 3-channel file with equal channels is accepted):
         either binary (values only 0 and 255, or 0 and 65535 in a 16-bit
         file; the high value = sky) or label ids (values of :data:`LABEL_IDS`,
-        0-7, in 8 or 16 bits).
+        0-7, in 8 or 16 bits), as :func:`camrange.omni._files.read_mask` checks
+        it for ``camrange layout --mask`` too.
     sky : list of str
         Classes counted as sky in a label image (one or more).
 
@@ -119,14 +101,9 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
         binary (listing those found), no or unknown class names.
     """
     _check_sky(sky)
-    img = _read(path, "mask", scale_16bit=False)
-    if img.ndim == 3:
-        if not (np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2])):
-            raise CamrangeError(f"mask {path} must be single-channel (label ids or 0/255), not colour")
-        img = img[..., 0]
-    values = np.unique(img)
-    if _mask_kind(path, values) == "binary":
-        return img == values[-1], None
+    img, kind = read_mask(path)  # the check camrange layout --mask makes too
+    if kind == "binary":
+        return img == img.max(), None
     labels = img.astype(np.uint8)
     return label_mask(labels, sky), labels
 
@@ -225,11 +202,17 @@ def svf_report(
             the_circle = given
         elif image is not None:
             the_circle = find_circle(image)
+        elif labels is not None and not labels.any():  # all 0: void labels, or binary without sky
+            raise CamrangeError(
+                f"mask {mask_path} is all 0: as label ids it is all void, with no image circle to find; "
+                "if it is a binary mask without sky (SVF 0), give its circle, e.g. the inscribed one: "
+                f"--circle {(w - 1) / 2:g} {(h - 1) / 2:g} {min(w, h) / 2:g}"
+            )
         elif labels is not None and np.any(labels == LABEL_IDS["void"]):
             try:
                 the_circle = _circle_of_labels(labels)
-            except CamrangeError as exc:  # an all-void mask: say which file
-                raise CamrangeError(f"mask {mask_path}: {exc} (it is all void, label 0)") from None
+            except CamrangeError as exc:  # say which file
+                raise CamrangeError(f"mask {mask_path}: {exc}") from None
         else:
             the_circle = ImageCircle((w - 1) / 2.0, (h - 1) / 2.0, min(w, h) / 2.0)
         the_circle.check_in_image(w, h)
@@ -390,6 +373,18 @@ FOLDER_COLUMNS: tuple[str, ...] = (
 )
 
 
+def _without_path(exc: CamrangeError, path: Path) -> str:
+    """The message of *exc* without *path* in it: a skipped line names the photo once, first.
+
+    ``cannot read image a/b.jpg (...)`` becomes ``cannot read image (...)``.
+    """
+    text = str(exc)
+    for named in (f"{path}: ", f" {path}"):
+        if named in text:
+            return text.replace(named, "", 1)
+    return text
+
+
 def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     """One row per image of *folder* on stdout, flushed as each is done; 1 if any image failed.
 
@@ -427,8 +422,7 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
             doc, result, _, _ = svf_report(path, None, **options, geometry_of=geometry_of)
         except CamrangeError as exc:
             failed += 1
-            where = "" if str(path) in str(exc) else f" {path}"  # the file named once
-            typer.echo(f"camrange: skipped{where}: {exc}", err=True)
+            typer.echo(f"camrange: skipped {path}: {_without_path(exc, path)}", err=True)  # as measure
             continue
         _warn_if_cut(result, path)
         if writer is None:

@@ -1,9 +1,15 @@
-"""Text files of annotations and tables, read with one clear error naming the file.
+"""Users' files for the 360-degree and fisheye commands, read with one clear error naming the file.
 
-A missing file, a binary one (an image given for a CSV) or one in another
-encoding (UTF-16 from a spreadsheet) and a CSV the ``csv`` module cannot
-parse each become one :class:`~camrange.errors.CamrangeError` naming the file;
-a UTF-8 byte-order mark is accepted (:func:`camrange.textfiles.read_text`).
+Text files of annotations and tables: a missing file, a binary one (an image
+given for a CSV) or one in another encoding (UTF-16 from a spreadsheet) and a
+CSV the ``csv`` module cannot parse each become one
+:class:`~camrange.errors.CamrangeError` naming the file; a UTF-8 byte-order
+mark is accepted (:func:`camrange.textfiles.read_text`).
+
+Mask files (:func:`read_mask`, for ``camrange svf --mask`` and ``camrange
+layout --mask``): one channel of :data:`camrange.semantic.LABEL_IDS` ids, or
+a binary 0/255 mask where the command takes one; any other values are refused
+with the values found listed.
 """
 
 from __future__ import annotations
@@ -11,11 +17,20 @@ from __future__ import annotations
 import csv
 import io
 from pathlib import Path
+from typing import Literal
 
+import cv2
+import numpy as np
+
+from camrange import imagefiles
 from camrange.errors import CamrangeError
+from camrange.semantic import LABEL_IDS
 from camrange.textfiles import read_text
 
-__all__ = ["read_csv_rows", "read_text"]
+__all__ = ["MaskKind", "mask_kind", "read_csv_rows", "read_mask", "read_text"]
+
+#: What a mask file holds: label ids, or a binary mask (0 and its high value).
+MaskKind = Literal["labels", "binary"]
 
 
 def read_csv_rows(path: Path) -> list[dict[str, str]]:
@@ -32,3 +47,80 @@ def read_csv_rows(path: Path) -> list[dict[str, str]]:
         return list(reader)
     except csv.Error as exc:
         raise CamrangeError(f"{path}:{reader.reader.line_num}: not a valid CSV line ({exc})") from None
+
+
+def mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:
+    """Whether the distinct *values* of mask *path* are label ids or (if *binary* is allowed) binary.
+
+    Binary is 0 and 255, or 0 and 65535 in 16 bits, the high value present;
+    label ids are values of :data:`~camrange.semantic.LABEL_IDS` (0-7). A
+    mask of 0 only is label ids (all void).
+
+    Parameters
+    ----------
+    path : Path
+        The file, for the message.
+    values : numpy.ndarray, shape (N,), integer
+        The mask's distinct values, ascending (:func:`numpy.unique`).
+    binary : bool
+        Whether a binary mask is accepted.
+
+    Raises
+    ------
+    CamrangeError
+        Listing the values found (the first eight) and the ones expected.
+
+    Examples
+    --------
+    >>> mask_kind(Path("m.png"), np.array([0, 255])), mask_kind(Path("m.png"), np.array([2, 3, 4]))
+    ('binary', 'labels')
+    >>> mask_kind(Path("m.png"), np.array([0, 77]), binary=False)
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: mask m.png has values 0, 77: expected label ids (0 void, ..., 7 object)
+    """
+    found = set(values.tolist())
+    if binary and any(found <= {0, top} and top in found for top in (255, 65535)):
+        return "binary"
+    if found <= set(LABEL_IDS.values()):
+        return "labels"
+    shown = ", ".join(f"{v:g}" for v in values[:8])
+    if values.size > 8:
+        shown += f", ... ({values.size} values)"
+    ids = ", ".join(f"{i} {name}" for name, i in LABEL_IDS.items())
+    also = " or a binary mask of 0 and 255 (255 = sky; 65535 in a 16-bit file)" if binary else ""
+    raise CamrangeError(f"mask {path} has values {shown}: expected label ids ({ids}){also}")
+
+
+def read_mask(path: Path, binary: bool = True) -> tuple[np.ndarray, MaskKind]:
+    """The pixels of a mask file and what they are.
+
+    Parameters
+    ----------
+    path : Path
+        A single-channel image (a 3-channel one with equal channels, or with
+        an alpha channel, is accepted), 8 or 16 bits, values as
+        :func:`mask_kind` checks them. 16-bit values are not scaled.
+    binary : bool
+        Whether a binary mask is accepted (``svf``), or only label ids (``layout``).
+
+    Returns
+    -------
+    mask : numpy.ndarray, shape (H, W), uint8 or uint16
+    kind : {"labels", "binary"}
+
+    Raises
+    ------
+    CamrangeError
+        An unreadable file, a colour image, or values that are neither
+        (:func:`mask_kind`); each names the file.
+    """
+    img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if img is None:
+        raise CamrangeError(f"cannot read mask {path} (missing or not an image)")
+    if img.ndim == 3:
+        if not (np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2])):
+            what = "label ids or 0/255" if binary else "label ids"
+            raise CamrangeError(f"mask {path} must be single-channel ({what}), not colour")
+        img = img[..., 0]
+    return img, mask_kind(path, np.unique(img), binary)

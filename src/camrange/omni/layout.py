@@ -750,7 +750,10 @@ def estimate_layout(
 
     if room_height_m is not None:
         if not math.isfinite(k):
-            raise CamrangeError("room_height_m needs ceiling-wall boundary points to solve the camera height")
+            raise CamrangeError(
+                "room_height_m needs ceiling-wall boundary points to solve the camera height; "
+                "give camera_height_m instead"
+            )
         h = room_height_m / (1.0 + k)
     else:
         assert camera_height_m is not None

@@ -1,0 +1,53 @@
+"""Decoding users' images: EXIF orientation kept with every channel and bit depth (imdecode_upright)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from camrange.imagefiles import _exif_orientation, imdecode_upright
+
+Image = pytest.importorskip("PIL.Image")  # an EXIF writer that is not OpenCV
+
+
+def _save(path, array: np.ndarray, orientation: int):
+    exif = Image.Exif()
+    exif[0x0112] = orientation  # EXIF 2.32 tag 274, Orientation
+    Image.fromarray(array).save(path, exif=exif.tobytes())
+    return np.fromfile(path, np.uint8)
+
+
+@pytest.mark.parametrize("orientation", range(1, 9))
+@pytest.mark.parametrize("suffix", [".jpg", ".png"])
+def test_every_orientation_as_opencvs_own_imread_color_turns_it(tmp_path, orientation, suffix):
+    rgb = np.zeros((30, 50, 3), np.uint8)  # no symmetry: each of the eight turns differs
+    rgb[:10, :20], rgb[20:, 30:], rgb[:5, 45:] = (255, 0, 0), (0, 255, 0), (0, 0, 255)
+    path = tmp_path / f"o{orientation}{suffix}"
+    data = _save(path, rgb, orientation)
+    got, used = imdecode_upright(data)
+    assert used == orientation
+    assert np.array_equal(got, cv2.imread(str(path), cv2.IMREAD_COLOR))
+
+
+def test_alpha_and_sixteen_bits_are_kept_and_turned(tmp_path):
+    rgba = np.zeros((30, 50, 4), np.uint8)
+    rgba[..., 3] = 200
+    rgba[:10, :20, 3] = 17
+    got, used = imdecode_upright(_save(tmp_path / "a.png", rgba, 6))  # 6: 90 deg clockwise to view
+    assert used == 6 and got.shape == (50, 30, 4)
+    assert np.array_equal(got[..., 3], np.rot90(rgba[..., 3], -1))
+    grey = np.arange(1500, dtype=np.uint16).reshape(30, 50) * 40
+    got, used = imdecode_upright(_save(tmp_path / "g.png", grey, 8))  # 8: anticlockwise
+    assert used == 8 and got.dtype == np.uint16 and np.array_equal(got, np.rot90(grey, 1))
+
+
+def test_no_or_a_damaged_exif_block_is_upright_and_no_image_is_none(tmp_path):
+    cv2.imwrite(str(tmp_path / "plain.png"), np.full((4, 6), 9, np.uint8))
+    got, used = imdecode_upright(np.fromfile(tmp_path / "plain.png", np.uint8))
+    assert used == 1 and got.shape == (4, 6)
+    for block in (b"", b"Exif\0\0", b"MM\0*\0\0\0\x08\0\x05\x01\x12", b"II*\0\xff\xff\xff\x7f", b"XX" * 20):
+        assert _exif_orientation(block) == 1
+    assert _exif_orientation(b"MM\0*\0\0\0\x08\0\x01\x01\x12\0\x03\0\0\0\x01\0\x06\0\0") == 6
+    assert imdecode_upright(np.frombuffer(b"not an image", np.uint8)) is None
+    assert imdecode_upright(np.zeros(0, np.uint8)) is None
