@@ -11,6 +11,7 @@ import pytest
 
 from camrange.calibrate import board_points, calibrate_chessboard
 from camrange.camera import Pinhole, load_camera, read_opencv_yaml
+from camrange.errors import CamrangeError
 from tests.conftest import data_path
 
 
@@ -174,3 +175,51 @@ def test_a_size_tie_keeps_the_first_size():
 
     assert _common_size([(1280, 960), (640, 480), (640, 480), (1280, 960)]) == (1280, 960)
     assert _common_size([]) is None
+
+
+def test_repeated_images_count_once_and_are_reported(cli, images, tmp_path):
+    """The same photo by two paths, or a copy of it, entered the calibration twice ("6 of 6 used")."""
+    link = tmp_path / "link.jpg"
+    link.symlink_to(images[0])
+    copy = tmp_path / "copy.jpg"
+    shutil.copy(images[0], copy)
+    again = images[1].parent / ".." / images[1].parent.name / images[1].name  # another spelling
+    args = [*images[:3], link, copy, again]
+    code, out, err = cli("calibrate", "chessboard", *args, "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    reasons = {r["image"]: r["reason"] for r in doc["rejected"]}
+    assert reasons == {
+        str(link): f"repeats {images[0]} (the same file)",
+        str(copy): f"repeats {images[0]} (a copy: the same pixels)",
+        str(again): f"repeats {images[1]} (the same file)",
+    }
+    assert list(doc["per_image_rms_px"]) == [str(p) for p in images[:3]]
+    for path in (link, copy, again):
+        assert f"camrange: warning: {path}: repeats " in err  # one warning line each
+    assert len(err.strip().splitlines()) == 3
+    code, alone, _ = cli("calibrate", "chessboard", *images[:3], "--json")
+    assert json.loads(alone)["fx"] == doc["fx"]  # the calibration of the three distinct photos
+    code, out, _ = cli("calibrate", "chessboard", *args)
+    assert code == 0 and "3 of 6 images used" in out and f"{copy}  rejected: repeats" in out
+
+
+def test_one_photo_three_times_is_too_few_boards(cli, images):
+    code, out, err = cli("calibrate", "chessboard", images[0], images[0], images[0])
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "at least 3 images" in err and "found 1 of 3" in err
+    assert f"{images[0]}: repeats {images[0]} (the same file)" in err
+
+
+def test_a_runaway_fit_is_one_line(images, monkeypatch):
+    """A principal point OpenCV puts far outside the image is refused as a CamrangeError, not a ValueError."""
+    real = cv2.calibrateCameraExtended
+
+    def runaway(*args, **kwargs):
+        out = list(real(*args, **kwargs))
+        out[1] = np.array([[500.0, 0.0, 1e9], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]])
+        return tuple(out)
+
+    monkeypatch.setattr(cv2, "calibrateCameraExtended", runaway)
+    with pytest.raises(CamrangeError, match=r"no usable camera from these boards \(cx must be from"):
+        calibrate_chessboard(images[:3])

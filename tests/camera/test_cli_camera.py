@@ -569,3 +569,95 @@ def test_camera_json_with_a_byte_order_mark_is_read(cli, tmp_path):
     assert load_camera(marked) == load_camera(plain)
     code, _, err = cli("range", "--camera", marked)
     assert code == 0, err
+
+
+FISHEYE_NEW = ["--model", "fisheye", "--projection", "kannala_brandt", "--size", "640x480"]
+PINHOLE_NEW = ["--model", "pinhole", "--fx", "500", "--size", "640x480"]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        # fisheye: the camera file got "cx": NaN; a NaN/inf k1/k4 was "--fx must be a positive ..."
+        ([*FISHEYE_NEW, "--cx", "nan"], "--cx must be finite, got nan"),
+        ([*FISHEYE_NEW, "--cy", "inf"], "--cy must be finite, got inf"),
+        ([*FISHEYE_NEW, "--k1", "nan"], "--k1 must be finite, got nan"),
+        ([*FISHEYE_NEW, "--k4", "inf"], "--k4 must be finite, got inf"),
+        ([*FISHEYE_NEW, "--fx", "300", "--k2", "-inf"], "--k2 must be finite, got -inf"),
+        ([*PINHOLE_NEW, "--k1", "nan"], "--k1 must be finite, got nan"),
+        ([*PINHOLE_NEW, "--p2", "-inf"], "--p2 must be finite, got -inf"),
+        ([*PINHOLE_NEW, "--yaw-deg", "nan"], "--yaw-deg must be finite, got nan"),
+        ([*PINHOLE_NEW, "--pitch-deg", "nan"], "--pitch-deg must be within +-90"),
+        # a principal point far outside the image: distances of millions of metres
+        ([*PINHOLE_NEW, "--cx", "1e9"], "--cx must be from -640.5 to 1279.5 px"),
+        ([*FISHEYE_NEW, "--cy", "-1000"], "--cy must be from -480.5 to 959.5 px"),
+    ],
+)
+def test_new_refuses_nan_inf_and_a_far_principal_point_naming_the_flag(cli, tmp_path, args, needle):
+    out = tmp_path / "cam.json"
+    code, stdout, err = cli("camera", "new", *args, "--height-m", "1.5", "-o", out)
+    assert code == 2 and needle in err, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and stdout == ""
+    assert not out.exists()
+
+
+GOOD_MODEL = Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480)
+
+
+@pytest.mark.parametrize(
+    ("model", "field", "value", "needle"),
+    [
+        ("fisheye", "cx", float("nan"), "intrinsics.cx must be finite, got nan"),
+        ("fisheye", "k1", float("inf"), "intrinsics.k1 must be finite, got inf"),
+        ("pinhole", "k3", float("nan"), "intrinsics.k3 must be finite, got nan"),
+        ("pinhole", "cx", 1e9, "intrinsics.cx must be from -640.5 to 1279.5 px"),
+        ("fisheye", "cy", -1e6, "intrinsics.cy must be from -480.5 to 959.5 px"),
+    ],
+)
+def test_camera_files_with_nan_or_a_far_principal_point_are_refused(
+    cli, tmp_path, model, field, value, needle
+):
+    base = Fisheye.from_fov("kannala_brandt", 180.0, 640, 480) if model == "fisheye" else GOOD_MODEL
+    doc = camera_to_dict(Camera(base, Pose(1.5)))
+    doc["intrinsics"][field] = value
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))  # json writes NaN and Infinity, and Python's json reads them
+    for args in (("camera", "show", path), ("range", "--camera", path)):
+        code, out, err = cli(*args)
+        assert code == 2 and f"{path}: {needle}" in err, (args, err)
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and out == ""
+
+
+def _opencv_yaml_with(path, k):
+    import cv2
+
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", np.array(k, dtype=np.float64))
+    fs.release()
+    return path
+
+
+def test_from_opencv_warns_once_about_a_small_skew_and_refuses_a_large_one(cli, tmp_path):
+    small = _opencv_yaml_with(tmp_path / "small.yml", [[520, 0.5, 319.5], [0, 521, 239.5], [0, 0, 1]])
+    out = tmp_path / "cam.json"
+    code, stdout, err = cli("camera", "from-opencv", small, "--height-m", "1.4", "-o", out)
+    assert code == 0, err
+    assert err == (
+        f"camrange: warning: {small}: camera_matrix[0, 1] (skew) 0.5 dropped: the pinhole model has none "
+        "(columns move by up to 0.23 px)\n"
+    )
+    assert load_camera(out).model == Pinhole(520.0, 521.0, 319.5, 239.5, 640, 480)
+    code, stdout, err = cli("camera", "show", small, "--json")
+    assert code == 0 and json.loads(stdout)["intrinsics"]["fx"] == 520.0 and err.count("warning") == 1
+    large = _opencv_yaml_with(tmp_path / "large.yml", [[520, 50, 319.5], [0, 521, 239.5], [0, 0, 1]])
+    scaled = _opencv_yaml_with(tmp_path / "scaled.yml", [[1040, 0, 639], [0, 1042, 479], [0, 0, 2]])
+    for path, needle in (
+        (large, "(skew) is 50, which moves columns by up to 23 px"),
+        (scaled, "[2, 2] must be 1"),
+    ):
+        for args in (("camera", "from-opencv", path, "--height-m", "1.4"), ("camera", "show", path)):
+            code, stdout, err = cli(*args)
+            assert code == 2 and needle in err and str(path) in err, (args, err)
+            assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and stdout == ""

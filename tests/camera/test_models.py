@@ -319,3 +319,111 @@ def test_blind_area_of_steep_and_fisheye_cameras():
 def test_fisheye_fov_beyond_projection_limit_is_refused():
     with pytest.raises(ValueError, match="fov_deg"):
         Fisheye.from_fov("stereographic", 360.0, 100, 100)  # r = 2 tan(90 deg): infinite
+
+
+NAN, INF = float("nan"), float("inf")
+FISHEYE = {"projection": "kannala_brandt", "fx": 300.0, "fy": 300.0, "cx": 319.5, "cy": 239.5}
+FISHEYE |= {"width": 640, "height": 480}
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"cx": NAN}, "cx must be finite, got nan"),  # was kept: NaN rays, a camera file with NaN
+        ({"cy": INF}, "cy must be finite, got inf"),
+        ({"k1": NAN}, "k1 must be finite"),
+        ({"k4": -INF}, "k4 must be finite"),
+        ({"fx": NAN}, "fx must be a positive focal length"),
+    ],
+)
+def test_fisheye_refuses_nan_and_inf_naming_the_field(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Fisheye(**{**FISHEYE, **kwargs})
+
+
+def test_fisheye_from_fov_with_a_nan_coefficient_names_it_not_fx():
+    # from_fov derives f from k: it said "fx must be a positive focal length, got nan"
+    with pytest.raises(ValueError, match="k1 must be finite"):
+        Fisheye.from_fov("kannala_brandt", 180.0, 640, 480, k=(NAN, 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="k4 must be finite"):
+        Fisheye.from_fov("kannala_brandt", 180.0, 640, 480, k=(0.0, 0.0, 0.0, INF))
+
+
+PINHOLE = {"fx": 500.0, "fy": 500.0, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480}
+
+
+@pytest.mark.parametrize("cls_kwargs", [PINHOLE, FISHEYE], ids=["pinhole", "fisheye"])
+@pytest.mark.parametrize(
+    ("field", "value", "ok"),
+    [
+        # the image spans [-0.5, 639.5] x [-0.5, 479.5]; one image size beyond each edge is allowed
+        ("cx", -640.5, True),
+        ("cx", 1279.5, True),
+        ("cy", -480.5, True),
+        ("cy", 959.5, True),
+        ("cx", -641.0, False),
+        ("cx", 1e9, False),  # ground distances of millions of metres
+        ("cy", 960.0, False),
+        ("cy", -1e6, False),
+    ],
+)
+def test_principal_point_at_most_one_image_size_outside_the_image(cls_kwargs, field, value, ok):
+    cls = Fisheye if "projection" in cls_kwargs else Pinhole
+    kwargs = {**cls_kwargs, field: value}
+    if ok:
+        assert getattr(cls(**kwargs).scaled(320, 240), field) == (value + 0.5) / 2 - 0.5  # still valid
+        return
+    side = "width, 640 px" if field == "cx" else "height, 480 px"
+    match = rf"^{field} must be from .* px \(no farther outside the image than its {side}\), got"
+    with pytest.raises(ValueError, match=match):
+        cls(**kwargs)
+
+
+def _yaml_with_matrix(path, k):
+    """An OpenCV calibration of a 640x480 camera (as OpenCV's sample writes it) with camera matrix *k*."""
+    import cv2
+
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", np.array(k, dtype=np.float64))
+    fs.write("distortion_coefficients", np.zeros((1, 5)))
+    fs.release()
+    return path
+
+
+@pytest.mark.parametrize(
+    ("k", "match"),
+    [
+        # skew 5 px: columns move by 5 * 240 / 521 = 2.3 px at the top and bottom rows
+        ([[520, 5, 319.5], [0, 521, 239.5], [0, 0, 1]], r"camera_matrix\[0, 1\] \(skew\) is 5, .* 2\.3 px"),
+        # a scaled K (2 K of the one meant): OpenCV would take fx 1040, a homogeneous K fx 520
+        ([[1040, 0, 639], [0, 1042, 479], [0, 0, 2]], r"camera_matrix\[2, 2\] must be 1, got 2 "),
+        ([[520, 0, 319.5], [0, 521, 239.5], [0, 0, -1]], r"camera_matrix\[2, 2\] must be 1, got -1 "),
+        ([[520, 0, 319.5], [3, 521, 239.5], [0.1, 0, 1]], r"\[1, 0\], \[2, 0\] and \[2, 1\] must be 0"),
+        ([[520, float("nan"), 319.5], [0, 521, 239.5], [0, 0, 1]], r"camera_matrix\[0, 1\] must be finite"),
+        ([[520, 0, 319.5], [0, 521, 239.5], [0, 0, float("inf")]], r"camera_matrix\[2, 2\] must be finite"),
+        ([[520, 0, 1e9], [0, 521, 239.5], [0, 0, 1]], r"cam\.yml: cx must be from -640\.5 to 1279\.5 px"),
+    ],
+)
+def test_read_opencv_yaml_refuses_matrices_the_pinhole_model_cannot_hold(tmp_path, k, match):
+    """Each was read as if it were [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] without a word."""
+    path = _yaml_with_matrix(tmp_path / "cam.yml", k)
+    with pytest.raises(CamrangeError, match=match):
+        read_opencv_yaml(path)
+
+
+def test_read_opencv_yaml_drops_a_small_skew_with_a_warning(tmp_path):
+    path = _yaml_with_matrix(tmp_path / "cam.yml", [[520, 0.5, 319.5], [0, 521, 239.5], [0, 0, 1]])
+    warnings: list[str] = []
+    model = read_opencv_yaml(path, warnings)
+    assert model == Pinhole(520.0, 521.0, 319.5, 239.5, 640, 480)
+    # 0.5 * max(|-0.5 - 239.5|, |479.5 - 239.5|) / 521 = 0.23 px
+    assert warnings == [
+        f"{path}: camera_matrix[0, 1] (skew) 0.5 dropped: the pinhole model has none "
+        "(columns move by up to 0.23 px)"
+    ]
+    assert read_opencv_yaml(path) == model  # without a list: the same camera
+    no_skew: list[str] = []
+    read_opencv_yaml(_yaml_with_matrix(tmp_path / "ok.yml", model.matrix), no_skew)
+    assert no_skew == []

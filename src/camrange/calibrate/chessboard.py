@@ -5,10 +5,11 @@ Not a method of the two papers: the standard Zhang calibration as OpenCV's
 the inner corners (adaptive threshold, normalised image), ``cv2.cornerSubPix``
 refines them (11 x 11 window), then ``cv2.calibrateCameraExtended`` fits
 ``fx, fy, cx, cy`` and Brown-Conrady ``k1, k2, p1, p2, k3`` to all boards.
-Images that cannot be read, whose size differs from the most common size of
-the readable images (on a tie, the size met first), or where the board is not
-found are *rejected* and reported, not fatal, as long as at least
-:data:`MIN_IMAGES` boards remain.
+Images that cannot be read, repeat an earlier one (the same file under another
+path, or a copy with the same pixels, which would count one view twice), whose
+size differs from the most common size of the readable images (on a tie, the
+size met first), or where the board is not found are *rejected* and reported,
+not fatal, as long as at least :data:`MIN_IMAGES` boards remain.
 
 Errors: ``rms_px`` is OpenCV's overall RMS reprojection error over all
 corners (px); ``per_image_rms_px`` the RMS per image. With
@@ -19,6 +20,7 @@ the default fits both, which assumes nothing about the pixels.
 
 from __future__ import annotations
 
+import hashlib
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -33,6 +35,7 @@ from camrange.camera.base import Camera
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose
 from camrange.errors import CamrangeError
+from camrange.outputs import same_file
 
 __all__ = [
     "MIN_IMAGES",
@@ -59,8 +62,9 @@ class Rejected:
     image : str
         The path as given.
     reason : str
-        ``"unreadable: ..."``, ``"size WxH differs from the most common size ..."``
-        or ``"board not found"``.
+        ``"unreadable: ..."``, ``"repeats IMAGE (the same file)"``, ``"repeats
+        IMAGE (a copy: the same pixels)"``, ``"size WxH differs from the most
+        common size ..."`` or ``"board not found"``.
     """
 
     image: str
@@ -182,19 +186,36 @@ def _read_gray(path: Path) -> np.ndarray | str:
 
 @dataclass(frozen=True, eq=False)
 class _View:
-    """One image as read: its size ``(W, H)`` and corners, or why it could not be read."""
+    """One image as read: its size ``(W, H)`` and corners, or the problem (unreadable, a repeat)."""
 
     image: str
     size_wh: tuple[int, int] | None = None
     corners: np.ndarray | None = None
-    unreadable: str = ""
+    problem: str = ""
 
 
-def _view(image: str | Path, board: tuple[int, int]) -> _View:
-    gray = _read_gray(Path(image))
-    if isinstance(gray, str):
-        return _View(str(image), unreadable=gray)
-    return _View(str(image), (gray.shape[1], gray.shape[0]), find_board(gray, board))
+def _views(images: Sequence[str | Path], board: tuple[int, int]) -> list[_View]:
+    """Read each image and find its board; a repeat of an earlier image is marked instead.
+
+    A repeat is the same file (by another path, or listed twice) or a copy
+    with the same pixels: its board would enter the calibration twice.
+    """
+    views: list[_View] = []
+    first_of: dict[tuple[tuple[int, ...], bytes], str] = {}  # (shape, pixels' digest) -> first image
+    for image in images:
+        gray = _read_gray(Path(image))
+        if isinstance(gray, str):
+            views.append(_View(str(image), problem=gray))
+            continue
+        key = (gray.shape, hashlib.sha256(gray.tobytes()).digest())
+        first = first_of.get(key)
+        if first is not None:
+            how = "the same file" if same_file(Path(image), Path(first)) else "a copy: the same pixels"
+            views.append(_View(str(image), problem=f"repeats {first} ({how})"))
+            continue
+        first_of[key] = str(image)
+        views.append(_View(str(image), (gray.shape[1], gray.shape[0]), find_board(gray, board)))
+    return views
 
 
 def _common_size(sizes: Sequence[tuple[int, int]]) -> tuple[int, int] | None:
@@ -214,7 +235,7 @@ def _common_size(sizes: Sequence[tuple[int, int]]) -> tuple[int, int] | None:
 def _rejection(view: _View, size: tuple[int, int] | None, sizes: Sequence[tuple[int, int]]) -> str:
     """Why *view* is left out ("" if it is used); *size* is the reference of *sizes*."""
     if view.size_wh is None:
-        return view.unreadable
+        return view.problem
     if view.size_wh != size:
         (w, h), (rw, rh) = view.size_wh, size or (0, 0)
         return (
@@ -256,8 +277,10 @@ def calibrate_chessboard(
     Raises
     ------
     CamrangeError
-        Invalid board or square size, or fewer than *min_images* usable boards
-        (the message says how many were rejected and why).
+        Invalid board or square size, fewer than *min_images* usable boards
+        (the message says how many were rejected and why), or a fit OpenCV
+        gives up on or that ends in an impossible camera (a principal point far
+        outside the image).
     """
     cols, rows = board
     if cols < 2 or rows < 2:
@@ -265,7 +288,7 @@ def calibrate_chessboard(
     if not np.isfinite(square_m) or square_m <= 0:
         raise CamrangeError(f"square_m must be a positive length in metres, got {square_m}")
     template = board_points(board, square_m)
-    views = [_view(item, board) for item in images]
+    views = _views(images, board)
     sizes = [v.size_wh for v in views if v.size_wh is not None]
     size = _common_size(sizes)
     used: list[str] = []
@@ -296,19 +319,25 @@ def calibrate_chessboard(
         reason = str(exc).strip().splitlines()[-1]
         raise CamrangeError(f"OpenCV's calibration failed on these corners ({reason})") from None
     d = np.asarray(dist, dtype=np.float64).ravel()[:5]
-    model = Pinhole(
-        fx=float(k[0, 0]),
-        fy=float(k[1, 1]),
-        cx=float(k[0, 2]),
-        cy=float(k[1, 2]),
-        width=size[0],
-        height=size[1],
-        k1=float(d[0]),
-        k2=float(d[1]),
-        p1=float(d[2]),
-        p2=float(d[3]),
-        k3=float(d[4]),
-    )
+    try:
+        model = Pinhole(
+            fx=float(k[0, 0]),
+            fy=float(k[1, 1]),
+            cx=float(k[0, 2]),
+            cy=float(k[1, 2]),
+            width=size[0],
+            height=size[1],
+            k1=float(d[0]),
+            k2=float(d[1]),
+            p1=float(d[2]),
+            p2=float(d[3]),
+            k3=float(d[4]),
+        )
+    except ValueError as exc:  # a fit that ran away: too few or too similar views
+        raise CamrangeError(
+            f"OpenCV's calibration gave no usable camera from these boards ({exc}): "
+            "photograph the board at more angles and distances"
+        ) from None
     return ChessboardCalibration(
         model=model,
         rms_px=float(rms),

@@ -8,8 +8,10 @@ from camrange.errors import check_shape
 
 __all__ = [
     "as_points",
+    "check_finite",
     "check_focal_lengths",
     "check_image_size",
+    "check_principal_point",
     "normalize",
     "propagate_nan",
     "rays_from_angles",
@@ -82,3 +84,39 @@ def check_image_size(model: object, minimum: int = 1) -> None:
         if int(value) != value or value < minimum:
             kind = "a positive whole number" if minimum == 1 else f"a whole number >= {minimum}"
             raise ValueError(f"{name} must be {kind} of pixels, got {value}")
+
+
+def check_finite(model: object, names: tuple[str, ...]) -> None:
+    """Raise ``ValueError`` naming the first of *names* that is not a finite number (NaN, inf)."""
+    for name in names:
+        value = getattr(model, name)
+        if not np.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value}")
+
+
+def check_principal_point(model: object) -> None:
+    """Raise ``ValueError`` unless ``cx, cy`` lie no farther outside the image than its own size.
+
+    The image spans ``[-0.5, width - 0.5]``; ``cx`` may range over
+    ``[-width - 0.5, 2 * width - 0.5]`` (likewise ``cy`` with ``height``). A
+    crop of a larger frame may hold its principal point outside itself, but one
+    farther out than that is a unit or typing mistake (``cx 1e9`` put every
+    pixel 90 degrees off the axis and ground distances at millions of metres).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> check_principal_point(SimpleNamespace(cx=-600.0, cy=239.5, width=640, height=480))
+    >>> check_principal_point(SimpleNamespace(cx=1e9, cy=239.5, width=640, height=480))
+    Traceback (most recent call last):
+    ...
+    ValueError: cx must be from -640.5 to 1279.5 px (no farther outside the image than its ...), got 1e+09
+    """
+    for name, side in (("cx", "width"), ("cy", "height")):
+        value, size = getattr(model, name), getattr(model, side)
+        low, high = -size - 0.5, 2 * size - 0.5
+        if not low <= value <= high:
+            raise ValueError(
+                f"{name} must be from {low:g} to {high:g} px "
+                f"(no farther outside the image than its {side}, {size} px), got {value:g}"
+            )

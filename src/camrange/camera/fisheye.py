@@ -19,8 +19,10 @@ import numpy as np
 
 from camrange.camera._math import (
     as_points,
+    check_finite,
     check_focal_lengths,
     check_image_size,
+    check_principal_point,
     propagate_nan,
     rays_from_angles,
 )
@@ -103,14 +105,15 @@ class Fisheye:
     fx, fy : float
         Focal lengths (px), ``r = f * g(theta)``.
     cx, cy : float
-        Principal point (px).
+        Principal point (px), finite; within the image or at most its width
+        (height) outside it.
     width, height : int
         Image size (px).
     fov_deg : float
         Full field of view (deg), up to 360 (up to 180 for orthographic).
     k1, k2, k3, k4 : float
-        Kannala-Brandt coefficients (OpenCV ``cv2.fisheye`` convention); must be 0
-        for the other projections.
+        Kannala-Brandt coefficients (OpenCV ``cv2.fisheye`` convention), finite;
+        must be 0 for the other projections.
 
     Examples
     --------
@@ -137,11 +140,14 @@ class Fisheye:
             raise ValueError(
                 f"projection must be one of {', '.join(get_args(FisheyeProjection))}, got {self.projection!r}"
             )
+        # before the focal lengths: from_fov derives them from k, a NaN k1 made "fx must be positive"
+        check_finite(self, ("cx", "cy", "k1", "k2", "k3", "k4"))
         check_focal_lengths(self)
         limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[self.projection]))
         if not np.isfinite(self.fov_deg) or not 0.0 < self.fov_deg <= limit:
             raise ValueError(f"fov_deg must be in (0, {limit:.4g}] for {self.projection}, got {self.fov_deg}")
         check_image_size(self)
+        check_principal_point(self)
         if self.projection != "kannala_brandt" and any(self.k):
             raise ValueError("k1..k4 apply only to projection 'kannala_brandt'")
 

@@ -37,6 +37,7 @@ from camrange.textfiles import read_text
 
 __all__ = [
     "FORMAT",
+    "MAX_SKEW_SHIFT_PX",
     "OPENCV_SUFFIXES",
     "camera_from_dict",
     "camera_to_dict",
@@ -229,11 +230,34 @@ def _yaml_matrix(fs: Any, name: str, path: Path) -> np.ndarray | None:
         raise CamrangeError(f"{path}: {name} is not a well-formed opencv-matrix") from None
 
 
-def read_opencv_yaml(path: str | Path) -> Pinhole:
+#: The largest column shift (px) across the image that dropping a camera matrix's skew may
+#: cause: the detector's box-edge error (:class:`PoseUncertainty` ``box_px``). Beyond, refused.
+MAX_SKEW_SHIFT_PX = 1.0
+
+
+def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pinhole:
     """Read a :class:`Pinhole` from an OpenCV calibration file.
 
     The file holds ``camera_matrix``, ``distortion_coefficients``, ``image_width``
     and ``image_height``, as OpenCV's calibration sample writes them.
+
+    Parameters
+    ----------
+    path : str or Path
+    warnings : list of str, optional
+        Receives one line per value of the file that is dropped: a skew
+        ``camera_matrix[0, 1]`` moving columns by at most
+        :data:`MAX_SKEW_SHIFT_PX` (the pinhole model has none; OpenCV's
+        calibration never fits one). The CLI prints them as warnings.
+
+    Raises
+    ------
+    CamrangeError
+        Unreadable or malformed file; a camera matrix that is not
+        ``[[fx, s, cx], [0, fy, cy], [0, 0, 1]]`` with finite entries (a
+        ``camera_matrix[2, 2]`` other than 1 is refused, not guessed at: OpenCV
+        uses ``fx, fy, cx, cy`` as written, a homogeneous K would be divided by
+        it); a skew that moves columns by more than :data:`MAX_SKEW_SHIFT_PX`.
     """
     import cv2
 
@@ -263,8 +287,23 @@ def read_opencv_yaml(path: str | Path) -> Pinhole:
         fs.release()
     if not width or not height:
         raise CamrangeError(f"{path}: image_width / image_height are missing")
+    k = np.asarray(k, dtype=np.float64)
+    for (i, j), value in np.ndenumerate(k):
+        if not math.isfinite(value):
+            raise CamrangeError(f"{path}: camera_matrix[{i}, {j}] must be finite, got {value}")
+    below = (k[1, 0], k[2, 0], k[2, 1])
+    if any(below):
+        raise CamrangeError(
+            f"{path}: camera_matrix[1, 0], [2, 0] and [2, 1] must be 0 in an intrinsic matrix, "
+            f"got {', '.join(f'{v:g}' for v in below)}"
+        )
+    if abs(k[2, 2] - 1.0) > 1e-6:
+        raise CamrangeError(
+            f"{path}: camera_matrix[2, 2] must be 1, got {k[2, 2]:g} (OpenCV takes fx, fy, cx, cy as "
+            "written, a homogeneous K would be divided by it: write the matrix with 1 there)"
+        )
     try:
-        return Pinhole(
+        model = Pinhole(
             fx=float(k[0, 0]),
             fy=float(k[1, 1]),
             cx=float(k[0, 2]),
@@ -279,6 +318,21 @@ def read_opencv_yaml(path: str | Path) -> Pinhole:
         )
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc
+    skew = float(k[0, 1])
+    if skew:
+        # dropping it moves pixel (u, v) to u - skew * (v - cy) / fy
+        shift = abs(skew) * max(abs(model.cy + 0.5), abs(model.height - 0.5 - model.cy)) / model.fy
+        if shift > MAX_SKEW_SHIFT_PX:
+            raise CamrangeError(
+                f"{path}: camera_matrix[0, 1] (skew) is {skew:g}, which moves columns by up to "
+                f"{shift:.3g} px: camrange's pinhole model has none (calibrate without skew, as OpenCV does)"
+            )
+        if warnings is not None:
+            warnings.append(
+                f"{path}: camera_matrix[0, 1] (skew) {skew:g} dropped: the pinhole model has none "
+                f"(columns move by up to {shift:.2g} px)"
+            )
+    return model
 
 
 def read_kitti_calib(

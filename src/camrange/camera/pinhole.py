@@ -11,7 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.camera._math import as_points, check_focal_lengths, check_image_size, normalize, propagate_nan
+from camrange.camera._math import (
+    as_points,
+    check_finite,
+    check_focal_lengths,
+    check_image_size,
+    check_principal_point,
+    normalize,
+    propagate_nan,
+)
 
 __all__ = ["Pinhole"]
 
@@ -25,7 +33,8 @@ class Pinhole:
     fx, fy : float
         Focal lengths (px), > 0.
     cx, cy : float
-        Principal point (px).
+        Principal point (px); within the image or at most its width (height)
+        outside it.
     width, height : int
         Image size (px), > 0.
     k1, k2, k3 : float
@@ -54,10 +63,9 @@ class Pinhole:
 
     def __post_init__(self) -> None:
         check_focal_lengths(self)
-        for name in ("cx", "cy", "k1", "k2", "p1", "p2", "k3"):
-            if not np.isfinite(getattr(self, name)):
-                raise ValueError(f"{name} must be finite, got {getattr(self, name)}")
+        check_finite(self, ("cx", "cy", "k1", "k2", "p1", "p2", "k3"))
         check_image_size(self)
+        check_principal_point(self)
 
     # -- distortion -----------------------------------------------------------------
 

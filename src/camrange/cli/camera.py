@@ -40,7 +40,15 @@ from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.outputs import check_outputs_spare_inputs
 
-__all__ = ["app", "describe", "format_description", "parse_size", "pose_from_flags", "write_camera"]
+__all__ = [
+    "app",
+    "describe",
+    "format_description",
+    "parse_size",
+    "pose_from_flags",
+    "read_opencv",
+    "write_camera",
+]
 
 app = typer.Typer(help="Camera files: create, convert from KITTI or OpenCV, show.", no_args_is_help=True)
 
@@ -151,6 +159,15 @@ def write_camera(camera: Camera, out: Path | None, as_json: bool = False) -> Non
         typer.echo(dump_json(camera_to_dict(camera)))
     else:
         typer.echo(f"wrote {out}: {_one_line(camera)}")
+
+
+def read_opencv(path: Path) -> Pinhole:
+    """:func:`~camrange.camera.read_opencv_yaml`, each of its warnings one line on stderr."""
+    warnings: list[str] = []
+    model = read_opencv_yaml(path, warnings)
+    for warning in warnings:
+        typer.echo(f"camrange: warning: {warning}", err=True)
+    return model
 
 
 def _one_line(camera: Camera) -> str:
@@ -385,7 +402,7 @@ def from_opencv(
         suffixes = ", ".join(sorted(OPENCV_SUFFIXES))
         raise CamrangeError(f"{calibration}: an OpenCV calibration file ends in {suffixes}")
     check_outputs_spare_inputs({"--out": out}, [calibration])
-    model = read_opencv_yaml(calibration)
+    model = read_opencv(calibration)
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
 
 
@@ -487,7 +504,7 @@ def show(
     camera: Camera | None
     model: Any
     if path.suffix.lower() in OPENCV_SUFFIXES:
-        model = read_opencv_yaml(path)
+        model = read_opencv(path)
         fmt = "opencv-yaml"
         camera = None
         if "height_m" in overrides:
