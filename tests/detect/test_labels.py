@@ -154,3 +154,40 @@ def test_coco_invalid_json_names_line(tmp_path):
     p.write_text('{\n"images": [\n,]}')
     with pytest.raises(CamrangeError, match=r"ann\.json:3: invalid JSON"):
         read_coco_json(p)
+
+
+BOM = "\ufeff"  # what Notepad and Excel write before UTF-8 text
+
+
+def test_a_utf8_byte_order_mark_is_accepted_by_every_reader(tmp_path):
+    """A label file saved with a BOM reads as without (was 'class '\\ufeff0' is not a number')."""
+    yolo = tmp_path / "a.txt"
+    yolo.write_text(BOM + "1 0.5 0.5 0.25 0.5\n", encoding="utf-8")
+    assert read_yolo_txt(yolo, (400, 200), ("person", "car")).xyxy.tolist() == [[150, 50, 250, 150]]
+    kitti = tmp_path / "000001.txt"
+    kitti.write_text(BOM + KITTI_LINES, encoding="utf-8")
+    assert read_kitti_label(kitti).detections.class_name == ("Truck", "Car")
+    coco = tmp_path / "ann.json"
+    coco.write_text(BOM + json.dumps(coco_doc()), encoding="utf-8")
+    assert read_coco_json(coco)["a.png"].class_name == ("car", "person")
+    names = tmp_path / "obj.names"
+    names.write_text(BOM + "person\ncar\n", encoding="utf-8")
+    assert read_class_names(names) == ("person", "car")  # was '\ufeffperson': --classes person missed it
+
+
+@pytest.mark.parametrize(
+    ("read", "what"),
+    [
+        (lambda p: read_yolo_txt(p, (10, 10)), "YOLO label file"),
+        (read_kitti_label, "KITTI label file"),
+        (read_coco_json, "COCO JSON file"),
+        (read_class_names, "class names file"),
+    ],
+)
+def test_missing_or_binary_label_files_are_one_line_naming_the_file(tmp_path, read, what):
+    with pytest.raises(CamrangeError, match=rf"^cannot read {what} .*nope\.txt: No such file"):
+        read(tmp_path / "nope.txt")
+    utf16 = tmp_path / "utf16.txt"
+    utf16.write_text("0 0.5 0.5 0.1 0.1\n", encoding="utf-16")
+    with pytest.raises(CamrangeError, match=rf"utf16\.txt: not a {what} \(not UTF-8 text"):
+        read(utf16)

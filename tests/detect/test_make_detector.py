@@ -163,3 +163,86 @@ def test_kitti_label_folder_knows_its_classes_up_front(cli, tmp_path):
     assert code == 2 and out == "" and "'Unicorn'" in err and err.count("\n") == 1  # before the first frame
     code, out, err = cli(*args, "--classes", "Car")
     assert code == 0 and json.loads(out.splitlines()[0])["class_name"] == "Car", err
+
+
+def test_labels_folder_reads_files_with_a_byte_order_mark(tmp_path):
+    """A BOM before the first line (Windows editors) was 'neither YOLO txt nor KITTI label_2'."""
+    (tmp_path / "a.txt").write_text("\ufeff1 0.5 0.5 0.5 0.5\n", encoding="utf-8")
+    (tmp_path / "b.txt").write_text(
+        "\ufeffCar 0.00 0 1.85 387.63 181.54 423.81 203.12 1.67 1.87 3.69 -16.53 2.39 58.49 1.57\n",
+        encoding="utf-8",
+    )
+    (tmp_path / "classes.txt").write_text("\ufeffperson\ncar\n", encoding="utf-8")
+    det = make_detector(f"labels:{tmp_path}", confidence=0)
+    image = np.zeros((100, 200, 3), np.uint8)
+    assert det(image, "a.png").class_name == ("car",)
+    assert det(image, "b.png").class_name == ("Car",)
+    assert sniff_label_format(tmp_path / "b.txt") == "kitti"
+
+
+KITTI_LINE = "Car 0.00 0 -1.57 100.0 60.0 160.0 110.0 1.5 1.6 3.9 0.0 1.65 10.0 0.0\n"
+
+
+@pytest.fixture
+def measure_labels(cli, tmp_path):
+    """``camrange measure`` of three images with ``--detector labels:LABELS``: (code, stderr, summary)."""
+    from camrange.camera import Camera, Pinhole, Pose, save_camera
+
+    images = tmp_path / "images"
+    images.mkdir()
+    for name in ("000000", "000001", "000002"):
+        cv2.imwrite(str(images / f"{name}.png"), np.zeros((120, 320, 3), np.uint8))
+    cam = save_camera(Camera(Pinhole(300.0, 300.0, 159.5, 59.5, 320, 120), Pose(1.65)), tmp_path / "cam.json")
+
+    def run(labels):
+        out = tmp_path / "out"
+        code, _, err = cli("measure", images, "--camera", cam, "--detector", f"labels:{labels}", "--out", out)
+        return code, err, json.loads((out / "summary.json").read_text())
+
+    return run
+
+
+def test_labels_folder_matching_no_image_is_said_once(measure_labels, tmp_path):
+    """A label folder whose files name no image (wrong folder, other names) gave 0 objects in silence."""
+    labels = tmp_path / "labels"
+    labels.mkdir()
+    (labels / "img_a.txt").write_text("0 0.5 0.5 0.1 0.1\n")  # names that match no image
+    code, err, summary = measure_labels(labels)
+    expected = (
+        f"labels:{labels}: no label file for 3 of 3 images (looked for {labels / '000000.txt'}); "
+        "counted as images without objects"
+    )
+    assert code == 0 and err == f"camrange: warning: {expected}\n"  # once, not per image
+    assert summary["warnings"] == [expected] and summary["n_frames"] == 3
+
+
+def test_some_images_without_a_label_file(measure_labels, tmp_path):
+    """YOLO: no file is an image without objects (no warning); KITTI has a file for every frame (warned)."""
+    yolo = tmp_path / "yolo"
+    yolo.mkdir()
+    (yolo / "000001.txt").write_text("0 0.5 0.5 0.1 0.1\n")
+    code, err, summary = measure_labels(yolo)
+    assert code == 0 and err == "" and summary["warnings"] == [] and summary["n_objects"] == 1
+    kitti = tmp_path / "label_2"
+    kitti.mkdir()
+    (kitti / "000000.txt").write_text(KITTI_LINE)
+    (kitti / "000002.txt").write_text(KITTI_LINE)
+    code, err, summary = measure_labels(kitti)
+    assert code == 0 and err.count("\n") == 1
+    assert f"labels:{kitti}: no label file for 1 of 3 images (looked for {kitti / '000001.txt'})" in err
+    assert summary["n_objects"] == 2
+
+
+def test_coco_file_without_an_entry_for_an_image_is_said(tmp_path):
+    """COCO lists every image, with or without objects: an image absent from it is reported."""
+    path = tmp_path / "ann.json"
+    doc = {"images": [{"id": 1, "file_name": "a.png"}], "categories": [{"id": 3, "name": "car"}]}
+    path.write_text(json.dumps({**doc, "annotations": []}))
+    det = LabelsDetector(path)
+    det(IMAGE, "a.png")
+    assert det.run_warnings() == []  # listed, no objects: nothing to say
+    det(IMAGE, "dir/b.png")
+    assert det.run_warnings() == [
+        f"labels:{path}: no entry for 1 of 2 images in its 'images' (matched by file name or stem, "
+        "e.g. b.png); counted as images without objects"
+    ]

@@ -256,3 +256,25 @@ def test_convert_with_cfg_and_weights_swapped_says_so(tmp_path, cli):
     latin1.write_bytes(TINY_CFG.replace("# comments", "# caf\xe9").encode("latin-1"))
     code, _, err = cli("models", "convert", latin1, weights, "-o", tmp_path / "o.onnx")
     assert code == 2 and "latin1.cfg: not UTF-8 text (byte 0xe9 at offset" in err
+
+
+def test_a_broken_link_in_the_cache_is_listed_as_broken(empty_cache, tmp_path, cli):
+    """One dangling link in the cache made `models list` exit 2; the rest is listed now, exit 0."""
+    cfg, _, _ = write_tiny(tmp_path / "src")
+    from camrange.detect.models import cached_conversion
+
+    good = cached_conversion(cfg)  # a real model in the cache: converted/tiny-*.onnx
+    (models_dir() / "gone.onnx").symlink_to(tmp_path / "deleted.onnx")
+    (models_dir() / "junk.onnx").write_bytes(b"not onnx")
+    infos = {i.name: i for i in list_models()}
+    assert infos["gone"].error == f"{models_dir() / 'gone.onnx'}: broken link to {tmp_path / 'deleted.onnx'}"
+    assert infos["gone"].size_bytes is None and infos[good.stem].error is None
+    for args in (("models", "list", "--json"), ("models", "list")):
+        code, out, err = cli(*args)
+        assert code == 0 and "apple" in out and "gone" in out  # the good model listed too
+        lines = err.splitlines()
+        assert lines[0] == f"camrange: warning: {infos['gone'].error}"  # one line per unusable entry
+        assert len(lines) == 2 and "junk.onnx: not a loadable ONNX model" in lines[1]
+    doc = json.loads(cli("models", "list", "--json")[1])
+    gone = next(m for m in doc["models"] if m["name"] == "gone")
+    assert gone["size_bytes"] is None and gone["error"] == infos["gone"].error

@@ -144,3 +144,33 @@ def test_demo_bad_options_name_their_flag(cli, tmp_path, args, message):
     code, _, err = cli("demo", "--out", tmp_path / "d", *args)
     assert code == 2 and message in err and len(err.splitlines()) == 1
     assert not (tmp_path / "d").exists()  # refused before any work
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        # no upper bound before: a huge count ran for hours (10,000 people: 90 s) or exhausted memory
+        (["street", "--frames", "100001"], "--frames must be from 1 to 100000, got 100001"),
+        (["corridor", "--frames", "10000000000000000000"], "--frames must be from 1 to 100000"),
+        (["street", "--objects", "1001"], "--objects must be from 0 to 1000, got 1001"),
+        (["corridor", "--objects", "1000000"], "--objects must be from 0 to 1000, got 1000000"),
+        (["corridor", "--doors", "5000"], "--doors must be from 0 to 1000, got 5000"),
+        (["corridor", "--windows", "1001"], "--windows must be from 0 to 1000, got 1001"),
+        # the lower bounds, as before (click's range check), now worded as the caps
+        (["street", "--frames", "0"], "--frames must be from 1 to 100000, got 0"),
+        (["corridor", "--doors", "-1"], "--doors must be from 0 to 1000, got -1"),
+    ],
+)
+def test_counts_are_capped_with_the_cap_in_the_message(cli, tmp_path, args, message):
+    code, out, err = cli("synth", *args, "--out", tmp_path / "o")
+    assert code == 2 and out == "" and err.startswith(f"camrange: error: {message}")
+    assert len(err.splitlines()) == 1
+    assert not (tmp_path / "o").exists()  # refused before any work
+
+
+def test_counts_at_their_caps_are_accepted():
+    from camrange.cli.synth import MAX_FRAMES, MAX_PER_FRAME, check_count
+
+    check_count("--frames", MAX_FRAMES, 1, MAX_FRAMES)
+    check_count("--objects", 0, 0, MAX_PER_FRAME)
+    check_count("--doors", MAX_PER_FRAME, 0, MAX_PER_FRAME)

@@ -38,7 +38,7 @@ from camrange.evaluate.metrics import DistanceMetrics, binned_metrics, distance_
 from camrange.evaluate.table import read_distance_columns
 from camrange.outputs import check_out_folder
 
-__all__ = ["app", "in_range_keys"]
+__all__ = ["app", "in_range_keys", "unique_folders"]
 
 _DEFAULT_SIGMA = PoseUncertainty()
 
@@ -73,6 +73,23 @@ def in_range_keys(metrics: DistanceMetrics) -> dict[str, Any]:
         else:
             out[f"{key}_in_range"] = value
     return out
+
+
+def unique_folders(dirs: Iterable[Path]) -> list[Path]:
+    """*dirs* without repeats (compared resolved: ``D``, ``D/.`` and a link to ``D`` are one), in order.
+
+    Each repeat is said on stderr (``camrange: warning: D/. is the same folder as D; evaluated
+    once``): its frames would otherwise count twice in every figure.
+    """
+    seen: dict[Path, Path] = {}
+    for d in dirs:
+        first = seen.get(d.resolve())
+        if first is None:
+            seen[d.resolve()] = d
+            continue
+        again = "given twice" if str(first) == str(d) else f"is the same folder as {first}"
+        typer.echo(f"camrange: warning: {d} {again}; evaluated once", err=True)
+    return list(seen.values())
 
 
 def _fmt(value: float, digits: int = 4) -> str:
@@ -194,6 +211,7 @@ def kitti(
     for d in dirs:
         if not d.is_dir():
             raise CamrangeError(f"{d}: no such folder")
+    dirs = unique_folders(dirs)
     if calib is not None:
         try:
             check_kitti_calib(calib)
@@ -237,6 +255,7 @@ def synth(
     from camrange.evaluate.synth import SynthSetup, iter_synth_results, synth_visible_doc
 
     setup = SynthSetup(selfcal=selfcal, target=target, position_model=position_model, poi=poi)
+    dirs = unique_folders(dirs)
     if report is not None:
         check_out_folder("--report", report)
     head: dict[str, Any] = {

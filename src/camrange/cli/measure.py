@@ -175,6 +175,7 @@ def measure(
         if progress:
             progress.stop()
         fanout.close()
+    summary.warnings.extend(getattr(det, "run_warnings", list)())  # labels:DIR: images without labels
     # the run's settings beside its totals: results without them cannot be reproduced
     run = {
         "camrange": __version__,

@@ -56,10 +56,17 @@ def install(
 def list_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document.")] = False,
 ) -> None:
-    """Show the models in the cache: name, path, size, input size and format, classes."""
+    """Show the models in the cache: name, path, size, input size and format, classes.
+
+    An entry that cannot be used (a broken link, a file that is not a model) is
+    listed with the reason, also said on stderr as a warning; the exit code stays 0.
+    """
     from camrange.detect.models import list_models, models_dir
 
     infos = list_models()
+    for m in infos:  # listed (marked) with the rest; said once here, on stderr
+        if m.error is not None:
+            typer.echo(f"camrange: warning: {m.error}", err=True)
     if as_json:
         echo_json(
             {
@@ -97,7 +104,7 @@ def list_cmd(
             + ", ".join(m.class_names[:4])
             + (", ..." if len(m.class_names) > 4 else "")
         )
-        size_mb = f"{m.size_bytes / 1e6:.1f} MB"
+        size_mb = f"{m.size_bytes / 1e6:.1f} MB" if m.size_bytes is not None else "-"
         table.add_row(m.name, str(m.path), size_mb, size_in, m.input_format or "-", classes)
     Console().print(table)
 

@@ -29,11 +29,19 @@ from camrange.synth.scene import CLASS_SIZES_M
 __all__ = [
     "app",
     "camera_from_spec",
+    "check_count",
     "check_distance_range",
     "check_positive",
     "check_seed",
     "parse_classes",
 ]
+
+#: The most frames one command renders: a street frame takes 0.3 s and 1 MB here, a
+#: corridor 0.5 s and 3 MB, so 10^5 is a day's work and 100-300 GB (more: another --seed).
+MAX_FRAMES = 100_000
+#: The most objects, doors or windows per frame: a corridor of 1000 people took 5 s to
+#: make and render here, 10,000 took 90 s, and 10^6 would run for hours.
+MAX_PER_FRAME = 1000
 
 app = typer.Typer(help="Synthetic scenes with exact ground truth (streets, corridors).", no_args_is_help=True)
 
@@ -44,13 +52,19 @@ CameraOpt = Annotated[
 SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the scene and the imaging noise.")]
 OutOpt = Annotated[Path, typer.Option("--out", help="Output folder.")]
 FramesOpt = Annotated[
-    int, typer.Option("--frames", min=1, help="Frames to render (seeds seed, seed+1, ...).")
+    int, typer.Option("--frames", help=f"Frames to render, 1 to {MAX_FRAMES} (seeds seed, seed+1, ...).")
 ]
 HeightOpt = Annotated[float | None, typer.Option("--camera-height-m", help="Override the camera height (m).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document.")]
 
 #: Largest corridor size (m) accepted: far beyond any room, well inside float range.
 MAX_SIZE_M = 1e4
+
+
+def check_count(flag: str, value: int, lowest: int, highest: int) -> None:
+    """Refuse a count of *flag* outside *lowest* to *highest* (``--frames must be from 1 to ...``)."""
+    if not lowest <= value <= highest:
+        raise CamrangeError(f"{flag} must be from {lowest} to {highest}, got {value}")
 
 
 def check_seed(seed: int) -> None:
@@ -176,7 +190,7 @@ def street(
     camera: CameraOpt = None,
     seed: SeedOpt = 0,
     out: OutOpt = Path("camrange-synth"),
-    objects: Annotated[int, typer.Option("--objects", min=0, help="Objects per frame.")] = 8,
+    objects: Annotated[int, typer.Option("--objects", help=f"Objects per frame, 0 to {MAX_PER_FRAME}.")] = 8,
     distance_range_m: Annotated[
         tuple[float, float], typer.Option("--distance-range-m", help="Nearest-point distances LO HI (m).")
     ] = (2.0, 20.0),
@@ -189,6 +203,8 @@ def street(
 ) -> None:
     """Objects (fences, pillars, people, cars, boxes) on a textured ground, all whole and in view."""
     check_seed(seed)
+    check_count("--frames", frames, 1, MAX_FRAMES)
+    check_count("--objects", objects, 0, MAX_PER_FRAME)
     check_out_folder("--out", out)
     check_distance_range("--distance-range-m", distance_range_m)
     names = parse_classes(classes)
@@ -216,9 +232,15 @@ def corridor(
     width_m: Annotated[float, typer.Option("--width-m", help="Corridor width (m).")] = 2.0,
     height_m: Annotated[float, typer.Option("--height-m", help="Corridor (ceiling) height (m).")] = 3.0,
     length_m: Annotated[float, typer.Option("--length-m", help="Corridor length (m).")] = 20.0,
-    doors: Annotated[int, typer.Option("--doors", min=0, help="Doors on the side walls.")] = 4,
-    windows: Annotated[int, typer.Option("--windows", min=0, help="Windows on the side walls.")] = 2,
-    objects: Annotated[int, typer.Option("--objects", min=0, help="People in the corridor.")] = 0,
+    doors: Annotated[
+        int, typer.Option("--doors", help=f"Doors on the side walls, 0 to {MAX_PER_FRAME}.")
+    ] = 4,
+    windows: Annotated[
+        int, typer.Option("--windows", help=f"Windows on the side walls, 0 to {MAX_PER_FRAME}.")
+    ] = 2,
+    objects: Annotated[
+        int, typer.Option("--objects", help=f"People in the corridor, 0 to {MAX_PER_FRAME}.")
+    ] = 0,
     position_m: Annotated[
         tuple[float, float],
         typer.Option("--position-m", help="Camera position X Y (m); corridor centre 0 0."),
@@ -229,6 +251,9 @@ def corridor(
 ) -> None:
     """A corridor (floor, walls, ceiling, doors, windows) around the camera; 360 by default."""
     check_seed(seed)
+    check_count("--frames", frames, 1, MAX_FRAMES)
+    for flag, count in (("--doors", doors), ("--windows", windows), ("--objects", objects)):
+        check_count(flag, count, 0, MAX_PER_FRAME)
     check_out_folder("--out", out)
     for flag, value in (("--width-m", width_m), ("--height-m", height_m), ("--length-m", length_m)):
         check_positive(flag, value, maximum=MAX_SIZE_M)

@@ -4,7 +4,9 @@
 tool's output. The image's own path picks the label file: ``DIR/<stem>.txt``
 (YOLO txt or KITTI ``label_2``, told apart by the first line) or, when the
 source is a COCO ``.json`` file, the entry whose ``file_name`` matches the
-image's name (or stem). An image without a label file has no objects.
+image's name (or stem). An image without a label file has no objects;
+:meth:`LabelsDetector.run_warnings` says so at the end of a run when that looks
+like a mistake (no image matched, or a gap in a KITTI folder or a COCO file).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from camrange.detect.labels.coco import read_coco_json
 from camrange.detect.labels.kitti import KITTI_CLASSES, read_kitti_label
 from camrange.detect.labels.yolo import read_class_names, read_yolo_txt
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = ["LabelFormat", "LabelsDetector", "sniff_label_format"]
 
@@ -35,10 +38,7 @@ def sniff_label_format(path: Path) -> Literal["yolo", "kitti"] | None:
     CamrangeError
         Naming the file and line when the line fits neither format.
     """
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CamrangeError(f"{path}: cannot read labels ({exc})") from exc
+    lines = read_text(path, "label file").splitlines()  # a UTF-8 byte-order mark dropped
     for number, line in enumerate(lines, start=1):
         fields = line.split()
         if not fields:
@@ -86,7 +86,8 @@ class LabelsDetector:
     Call it as every :class:`~camrange.detect.Detector`, ``detector(image_bgr,
     source_path)``; here *source_path* is required (the image's file path, or
     any path whose stem names the label file, e.g. ``frame_000012`` for a
-    video frame) and the image supplies the size YOLO labels need.
+    video frame) and the image supplies the size YOLO labels need. It counts
+    the images without a label for :meth:`run_warnings`.
     """
 
     def __init__(
@@ -117,6 +118,11 @@ class LabelsDetector:
         self.class_names = tuple(class_names) if class_names is not None else self._names_file()
         if self.class_names is None and self._kitti_folder():  # KITTI's names are fixed: known up front
             self.class_names = KITTI_CLASSES
+        # the images looked up and those without a label, for run_warnings()
+        self._n_images = 0
+        self._n_missing = 0
+        self._first_missing = ""
+        self._kitti_read = self.label_format == "kitti"
 
     def __repr__(self) -> str:
         return f"LabelsDetector({str(self.source)!r}, label_format={self.label_format!r})"
@@ -148,14 +154,20 @@ class LabelsDetector:
     def read(self, image_bgr: np.ndarray | None, source_path: str | Path) -> Detections:
         """The labelled boxes of one image, before the class filter and threshold."""
         name = Path(source_path)
+        self._n_images += 1
         if self._coco is not None:
             found = self._coco.get(name.name) or self._coco_stems.get(name.stem)
-            return found if found is not None else Detections.empty(self._any_coco_names())
+            if found is None:
+                self._missing(name.name)
+                return Detections.empty(self._any_coco_names())
+            return found
         path = self.source / f"{name.stem}.txt"
         if not path.is_file():
+            self._missing(str(path))
             return Detections.empty(self.class_names or ())
         kind = sniff_label_format(path) if self.label_format == "auto" else self.label_format
         if kind == "kitti":
+            self._kitti_read = True
             return read_kitti_label(path, self.include_dontcare).detections
         if kind is None:
             return Detections.empty(KITTI_CLASSES if self.class_names is None else self.class_names)
@@ -163,6 +175,52 @@ class LabelsDetector:
             raise CamrangeError(f"{path}: YOLO labels need the image to know its size")
         h, w = np.shape(image_bgr)[:2]
         return read_yolo_txt(path, (int(w), int(h)), self.class_names)
+
+    def _missing(self, looked_for: str) -> None:
+        self._n_missing += 1
+        self._first_missing = self._first_missing or looked_for
+
+    def run_warnings(self) -> list[str]:
+        """A line to show at the end of a run when images had no label, else nothing.
+
+        A COCO file lists every image, with or without objects, and KITTI
+        writes a label file for every frame: there, any image without one is
+        reported. In a YOLO folder an image without a ``.txt`` file has no
+        objects (the Ultralytics convention), so only a folder where no image
+        had one is (a wrong folder, or file names that do not match the images').
+
+        Returns
+        -------
+        list of str
+            Empty, or ``["labels:DIR: no label file for 12 of 12 images (looked
+            for DIR/000000.txt); counted as images without objects"]``; the
+            counts cover every image looked up since the detector was made.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> d = Path(tempfile.mkdtemp())
+        >>> detector = LabelsDetector(d)
+        >>> len(detector(np.zeros((4, 4, 3), np.uint8), "a.png"))
+        0
+        >>> detector.run_warnings()[0].endswith("no label file for 1 of 1 images (looked for "
+        ...     f"{d / 'a.txt'}); counted as images without objects")
+        True
+        """
+        n, total = self._n_missing, self._n_images
+        if not n:
+            return []
+        if self._coco is not None:
+            return [
+                f"labels:{self.source}: no entry for {n} of {total} images in its 'images' (matched by "
+                f"file name or stem, e.g. {self._first_missing}); counted as images without objects"
+            ]
+        if n < total and not self._kitti_read:
+            return []  # YOLO: an image without objects needs no file
+        return [
+            f"labels:{self.source}: no label file for {n} of {total} images (looked for "
+            f"{self._first_missing}); counted as images without objects"
+        ]
 
     def _any_coco_names(self) -> tuple[str, ...]:
         first = next(iter(self._coco.values()), None) if self._coco else None

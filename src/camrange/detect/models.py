@@ -250,6 +250,16 @@ def install_default_model(
     return target
 
 
+def _unreadable(path: Path, exc: OSError) -> str:
+    """Why the cache entry *path* cannot be read: ``PATH: broken link to T``, or the system's reason."""
+    if path.is_symlink() and not path.exists():
+        try:
+            return f"{path}: broken link to {os.readlink(path)}"
+        except OSError:
+            pass
+    return f"{path}: cannot be read ({exc.strerror or exc})"
+
+
 def _file_digest(paths: Sequence[Path], salt: str = "") -> str:
     digest = hashlib.sha256(salt.encode())
     for path in paths:
@@ -315,7 +325,8 @@ class ModelInfo:
     name : str
         File stem (``yolov3-tiny`` for the default detector).
     path : Path
-    size_bytes : int
+    size_bytes : int or None
+        None for an entry that cannot be read (a broken link).
     input_size_wh : (int, int) or None
         Default input width and height, pixels (None if unreadable).
     class_names : tuple of str
@@ -324,12 +335,13 @@ class ModelInfo:
     input_format : str
         Pixel format of the input (``rgb01``, ``bgr255``), or ``""``.
     error : str or None
-        Why the model cannot be loaded, if it cannot.
+        Why the model cannot be loaded, if it cannot, naming the file
+        (``PATH: broken link to /gone/x.onnx``, ``PATH: not a loadable ONNX model ...``).
     """
 
     name: str
     path: Path
-    size_bytes: int
+    size_bytes: int | None
     input_size_wh: tuple[int, int] | None
     class_names: tuple[str, ...]
     layout: str
@@ -338,7 +350,12 @@ class ModelInfo:
 
 
 def list_models() -> list[ModelInfo]:
-    """The ONNX models in the cache (default model first, then by name)."""
+    """The ONNX models in the cache (default model first, then by name).
+
+    An entry that cannot be used is listed with its :attr:`ModelInfo.error`
+    (a broken link, an unreadable file, a file that is not an ONNX model)
+    rather than stopping the listing.
+    """
     from camrange.detect.onnx_yolo import OnnxYoloDetector
 
     root = models_dir()
@@ -346,7 +363,11 @@ def list_models() -> list[ModelInfo]:
     paths.sort(key=lambda p: (p.stem != DEFAULT_MODEL, p.parent != root, p.name))
     infos = []
     for path in paths:
-        size = path.stat().st_size
+        try:
+            size = path.stat().st_size
+        except OSError as exc:  # a link to a model since deleted, or an entry the system refuses
+            infos.append(ModelInfo(path.stem, path, None, None, (), "", error=_unreadable(path, exc)))
+            continue
         try:
             det = OnnxYoloDetector(path)
         except CamrangeError as exc:

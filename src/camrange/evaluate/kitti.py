@@ -410,8 +410,11 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
     Raises
     ------
     CamrangeError
-        The image, label or calib file cannot be read, or an object's 3D box
-        puts the camera inside its footprint (a true distance of 0).
+        The image, label or calib file cannot be read, or an object is not in
+        front of the camera (location ``z <= 0``, e.g. KITTI's -1000 of a
+        missing 3D box) or its 3D box puts the camera inside its footprint (a
+        true distance of 0): :func:`iter_kitti_results` skips such a frame
+        with this reason.
     """
     setup = setup or KittiSetup()
     labels = frame.read_labels()
@@ -427,6 +430,13 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
         raise CamrangeError(
             f"{frame.label_path}: object {k} ({names[k]}) of frame {frame.frame}: its 3D box gives a true "
             f"distance of {truth[k]:g} m (the camera would stand inside its footprint)"
+        )
+    behind = np.flatnonzero(~(labels.distance_m > 0))
+    if behind.size:  # KITTI labels objects in front; -1000 is its "no 3D box" (results files)
+        k = int(behind[0])
+        raise CamrangeError(
+            f"{frame.label_path}: object {k} ({names[k]}) of frame {frame.frame}: behind the camera "
+            f"(location z = {labels.distance_m[k]:g} m; a labelled object must be in front, z > 0)"
         )
     camera = self_calibrate(camera, xyxy, names, setup.selfcal)
     estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi)

@@ -354,6 +354,16 @@ def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
     return value
 
 
+def _length(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
+    """:func:`_num` of a size in metres, which must also be positive."""
+    value = _num(path, row, key, line)
+    if not value > 0:
+        raise CamrangeError(
+            f"{path}:{line}: column {key!r}: a size must be a positive number of metres, got {value:g}"
+        )
+    return value
+
+
 def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     """Per-shot estimates of Table 2 (``zone, shot, estimated_width_m, estimated_height_m``).
 
@@ -365,8 +375,9 @@ def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     Raises
     ------
     CamrangeError
-        Unreadable or non-UTF-8 file, a missing column, or a cell that is not
-        a finite number (named ``path:line`` and column).
+        Unreadable or non-UTF-8 file, a missing column, a cell that is not
+        a finite number, or a size (width, height, mean) that is not positive
+        (named ``path:line`` and column).
     """
     path = Path(path)
     cols = ["zone", "shot", "estimated_width_m", "estimated_height_m"]
@@ -374,13 +385,17 @@ def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     for i, row in enumerate(_read_csv(path, cols), start=2):
         zone = int(_num(path, row, "zone", i))
         z = out.setdefault(zone, {"width": [], "height": []})
-        z["width"].append(_num(path, row, "estimated_width_m", i))
-        z["height"].append(_num(path, row, "estimated_height_m", i))
+        z["width"].append(_length(path, row, "estimated_width_m", i))
+        z["height"].append(_length(path, row, "estimated_height_m", i))
     return {k: {d: np.array(v[d]) for d in DIMENSIONS} for k, v in sorted(out.items())}
 
 
 #: Table 5's columns per dimension, as named in shared/data/paper/vsvf_table4_5_zones.csv.
 TABLE5_COLUMNS: tuple[str, ...] = ("mean_m", "variance", "sd", "standard_error")
+
+
+#: Table 4/5 columns that are sizes in metres (positive): the true sizes and the means.
+_TABLE5_SIZES = frozenset({"true_width_m", "true_height_m", "width_mean_m", "height_mean_m"})
 
 
 def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
@@ -403,7 +418,9 @@ def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
     rows = _read_csv(path, required)
     out: dict[int, dict[str, float]] = {}
     for i, row in enumerate(rows, start=2):
-        out[int(_num(path, row, "zone", i))] = {k: _num(path, row, k, i) for k in row if k != "zone"}
+        out[int(_num(path, row, "zone", i))] = {
+            k: (_length if k in _TABLE5_SIZES else _num)(path, row, k, i) for k in row if k != "zone"
+        }
     return out
 
 

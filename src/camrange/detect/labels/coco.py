@@ -18,6 +18,7 @@ import numpy as np
 
 from camrange.detect.detections import Detections
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = ["COCO_CLASSES", "read_coco_json"]
 
@@ -138,14 +139,13 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     [[10.0, 20.0, 40.0, 60.0]]
     """
     path = Path(path)
+    text = read_text(path, "COCO JSON file")  # a UTF-8 byte-order mark dropped
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be COCO annotations") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CamrangeError(f"{path}: cannot read COCO JSON ({exc})") from exc
     if not isinstance(doc, dict) or not {"images", "annotations", "categories"} <= doc.keys():
         raise CamrangeError(f"{path}: expected a COCO object with 'images', 'annotations' and 'categories'")
     try:

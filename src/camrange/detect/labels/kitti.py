@@ -22,6 +22,7 @@ import numpy as np
 from camrange.detect.detections import Detections
 from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = [
     "KITTI_CLASSES",
@@ -162,7 +163,7 @@ def read_kitti_label(path: str | Path, include_dontcare: bool = False) -> KittiL
     path = Path(path)
     ids: list[int] = []
     rows: list[list[float]] = []
-    for number, fields in _lines(path, "KITTI labels"):
+    for number, fields in _lines(path, "KITTI label file"):
         if len(fields) not in (15, 16):
             raise CamrangeError(
                 f"{path}:{number}: expected 15 fields (16 with a score) in a KITTI label, got {len(fields)}"
@@ -196,7 +197,7 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
     """
     path = Path(path)
     frames: dict[int, tuple[list[int], list[list[float]]]] = {}
-    for number, fields in _lines(path, "KITTI tracking labels"):
+    for number, fields in _lines(path, "KITTI tracking label file"):
         if len(fields) not in (17, 18):
             raise CamrangeError(
                 f"{path}:{number}: expected 17 fields (18 with a score) in a KITTI tracking label, "
@@ -215,11 +216,8 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
 
 
 def _lines(path: Path, what: str) -> list[tuple[int, list[str]]]:
-    """The non-empty lines of *path*, split, with their 1-based numbers."""
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CamrangeError(f"{path}: cannot read {what} ({exc})") from exc
+    """The non-empty lines of *path* (UTF-8, a byte-order mark dropped), split, with their 1-based numbers."""
+    lines = read_text(path, what).splitlines()
     return [(n, line.split()) for n, line in enumerate(lines, start=1) if line.split()]
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from camrange.detect.detections import Detections
 from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
+from camrange.textfiles import read_text
 
 __all__ = ["YOLO_FIELDS", "read_class_names", "read_yolo_txt"]
 
@@ -25,16 +26,14 @@ YOLO_FIELDS = ("class", "cx", "cy", "w", "h", "confidence")
 def read_class_names(path: str | Path) -> tuple[str, ...]:
     """Read a ``.names`` / ``classes.txt`` file: one class name per line, blank lines skipped.
 
+    A UTF-8 byte-order mark (Windows editors write one) is dropped.
+
     Raises
     ------
     CamrangeError
-        If the file cannot be read.
+        If the file cannot be read or is not UTF-8 text.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CamrangeError(f"{path}: cannot read class names ({exc})") from exc
+    text = read_text(Path(path), "class names file")
     return tuple(line.strip() for line in text.splitlines() if line.strip())
 
 
@@ -48,7 +47,8 @@ def read_yolo_txt(
     Parameters
     ----------
     path : str or Path
-        The label file. A missing file is an error; an empty file is zero boxes.
+        The label file (UTF-8, a byte-order mark accepted). A missing file is an
+        error; an empty file is zero boxes.
     image_size_wh : (int, int)
         Image width and height in pixels, to undo the normalisation.
     class_names : sequence of str, optional
@@ -78,10 +78,7 @@ def read_yolo_txt(
     """
     path = Path(path)
     width, height = image_size_wh
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CamrangeError(f"{path}: cannot read YOLO labels ({exc})") from exc
+    lines = read_text(path, "YOLO label file").splitlines()
     rows: list[list[float]] = []
     for number, line in enumerate(lines, start=1):
         fields = line.split()
