@@ -14,7 +14,8 @@ and without self-calibration:
 Prints, per setup, the ground-plane model's and the fused distance's mean
 relative error against the truth (rows matched to objects by their boxes; over
 the estimates there are, the objects without one counted apart) and the range
-of the fitted pitch and roll.
+of the fitted pitch and roll, and how often the fused distance is within one
+and two of its sigmas of the truth (68 and 95 % for a calibrated sigma).
 Runs through the real CLI in this process; about a minute.
 """
 
@@ -70,7 +71,7 @@ def measure(images: Path, truth: Path, camera: Path, out: Path, extra: list[str]
     if camrange([*argv, *extra]) not in (0, 1):
         raise SystemExit(f"selfcal_streets: measure failed: {extra}")
     errors: dict[str, list[float]] = {"distance_position_m": [], "distance_m": []}
-    pitches, rolls = [], []
+    pitches, rolls, z = [], [], []
     for line in (out / "results.jsonl").read_text().splitlines():
         row = json.loads(line)
         objects = json.loads((truth / (Path(row["source"]).stem + ".json")).read_text())["objects"]
@@ -80,6 +81,8 @@ def measure(images: Path, truth: Path, camera: Path, out: Path, extra: list[str]
         true_m = match[0]["distance_m"]
         for key, values in errors.items():
             values.append(np.inf if row[key] is None else abs(row[key] - true_m) / true_m)
+        if row["distance_m"] is not None and row["sigma_m"] is not None and row["sigma_m"] > 0:
+            z.append(abs(row["distance_m"] - true_m) / row["sigma_m"])
         pitches.append(row["pitch_deg"])
         rolls.append(row["roll_deg"])
 
@@ -92,6 +95,9 @@ def measure(images: Path, truth: Path, camera: Path, out: Path, extra: list[str]
         "position_pct": mean_pct(errors["distance_position_m"]),
         "fused_pct": mean_pct(errors["distance_m"]),
         "misses": int(np.isinf(errors["distance_position_m"]).sum()),
+        # the fused sigma's coverage: a calibrated one-sigma holds 68 % within 1 sigma, 95 % within 2
+        "within_1_sigma": float(np.mean(np.asarray(z) <= 1.0)) if z else float("nan"),
+        "within_2_sigma": float(np.mean(np.asarray(z) <= 2.0)) if z else float("nan"),
         "pitch": (min(pitches), max(pitches)),
         "roll": (min(rolls), max(rolls)),
     }
@@ -118,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
             "the same, rolled 4 deg": (str(rolled), [(3.0, 4.0, []), (3.0, 0.0, []),
                 (0.0, 0.0, ["--selfcal", "pitch"]), (0.0, 4.0, ["--selfcal", "pitch"]),
                 (0.0, 0.0, ["--selfcal", "pitch_roll"]),
-                (0.0, 0.0, ["--selfcal", "pitch_roll", "--selfcal-frames", str(args.frames)])]),
+                (0.0, 0.0, ["--selfcal", "pitch_roll", "--selfcal-frames", str(args.frames)]),
+                (0.0, 4.0, ["--selfcal", "pitch_roll"])]),
             "fisheye 180 deg, 5 deg down": (str(pitched), [(5.0, 0.0, []), (0.0, 0.0, []),
                 (0.0, 0.0, ["--selfcal", "pitch"]), (0.0, 0.0, ["--selfcal", "pitch_roll"])]),
         }  # fmt: skip
@@ -132,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(
                     f"   {label:<60} ground plane {r['position_pct']:6.1f} %  fused {r['fused_pct']:4.1f} %  "
                     f"(n {r['n']}, {r['misses']} without estimate)  pitch {r['pitch'][0]:.2f}-"
-                    f"{r['pitch'][1]:.2f}  roll {r['roll'][0]:.2f}-{r['roll'][1]:.2f} deg"
+                    f"{r['pitch'][1]:.2f}  roll {r['roll'][0]:.2f}-{r['roll'][1]:.2f} deg  "
+                    f"within 1/2 sigma {100 * r['within_1_sigma']:.0f}/{100 * r['within_2_sigma']:.0f} %"
                 )
     return 0
 

@@ -101,7 +101,9 @@ def test_exact_round_trip_ground_point(lateral, forward, pitch, roll, height) ->
     uv = PIN.project(p)
     if not (0 <= uv[0] < PIN.width and 0 <= uv[1] < PIN.height):
         return
-    r = estimate_distances(cam, [_box_with_bottom(uv[0], uv[1], height=5.0)], ["car"], method="position")
+    # a point-like box: nothing in it that a roll could turn (distance.tilt)
+    box = _box_with_bottom(uv[0], uv[1], half_w=1e-6, height=1e-6)
+    r = estimate_distances(cam, [box], ["car"], method="position")
     assert r.distance_position_m[0] == pytest.approx(math.hypot(lateral, forward), rel=1e-7)
     assert r.lateral_m[0] == pytest.approx(lateral, abs=1e-6 * forward)
     assert r.bearing_deg[0] == pytest.approx(math.degrees(math.atan2(lateral, forward)), abs=1e-6)

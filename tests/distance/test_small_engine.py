@@ -15,6 +15,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from camrange.camera import Camera, Pinhole, Pose, PoseUncertainty
+from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance import _small, estimate_distances
 from camrange.distance.estimate import _engine, _vectorised_engine
 from camrange.distance.result import ROW_KEYS
@@ -103,19 +104,27 @@ def scenes(draw):
     ),
     "size",
     "bottom_center",
+    None,
 )
 @given(
     scenes(),
     st.sampled_from(["position", "size", "fused"]),
     st.sampled_from(["bottom_center", "nearest_corner"]),
+    st.one_of(st.none(), st.floats(-10.0, 10.0)),  # objects turned by another roll (self-calibration)
 )
-def test_small_engine_matches_the_vectorised_one(scene, method, poi):
+def test_small_engine_matches_the_vectorised_one(scene, method, poi, upright_roll_deg):
     camera, boxes, names = scene
-    ref = _vectorised_engine(camera, boxes, names, "exact", poi, 5.0, method)
+    pose = camera.pose
+    upright = (
+        None
+        if upright_roll_deg is None
+        else rotation_ground_from_camera(pose.pitch, math.radians(upright_roll_deg), pose.yaw)
+    )
+    ref = _vectorised_engine(camera, boxes, names, "exact", poi, 5.0, method, upright)
     try:
-        small = _small.engine(camera, boxes, names, poi, 5.0, method)
+        small = _small.engine(camera, boxes, names, poi, 5.0, method, upright)
     except (ArithmeticError, ValueError):  # the engine falls back: then it is the vectorised result
-        small = _engine(camera, boxes, names, "exact", poi, 5.0, method)
+        small = _engine(camera, boxes, names, "exact", poi, 5.0, method, upright_roll_deg)
     assert_same(small, ref, boxes)
 
 

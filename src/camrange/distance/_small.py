@@ -31,6 +31,7 @@ from camrange.distance.effective_range import camera_effective_range_m
 from camrange.distance.priors import _priors_table, _user_key
 from camrange.distance.result import DistanceResult
 from camrange.distance.size import _columns_are_vertical
+from camrange.distance.tilt import pinhole_tilt, turned_face_scalar
 
 __all__ = ["MAX_BOXES", "engine"]
 
@@ -113,6 +114,7 @@ def engine(
     poi: str,
     max_error_pct: float,
     method: str,
+    upright: np.ndarray | None = None,
 ) -> DistanceResult:
     """The vectorised engine's result for ``position_model="exact"`` on a distortion-free pinhole.
 
@@ -125,6 +127,9 @@ def engine(
     names : list of str, length N
     poi, max_error_pct, method
         As in :func:`~camrange.distance.estimate_distances`.
+    upright : numpy.ndarray, shape (3, 3), optional
+        The camera-to-ground rotation under the roll that turns upright objects
+        (``upright_roll_deg``); default the pose's.
 
     Raises
     ------
@@ -154,7 +159,9 @@ def engine(
     if want_s:
         table = _priors_table(_user_key(camera.class_heights_m))
         level = _columns_are_vertical(camera, rot_np)
-        vx, vy, vz = rot[2]
+    vx, vy, vz = rot[2]
+    ux, uy, uz = (vx, vy, vz) if upright is None else upright[2].tolist()
+    tan_psi = pinhole_tilt(fx, fy, (ux, uy, uz))  # a rolled camera's turned edges (distance.tilt)
     nearest = poi == "nearest_corner"
     u_centre = _est._principal_column(camera)
     near, far = camera_effective_range_m(camera, max_error_pct)
@@ -172,13 +179,26 @@ def engine(
         cut_top = y1 <= tol
         cut_bottom = y2 >= h_img - tol
         cut_side = x1 <= tol or x2 >= w_img - tol
-        v_bottom, v_top = y2 - 0.5, y1 - 0.5
         u_mid = (x1 + x2) / 2.0 - 0.5
         u_poi = min(max(u_centre, x1 - 0.5), x2 - 0.5) if nearest else u_mid
+        if tan_psi == 0.0:
+            v_bottom, v_top = y2 - 0.5, y1 - 0.5
+            h_px = y2 - y1
+            v_poi = v_bottom
+        else:  # estimate._vectorised_engine: the turned object's edges (distance.tilt)
+            x_c, y_c = (u_mid - cx) / fx, ((y1 + y2) / 2.0 - 0.5 - cy) / fy
+            lean = fx * (ux - uz * x_c) / (fy * (uy - uz * y_c))
+            a, b, sin_psi, cos_psi = turned_face_scalar(x2 - x1, y2 - y1, tan_psi, lean)
+            inset = a * abs(sin_psi)
+            v_bottom, v_top = y2 - 0.5 - inset, y1 - 0.5 + inset
+            h_px = y2 - y1 - 2.0 * inset
+            u_bottom = u_mid + b * cos_psi * lean
+            u_poi = min(max(u_poi, u_bottom - a * cos_psi), u_bottom + a * cos_psi)
+            v_poi = min(max(v_bottom + (u_poi - u_bottom) * tan_psi, y2 - 0.5 - 2.0 * inset), y2 - 0.5)
 
         # position: the five ground intersections (the ray, one box_px up and down, and
         # the ray under pitch -/+ sigma), as in estimate._position
-        x, y = (u_poi - cx) / fx, (v_bottom - cy) / fy
+        x, y = (u_poi - cx) / fx, (v_poi - cy) / fy
         t0, gx, gy = _ground(rot, x, y, h)
         bearing = math.atan2(gx, gy)
         if want_p:
@@ -216,7 +236,7 @@ def engine(
             bx, by, bz = _dot(rot, x_b, y_b, 1.0)
             span = tz / math.hypot(tx, ty) - bz / math.hypot(bx, by)
             d_s = mean / span if span > 0 else _NAN
-            ratio, edge = sd / mean, dv / (y2 - y1)
+            ratio, edge = sd / mean, dv / h_px
             rel = math.sqrt(ratio * ratio + 2.0 * (edge * edge))
             s_s = d_s * rel
             if cut_side:

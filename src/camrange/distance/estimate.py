@@ -77,6 +77,7 @@ from camrange.distance.position import PositionModel, camera_rays, linear_angles
 from camrange.distance.priors import lookup_priors
 from camrange.distance.result import STATUS, DistanceResult
 from camrange.distance.size import size_distances
+from camrange.distance.tilt import object_rows
 
 __all__ = [
     "BORDER_SIGMA_FACTOR",
@@ -298,6 +299,7 @@ def estimate_distances(
     position_model: PositionModel = "exact",
     poi: Poi = "bottom_center",
     max_error_pct: float = 5.0,
+    upright_roll_deg: float | None = None,
 ) -> DistanceResult:
     """Distance, ground position, bearing and uncertainty of each box.
 
@@ -327,6 +329,12 @@ def estimate_distances(
         Tolerated error defining the effective range for ``in_range``
         (:func:`~camrange.distance.effective_range_m` with
         ``pixel_error_px = camera.uncertainty.box_px``).
+    upright_roll_deg : float, optional
+        The camera's roll against the vertical of upright objects (deg, as
+        :attr:`Pose.roll_deg`), which turns them in the image
+        (:mod:`camrange.distance.tilt`); default the camera's roll. Self-calibration
+        passes the camera file's: a fitted roll tilts the ground plane, and a
+        ground that falls away sideways (KITTI's road) does not turn people or poles.
 
     Returns
     -------
@@ -365,7 +373,11 @@ def estimate_distances(
     names = list(class_names)
     if len(names) != n:
         raise ValueError(f"class_names: expected {n} names (one per box), got {len(names)}")
-    return DISTANCE_METHODS[method](camera, boxes, names, position_model, poi, max_error_pct)
+    if upright_roll_deg is not None and not math.isfinite(upright_roll_deg):
+        raise ValueError(f"upright_roll_deg must be finite, got {upright_roll_deg}")
+    return DISTANCE_METHODS[method](
+        camera, boxes, names, position_model, poi, max_error_pct, upright_roll_deg
+    )
 
 
 def _engine(
@@ -376,16 +388,23 @@ def _engine(
     poi: Poi,
     max_error_pct: float,
     method: str,
+    upright_roll_deg: float | None = None,
 ) -> DistanceResult:
     """The engine on validated boxes: scalar for a few boxes through a plain pinhole, else vectorised."""
+    pose = camera.pose
+    upright = (
+        pose.rotation
+        if upright_roll_deg is None or upright_roll_deg == pose.roll_deg
+        else rotation_ground_from_camera(pose.pitch, math.radians(upright_roll_deg), pose.yaw)
+    )
     lens = camera.model
     small = len(boxes) <= _small.MAX_BOXES and position_model == "exact"
     if small and isinstance(lens, Pinhole) and not lens.has_distortion:
         try:  # a video frame's few boxes: the same arithmetic on floats, far fewer numpy calls
-            return _small.engine(camera, boxes, names, poi, max_error_pct, method)
+            return _small.engine(camera, boxes, names, poi, max_error_pct, method, upright)
         except (ArithmeticError, ValueError):
             pass  # a zero divisor or an infinite angle: numpy's inf/NaN semantics decide
-    return _vectorised_engine(camera, boxes, names, position_model, poi, max_error_pct, method)
+    return _vectorised_engine(camera, boxes, names, position_model, poi, max_error_pct, method, upright)
 
 
 def _vectorised_engine(
@@ -396,8 +415,10 @@ def _vectorised_engine(
     poi: Poi,
     max_error_pct: float,
     method: str,
+    upright: np.ndarray | None = None,
 ) -> DistanceResult:
     n = boxes.shape[0]
+    upright = camera.pose.rotation if upright is None else upright
     w, h = camera.width, camera.height
     x1, y1, x2, y2 = boxes.T
     with np.errstate(invalid="ignore"):
@@ -410,14 +431,14 @@ def _vectorised_engine(
     # neutral stand-in for invalid rows so that no warning or NaN spreads
     safe = np.where(valid[:, None], boxes, np.array([0.0, 0.0, 1.0, 1.0]))
     x1, y1, x2, y2 = safe.T
-    v_bottom = y2 - 0.5
-    v_top = y1 - 0.5
     u_mid = (x1 + x2) / 2.0 - 0.5
     if poi == "nearest_corner":
         u_poi = np.clip(_principal_column(camera), x1 - 0.5, x2 - 0.5)
     else:
         u_poi = u_mid
-    uv_poi = stack_last(u_poi, v_bottom)
+    # a rolled camera turns the objects: their edges lie inside their boxes (distance.tilt)
+    v_top, v_bottom, h_px, u_poi, v_poi = object_rows(camera.model, upright, safe, u_poi)
+    uv_poi = stack_last(u_poi, v_poi)
 
     nan = np.full(n, np.nan)
     if method in ("position", "fused"):
@@ -432,7 +453,7 @@ def _vectorised_engine(
         bottom = stack_last(u_mid, v_bottom)
         d_s = size_distances(camera, top, bottom, mean, position_model)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            rel = np.sqrt((sd / mean) ** 2 + 2.0 * (camera.uncertainty.box_px / (y2 - y1)) ** 2)
+            rel = np.sqrt((sd / mean) ** 2 + 2.0 * (camera.uncertainty.box_px / h_px) ** 2)
             s_s = d_s * rel
             s_s = np.where(cut_side, s_s * SIDE_SIGMA_FACTOR, s_s)
             s_s = np.where(cut_top | cut_bottom, d_s * rel * BORDER_SIGMA_FACTOR, s_s)
@@ -518,8 +539,9 @@ def _method(name: str) -> Callable[..., DistanceResult]:
         position_model: PositionModel = "exact",
         poi: Poi = "bottom_center",
         max_error_pct: float = 5.0,
+        upright_roll_deg: float | None = None,
     ) -> DistanceResult:
-        return _engine(camera, boxes, names, position_model, poi, max_error_pct, name)
+        return _engine(camera, boxes, names, position_model, poi, max_error_pct, name, upright_roll_deg)
 
     run.__name__ = f"{name}_distances"
     run.__doc__ = f"The {name!r} method of :func:`estimate_distances` on validated (N, 4) boxes."
@@ -527,7 +549,8 @@ def _method(name: str) -> Callable[..., DistanceResult]:
 
 
 #: Distance methods by name (``method`` argument, ``--method`` choices):
-#: ``fn(camera, xyxy (N, 4), class_names, position_model, poi, max_error_pct) -> DistanceResult``.
+#: ``fn(camera, xyxy (N, 4), class_names, position_model, poi, max_error_pct, upright_roll_deg)
+#: -> DistanceResult``.
 DISTANCE_METHODS: dict[str, Callable[..., DistanceResult]] = {
     "position": _method("position"),
     "size": _method("size"),

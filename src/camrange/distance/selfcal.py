@@ -39,6 +39,7 @@ from camrange.distance.estimate import BORDER_TOL_PX
 from camrange.distance.position import camera_rays
 from camrange.distance.priors import lookup_priors
 from camrange.distance.size import size_distances
+from camrange.distance.tilt import axis_tilt, object_rows
 from camrange.errors import CamrangeError
 
 __all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch", "estimate_pose", "selfcal_fits"]
@@ -173,7 +174,21 @@ def estimate_pitch(
     u = (x1 + x2) / 2.0 - 0.5
     top = np.stack([u, y1 - 0.5], -1)
     bottom = np.stack([u, y2 - 0.5], -1)
-    rays_bottom = camera_rays(camera, bottom)  # the POI (bottom centre), unprojected once
+    rays_bottom = camera_rays(camera, bottom)  # the POI (bottom centre) of a level camera, unprojected once
+    used = boxes[use]
+
+    def edges(pitch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Top, bottom and POI rays at *pitch*: the starting roll turns the objects (distance.tilt).
+
+        A fitted roll tilts the ground plane only, as the engine's ``upright_roll_deg``.
+        """
+        upright = rotation_ground_from_camera(pitch, pose.roll, pose.yaw)
+        if axis_tilt(camera.model, upright) == 0.0:
+            return top, bottom, rays_bottom
+        v_top, v_bottom, _, u_poi, v_poi = object_rows(camera.model, upright, used, u)
+        poi_rays = camera_rays(camera, np.stack([u_poi, v_poi], -1))
+        return np.stack([u, v_top], -1), np.stack([u, v_bottom], -1), poi_rays
+
     box_px = max(camera.uncertainty.box_px, 1e-3)
     h_px = y2 - y1
     spread = np.sqrt((sd / mean) ** 2 + 2.0 * (box_px / h_px) ** 2)
@@ -186,9 +201,10 @@ def estimate_pitch(
         roll = params[i_roll] if fit_roll else pose.roll
         height = math.exp(params[i_height]) if fit_height else pose.height_m
         rot = rotation_ground_from_camera(pitch, roll, pose.yaw)
+        top_uv, bottom_uv, rays = edges(pitch)
         # the engine's own size model (angular extent with the leaning-axis correction)
-        d_size = size_distances(camera, top, bottom, mean, "exact", rotation=rot)
-        g = rays_bottom @ rot.T
+        d_size = size_distances(camera, top_uv, bottom_uv, mean, "exact", rotation=rot)
+        g = rays @ rot.T
         tan_depression = np.maximum(-g[..., 2] / np.hypot(g[..., 0], g[..., 1]), _MIN_DEPRESSION)
         d_pos = height / tan_depression
         with np.errstate(invalid="ignore"):

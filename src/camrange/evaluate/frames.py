@@ -98,13 +98,24 @@ def estimate_all(
     class_names: Sequence[str],
     position_model: PositionModel = "exact",
     poi: Poi = "bottom_center",
+    upright_roll_deg: float | None = None,
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Each method's distance (m, NaN where none) and status for boxes ``xyxy (N, 4)``."""
+    """Each method's distance (m, NaN where none) and status for boxes ``xyxy (N, 4)``.
+
+    *upright_roll_deg* as in :func:`~camrange.distance.estimate_distances` (the
+    given camera's roll when its pose was fitted).
+    """
     estimates: dict[str, np.ndarray] = {}
     statuses: dict[str, np.ndarray] = {}
     for method in EVAL_METHODS:
         result = estimate_distances(
-            camera, xyxy, class_names, method=method, position_model=position_model, poi=poi
+            camera,
+            xyxy,
+            class_names,
+            method=method,
+            position_model=position_model,
+            poi=poi,
+            upright_roll_deg=upright_roll_deg,
         )
         d = np.asarray(result.distance_m, dtype=np.float64)
         estimates[method] = np.where(np.isfinite(d) & (d > 0), d, np.nan)

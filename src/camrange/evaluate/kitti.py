@@ -438,8 +438,9 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
             f"{frame.label_path}: object {k} ({names[k]}) of frame {frame.frame}: behind the camera "
             f"(location z = {labels.distance_m[k]:g} m; a labelled object must be in front, z > 0)"
         )
+    upright_roll_deg = camera.pose.roll_deg  # a fitted roll tilts the ground, not the objects
     camera = self_calibrate(camera, xyxy, names, setup.selfcal)
-    estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi)
+    estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi, upright_roll_deg)
     return FrameResult(
         frame=frame.frame,
         class_name=np.asarray(names, dtype=str).reshape(-1),

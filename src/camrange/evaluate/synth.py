@@ -151,8 +151,11 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc
     xyxy = seen.xyxy
+    upright_roll_deg = camera.pose.roll_deg  # a fitted roll tilts the ground, not the objects
     camera = self_calibrate(camera, xyxy, seen.class_name, setup.selfcal)
-    estimates, statuses = estimate_all(camera, xyxy, seen.class_name, setup.position_model, setup.poi)
+    estimates, statuses = estimate_all(
+        camera, xyxy, seen.class_name, setup.position_model, setup.poi, upright_roll_deg
+    )
     return FrameResult(
         frame=path.stem,
         class_name=np.asarray(seen.class_name, dtype=str).reshape(-1),

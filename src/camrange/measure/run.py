@@ -185,6 +185,9 @@ def measure_frame(
         detections = detections.filter_classes(options.classes)
     if calibrate is None and options.selfcal != "none":
         calibrate = RunningSelfCal(options.selfcal)
+    upright_roll_deg = (
+        camera.pose.roll_deg
+    )  # the file's roll turns upright objects; a fitted one tilts the ground
     if calibrate is not None:
         camera = calibrate(camera, detections)
     distances = estimate_distances(
@@ -195,6 +198,7 @@ def measure_frame(
         position_model=options.position_model,
         poi=options.poi,
         max_error_pct=options.max_error_pct,
+        upright_roll_deg=upright_roll_deg,
     )
     return detections, distances
 
