@@ -83,6 +83,11 @@ CONFIGS: list[tuple[str, KittiSetup, str]] = [
         KittiSetup(poi="nearest_corner", uncertainty=ROAD_SIGMA, selfcal="pitch_roll"),
         "--poi nearest_corner --sigma-height-m 0.1 --sigma-pitch-deg 2 --selfcal pitch_roll",
     ),
+    (
+        "per-frame pitch and roll selfcal, the roll taken as the camera's, exact, nearest_corner",
+        KittiSetup(poi="nearest_corner", selfcal="pitch_roll", selfcal_roll="camera"),
+        "--poi nearest_corner --selfcal pitch_roll --selfcal-roll camera",
+    ),
 ]
 DIAGNOSE = (0, 4)  # breakdowns printed for the baseline and the road-sigma configuration
 

@@ -125,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
                 (0.0, 0.0, ["--selfcal", "pitch"]), (0.0, 4.0, ["--selfcal", "pitch"]),
                 (0.0, 0.0, ["--selfcal", "pitch_roll"]),
                 (0.0, 0.0, ["--selfcal", "pitch_roll", "--selfcal-frames", str(args.frames)]),
-                (0.0, 4.0, ["--selfcal", "pitch_roll"])]),
+                (0.0, 4.0, ["--selfcal", "pitch_roll"]),
+                (0.0, 0.0, ["--selfcal", "pitch_roll", "--selfcal-roll", "camera"])]),
             "fisheye 180 deg, 5 deg down": (str(pitched), [(5.0, 0.0, []), (0.0, 0.0, []),
                 (0.0, 0.0, ["--selfcal", "pitch"]), (0.0, 0.0, ["--selfcal", "pitch_roll"])]),
         }  # fmt: skip

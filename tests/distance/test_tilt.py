@@ -161,3 +161,24 @@ def test_self_calibration_of_a_rolled_camera_reads_its_turned_boxes() -> None:
     fit = estimate_pitch(start, boxes, names)
     assert fit.pitch_deg == pytest.approx(3.0, abs=0.02)
     assert fit.residual_rms < 2e-3
+
+
+def test_a_fitted_roll_turns_the_boxes_only_when_it_is_the_cameras() -> None:
+    """``selfcal_roll``: a walker's rolled camera ("camera") against a road's sideways tilt ("ground")."""
+    from camrange.distance import estimate_pitch
+
+    truth = Camera(PIN, Pose(1.5, pitch_deg=3.0, roll_deg=4.0))
+    places = ((-2.0, 6.0), (1.0, 9.0), (2.5, 14.0), (-3.0, 11.0))
+    boxes = [_face_box(truth, x, d, 1.42, 0.86) for x, d in places]
+    boxes += [_face_box(truth, x, d, 0.45, 1.68) for x, d in ((-1.0, 7.0), (1.5, 11.0))]
+    names = ["fence"] * 4 + ["person"] * 2
+    level = truth.with_pose(Pose(1.5))
+    camera_roll = estimate_pitch(level, boxes, names, fit_roll=True, selfcal_roll="camera")
+    assert camera_roll.pitch_deg == pytest.approx(3.0, abs=0.02)
+    assert camera_roll.roll_deg == pytest.approx(4.0, abs=0.1)  # the 10 deg roll prior pulls a little
+    assert camera_roll.upright_roll_deg == camera_roll.roll_deg
+    ground = estimate_pitch(level, boxes, names, fit_roll=True)  # the default: the boxes as they are
+    assert ground.upright_roll_deg == 0.0
+    assert ground.residual_rms > 5 * camera_roll.residual_rms
+    with pytest.raises(ValueError, match="selfcal_roll"):
+        estimate_pitch(level, boxes, names, selfcal_roll="wall")

@@ -113,3 +113,17 @@ def test_report_naming_a_file_is_one_line_exit_2(cli, frames, tmp_path):
     code, out, err = cli("eval", "synth", frames, "--report", taken)
     assert code == 2 and out == ""
     assert err == f"camrange: error: --report {taken}: exists and is not a folder\n"
+
+
+def test_selfcal_roll_is_recorded_and_said_when_it_does_nothing(cli, frames):
+    code, out, err = cli(
+        "eval", "synth", frames, "--selfcal", "pitch_roll", "--selfcal-roll", "camera", "--json"
+    )
+    assert code == 0 and err == "", err
+    doc = json.loads(out)
+    assert doc["selfcal"] == "pitch_roll" and doc["selfcal_roll"] == "camera"
+    code, out, err = cli("eval", "synth", frames, "--selfcal", "pitch", "--selfcal-roll", "camera", "--json")
+    assert code == 0 and "--selfcal-roll has no effect without a roll fit" in err
+    assert json.loads(out)["selfcal_roll"] == "camera"
+    code, _, err = cli("eval", "synth", frames, "--selfcal-roll", "wall")
+    assert code == 2 and "--selfcal-roll" in err and len(err.strip().splitlines()) == 1

@@ -511,6 +511,7 @@ def test_summary_json_records_the_run_settings(tmp_path, cli):
         "keep_frames": 30,
         "selfcal": "pitch",
         "selfcal_frames": 1,
+        "selfcal_roll": "ground",
     }
 
 

@@ -152,6 +152,32 @@ def test_measure_selfcal_pitch_roll_on_a_rolled_camera(rolled_street, tmp_path, 
     assert all(abs(r["roll_deg"] - TRUE_ROLL_DEG) < 1.0 for r in rows_r)
 
 
+def test_selfcal_roll_camera_reads_the_boxes_as_turned_by_the_fitted_roll(rolled_street, tmp_path, cli):
+    """A walker's rolled camera: ``--selfcal-roll camera`` (the fitted roll is the camera's) turns boxes."""
+    images, truth, level = rolled_street
+    args = ("measure", images, "--camera", level, "--detector", "synth:", "--selfcal", "pitch_roll")
+    ground, camera = tmp_path / "ground", tmp_path / "camera"
+    assert cli(*args, "--out", ground)[0] == 0
+    code, _, err = cli(*args, "--selfcal-roll", "camera", "--out", camera)
+    assert code == 0 and err == "", err
+    # benchmarks/selfcal_streets.py, 12 frames: fused 4.7 -> 2.2 %, ground plane 4.2 -> 1.0 %
+    for key in ("distance_m", "distance_size_m"):
+        assert np.mean(_errors(camera, truth, key)) < 0.7 * np.mean(_errors(ground, truth, key)), key
+    summary = json.loads((camera / "summary.json").read_text())["selfcal"]
+    assert summary["selfcal_roll"] == "camera"
+    assert json.loads((ground / "summary.json").read_text())["selfcal"]["selfcal_roll"] == "ground"
+
+
+def test_selfcal_roll_flag_is_checked_and_said_when_it_does_nothing(street, cli):
+    images, _, level = street
+    args = ("measure", images, "--camera", level, "--detector", "synth:")
+    code, _, err = cli(*args, "--selfcal", "pitch", "--selfcal-roll", "wall")
+    assert code == 2 and "--selfcal-roll must be one of ground, camera, got 'wall'" in err
+    code, _, err = cli(*args, "--selfcal", "pitch", "--selfcal-roll", "camera")
+    assert code == 0 and "--selfcal-roll has no effect without a roll fit" in err
+    assert len(err.strip().splitlines()) == 1
+
+
 def _person_at(truth: Camera, x_m: float, d_m: float, height_m: float = 1.68) -> list[float]:
     """The box of a person *height_m* tall, *d_m* ahead and *x_m* right, as *truth* sees it."""
     h = truth.pose.height_m

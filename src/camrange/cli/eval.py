@@ -24,7 +24,7 @@ from typer.core import TyperGroup
 
 from camrange.camera import PoseUncertainty
 from camrange.cli._output import echo_json
-from camrange.distance import DistanceMethod, Poi, PositionModel
+from camrange.distance import DistanceMethod, Poi, PositionModel, SelfCalRoll
 from camrange.errors import CamrangeError
 from camrange.evaluate.frames import FrameResult, FrameSkipped, ObjectSet, SelfCal, concat_results, summarize
 from camrange.evaluate.kitti import (
@@ -99,6 +99,13 @@ def _fmt(value: float, digits: int = 4) -> str:
 # options shared by the kitti and synth commands (one definition, one help text)
 SelfcalOpt = Annotated[
     SelfCal, typer.Option("--selfcal", help="Fit pitch (and roll, height) per frame to its boxes.")
+]
+SelfcalRollOpt = Annotated[
+    SelfCalRoll,
+    typer.Option(
+        "--selfcal-roll",
+        help="What a fitted roll is: the ground's sideways tilt, or the camera's own (it turns the boxes).",
+    ),
 ]
 TargetOpt = Annotated[
     KittiTarget, typer.Option("--target", help="True distance to the footprint: nearest point or centre.")
@@ -175,6 +182,7 @@ def kitti(
         float, typer.Option("--sigma-ground-slope-deg", help="Ground slope under objects (deg).")
     ] = _DEFAULT_SIGMA.ground_slope_deg,
     selfcal: SelfcalOpt = "none",
+    selfcal_roll: SelfcalRollOpt = "ground",
     target: TargetOpt = "nearest",
     position_model: PositionModelOpt = "exact",
     poi: PoiOpt = "bottom_center",
@@ -204,10 +212,12 @@ def kitti(
         pitch_deg=pitch_deg,
         uncertainty=sigma,
         selfcal=selfcal,
+        selfcal_roll=selfcal_roll,
         target=target,
         position_model=position_model,
         poi=poi,
     )
+    _warn_selfcal_roll(selfcal, selfcal_roll)
     for d in dirs:
         if not d.is_dir():
             raise CamrangeError(f"{d}: no such folder")
@@ -230,6 +240,7 @@ def kitti(
         "pitch_deg": pitch_deg,
         "uncertainty": dataclasses.asdict(sigma),
         "selfcal": selfcal,
+        "selfcal_roll": selfcal_roll,
     }
     _run(iter_kitti_results(dirs, setup, calib=calib), head, kitti_visible_doc, report, json_)
 
@@ -241,6 +252,7 @@ def synth(
         DistanceMethod, typer.Option("--method", help="Headline method (all three are reported).")
     ] = "fused",
     selfcal: SelfcalOpt = "none",
+    selfcal_roll: SelfcalRollOpt = "ground",
     target: TargetOpt = "nearest",
     position_model: PositionModelOpt = "exact",
     poi: PoiOpt = "bottom_center",
@@ -254,7 +266,10 @@ def synth(
     """
     from camrange.evaluate.synth import SynthSetup, iter_synth_results, synth_visible_doc
 
-    setup = SynthSetup(selfcal=selfcal, target=target, position_model=position_model, poi=poi)
+    setup = SynthSetup(
+        selfcal=selfcal, selfcal_roll=selfcal_roll, target=target, position_model=position_model, poi=poi
+    )
+    _warn_selfcal_roll(selfcal, selfcal_roll)
     dirs = unique_folders(dirs)
     if report is not None:
         check_out_folder("--report", report)
@@ -266,8 +281,19 @@ def synth(
         "position_model": position_model,
         "poi": poi,
         "selfcal": selfcal,
+        "selfcal_roll": selfcal_roll,
     }
     _run(iter_synth_results(dirs, setup), head, synth_visible_doc, report, json_)
+
+
+def _warn_selfcal_roll(selfcal: str, selfcal_roll: str) -> None:
+    """``--selfcal-roll camera`` without a roll fit does nothing: said once, the run goes on."""
+    if selfcal_roll != "ground" and "roll" not in selfcal:
+        typer.echo(
+            "camrange: warning: --selfcal-roll has no effect without a roll fit (--selfcal pitch_roll or "
+            "pitch_roll_height)",
+            err=True,
+        )
 
 
 def _run(

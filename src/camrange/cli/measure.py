@@ -99,6 +99,15 @@ def measure(
         int,
         typer.Option("--selfcal-frames", help="Frames whose boxes each fit pools (this one included)."),
     ] = 1,
+    selfcal_roll: Annotated[
+        str,
+        typer.Option(
+            "--selfcal-roll",
+            help="ground | camera: a fitted roll is the ground's sideways tilt (a vehicle on a "
+            "cambered road: the boxes keep the file's roll) or the camera's own (a walker's chest "
+            "camera: it turns the objects in the image).",
+        ),
+    ] = "ground",
     out: Annotated[Path | None, typer.Option("--out", help="Folder for results, pictures, summary.")] = None,
     json_output: Annotated[
         bool, typer.Option("--json", help="JSON on stdout (JSON Lines for batches).")
@@ -110,7 +119,7 @@ def measure(
     from camrange.camera import load_camera
     from camrange.detect import make_detector
     from camrange.detect.detections import class_ids_for
-    from camrange.distance import SELFCAL_CHOICES
+    from camrange.distance import SELFCAL_CHOICES, SELFCAL_ROLLS
     from camrange.measure.run import MeasureOptions, measure_source
     from camrange.measure.sources import open_source
     from camrange.measure.writers import FanoutWriter, RowWriter, open_writer
@@ -134,6 +143,7 @@ def measure(
         every_frame=every_frame,
         selfcal=_choice("--selfcal", selfcal, SELFCAL_CHOICES),
         selfcal_frames=selfcal_frames,
+        selfcal_roll=_choice("--selfcal-roll", selfcal_roll, SELFCAL_ROLLS),
     )
     if out is not None:
         check_out_folder("--out", out)
@@ -142,6 +152,12 @@ def measure(
     # flags that do nothing here: said once, the run goes on
     if selfcal_frames != 1 and options.selfcal == "none":
         typer.echo("camrange: warning: --selfcal-frames has no effect without --selfcal", err=True)
+    if options.selfcal_roll != "ground" and "roll" not in options.selfcal:
+        typer.echo(
+            "camrange: warning: --selfcal-roll has no effect without a roll fit (--selfcal pitch_roll or "
+            "pitch_roll_height)",
+            err=True,
+        )
     if every_frame and source.kind != "camera":
         typer.echo(
             f"camrange: warning: --every-frame is for cameras and streams; every frame of a {source.kind} "

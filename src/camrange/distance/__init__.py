@@ -34,8 +34,10 @@ from camrange.distance.priors import CLASS_HEIGHTS_M, ClassPrior, class_priors
 from camrange.distance.result import ROW_KEYS, STATUS, DistanceResult
 from camrange.distance.selfcal import (
     SELFCAL_CHOICES,
+    SELFCAL_ROLLS,
     SelfCal,
     SelfCalResult,
+    SelfCalRoll,
     estimate_pitch,
     estimate_pose,
     selfcal_fits,
@@ -48,6 +50,7 @@ __all__ = [
     "POSITION_MODELS",
     "ROW_KEYS",
     "SELFCAL_CHOICES",
+    "SELFCAL_ROLLS",
     "STATUS",
     "ClassPrior",
     "DistanceMethod",
@@ -56,6 +59,7 @@ __all__ = [
     "PositionModel",
     "SelfCal",
     "SelfCalResult",
+    "SelfCalRoll",
     "camera_effective_range_m",
     "class_priors",
     "effective_range_m",

@@ -42,12 +42,28 @@ from camrange.distance.size import size_distances
 from camrange.distance.tilt import axis_tilt, object_rows
 from camrange.errors import CamrangeError
 
-__all__ = ["SELFCAL_CHOICES", "SelfCal", "SelfCalResult", "estimate_pitch", "estimate_pose", "selfcal_fits"]
+__all__ = [
+    "SELFCAL_CHOICES",
+    "SELFCAL_ROLLS",
+    "SelfCal",
+    "SelfCalResult",
+    "SelfCalRoll",
+    "estimate_pitch",
+    "estimate_pose",
+    "selfcal_fits",
+]
 
 SelfCal = Literal["none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height"]
 #: Self-calibration choices (``--selfcal`` of ``camrange eval`` and ``camrange measure``):
 #: what is fitted besides nothing (``"none"``) or the pitch.
 SELFCAL_CHOICES: tuple[str, ...] = ("none", "pitch", "pitch_height", "pitch_roll", "pitch_roll_height")
+
+SelfCalRoll = Literal["ground", "camera"]
+#: What a fitted roll is (``--selfcal-roll``): ``"ground"``, a tilt of the ground plane
+#: under the objects (a road that falls away sideways; the objects keep the starting
+#: roll's turn in the image, :mod:`camrange.distance.tilt`), or ``"camera"``, the
+#: camera's own roll (a walker's chest camera), which turns the objects in the image too.
+SELFCAL_ROLLS: tuple[str, ...] = ("ground", "camera")
 
 #: Spread of the weak prior that holds the roll near its start where the boxes cannot tell.
 ROLL_PRIOR_DEG = 10.0
@@ -89,6 +105,10 @@ class SelfCalResult:
     roll_deg : float
         Fitted roll (deg, + clockwise as seen from behind the camera); the
         input roll unless ``fit_roll``.
+    upright_roll_deg : float
+        The roll that turns upright objects in the image, for
+        :func:`~camrange.distance.estimate_distances`' ``upright_roll_deg``: the
+        input roll, or the fitted one with ``selfcal_roll="camera"``.
     """
 
     pitch_deg: float
@@ -97,6 +117,7 @@ class SelfCalResult:
     n_used: int
     camera: Camera
     roll_deg: float = 0.0
+    upright_roll_deg: float = 0.0
 
 
 def estimate_pitch(
@@ -106,6 +127,7 @@ def estimate_pitch(
     *,
     fit_height: bool = False,
     fit_roll: bool = False,
+    selfcal_roll: SelfCalRoll = "ground",
 ) -> SelfCalResult:
     """Fit the camera pitch (and optionally roll and height) to boxes of known classes.
 
@@ -122,6 +144,10 @@ def estimate_pitch(
         Also fit the camera height (needs boxes at several distances).
     fit_roll : bool
         Also fit the roll (needs boxes left and right of the image centre).
+    selfcal_roll : {"ground", "camera"}
+        What a fitted roll is (:data:`SELFCAL_ROLLS`): with ``"camera"`` it turns the
+        objects' boxes as the camera's roll does (:mod:`camrange.distance.tilt`), with
+        ``"ground"`` they keep the starting roll's turn.
 
     Returns
     -------
@@ -145,6 +171,8 @@ def estimate_pitch(
     >>> round(fit.pitch_deg, 2)
     2.0
     """
+    if selfcal_roll not in SELFCAL_ROLLS:
+        raise ValueError(f"selfcal_roll: expected one of {', '.join(SELFCAL_ROLLS)}, got {selfcal_roll!r}")
     boxes = np.asarray(xyxy, dtype=np.float64).reshape(-1, 4)
     names = list(class_names)
     if len(names) != len(boxes):
@@ -177,12 +205,14 @@ def estimate_pitch(
     rays_bottom = camera_rays(camera, bottom)  # the POI (bottom centre) of a level camera, unprojected once
     used = boxes[use]
 
-    def edges(pitch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Top, bottom and POI rays at *pitch*: the starting roll turns the objects (distance.tilt).
+    turned_by_fit = fit_roll and selfcal_roll == "camera"
 
-        A fitted roll tilts the ground plane only, as the engine's ``upright_roll_deg``.
+    def edges(pitch: float, roll: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Top, bottom and POI rays at *pitch*: the roll that turns the objects (distance.tilt).
+
+        The starting roll, unless the fitted roll is the camera's (``selfcal_roll``).
         """
-        upright = rotation_ground_from_camera(pitch, pose.roll, pose.yaw)
+        upright = rotation_ground_from_camera(pitch, roll if turned_by_fit else pose.roll, pose.yaw)
         if axis_tilt(camera.model, upright) == 0.0:
             return top, bottom, rays_bottom
         v_top, v_bottom, _, u_poi, v_poi = object_rows(camera.model, upright, used, u)
@@ -201,7 +231,7 @@ def estimate_pitch(
         roll = params[i_roll] if fit_roll else pose.roll
         height = math.exp(params[i_height]) if fit_height else pose.height_m
         rot = rotation_ground_from_camera(pitch, roll, pose.yaw)
-        top_uv, bottom_uv, rays = edges(pitch)
+        top_uv, bottom_uv, rays = edges(pitch, roll)
         # the engine's own size model (angular extent with the leaning-axis correction)
         d_size = size_distances(camera, top_uv, bottom_uv, mean, "exact", rotation=rot)
         g = rays @ rot.T
@@ -235,11 +265,16 @@ def estimate_pitch(
     height = math.exp(float(fit.x[i_height])) if fit_height else pose.height_m
     rms = float(np.sqrt(np.mean(log_ratio(fit.x) ** 2)))
     fitted = camera.with_pose(pose.replace(pitch_deg=pitch_deg, roll_deg=roll_deg, height_m=height))
-    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg)
+    upright = roll_deg if turned_by_fit else pose.roll_deg
+    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg, upright)
 
 
 def estimate_pose(
-    camera: Camera, xyxy: ArrayLike, class_names: Sequence[str], selfcal: str
+    camera: Camera,
+    xyxy: ArrayLike,
+    class_names: Sequence[str],
+    selfcal: str,
+    selfcal_roll: SelfCalRoll = "ground",
 ) -> tuple[SelfCalResult, bool] | None:
     """The fit a ``--selfcal`` choice asks for, as far as the boxes allow.
 
@@ -252,6 +287,8 @@ def estimate_pose(
         As for :func:`estimate_pitch`.
     selfcal : str
         One of :data:`SELFCAL_CHOICES` but ``"none"``.
+    selfcal_roll : {"ground", "camera"}
+        What a fitted roll is (:func:`estimate_pitch`).
 
     Returns
     -------
@@ -276,7 +313,9 @@ def estimate_pose(
             tries.append(fewer)
     for flags in tries:
         try:
-            return estimate_pitch(camera, xyxy, class_names, **flags), flags != asked
+            return estimate_pitch(
+                camera, xyxy, class_names, **flags, selfcal_roll=selfcal_roll
+            ), flags != asked
         except CamrangeError:  # too few usable boxes for these parameters
             continue
     return None

@@ -18,7 +18,7 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.distance import DistanceMethod, Poi, PositionModel, estimate_distances, estimate_pose
-from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal
+from camrange.distance.selfcal import SELFCAL_CHOICES, SelfCal, SelfCalRoll
 from camrange.evaluate.metrics import binned_metrics, distance_metrics
 
 __all__ = [
@@ -76,20 +76,35 @@ class FrameResult:
         return int(self.truth_m.shape[0])
 
 
-def self_calibrate(camera: Camera, xyxy: np.ndarray, class_names: Sequence[str], selfcal: SelfCal) -> Camera:
+def self_calibrate(
+    camera: Camera,
+    xyxy: np.ndarray,
+    class_names: Sequence[str],
+    selfcal: SelfCal,
+    selfcal_roll: SelfCalRoll = "ground",
+) -> tuple[Camera, float]:
     """The camera with its pitch (and roll, height) fitted to the boxes, or unchanged.
 
     Uses :func:`camrange.distance.estimate_pose` (boxes and class priors, no
     true distance; fewer parameters when the boxes are too few for all).
     ``selfcal="none"``, an empty frame, or a frame without a whole box of a
     known class keep the given pose.
+
+    Returns
+    -------
+    Camera, float
+        The camera, and the roll that turns the objects in the image (deg, for
+        ``estimate_distances(..., upright_roll_deg=)``): the given camera's, or the
+        fitted one with ``selfcal_roll="camera"``.
     """
     if selfcal not in SELFCAL_CHOICES:
         raise ValueError(f"selfcal: expected one of {', '.join(SELFCAL_CHOICES)}, got {selfcal!r}")
     if selfcal == "none" or len(xyxy) == 0:
-        return camera
-    fit = estimate_pose(camera, xyxy, class_names, selfcal)
-    return camera if fit is None else fit[0].camera
+        return camera, camera.pose.roll_deg
+    fit = estimate_pose(camera, xyxy, class_names, selfcal, selfcal_roll)
+    if fit is None:
+        return camera, camera.pose.roll_deg
+    return fit[0].camera, fit[0].upright_roll_deg
 
 
 def estimate_all(

@@ -40,7 +40,7 @@ from camrange.detect.labels.kitti import (
     read_kitti_label,
     read_kitti_tracking_label,
 )
-from camrange.distance import Poi, PositionModel
+from camrange.distance import SELFCAL_ROLLS, Poi, PositionModel, SelfCalRoll
 from camrange.errors import CamrangeError, check_shape
 from camrange.evaluate.frames import (
     SELFCAL_CHOICES,
@@ -344,6 +344,9 @@ class EstimationSetup:
         Fit the pitch (and height) per frame to the frame's boxes with
         :func:`camrange.distance.estimate_pitch` (boxes and class priors, never
         the true distances).
+    selfcal_roll : {"ground", "camera"}
+        What a fitted roll is (:data:`camrange.distance.SELFCAL_ROLLS`): the ground's
+        sideways tilt (the boxes keep the given roll's turn) or the camera's own.
     target : {"nearest", "center"}
         True-distance target point, see :func:`footprint_distance_m`.
     position_model : {"exact", "paper"}
@@ -355,10 +358,15 @@ class EstimationSetup:
     target: KittiTarget = "nearest"
     position_model: PositionModel = "exact"
     poi: Poi = "bottom_center"
+    selfcal_roll: SelfCalRoll = "ground"
 
     def __post_init__(self) -> None:
         if self.selfcal not in SELFCAL_CHOICES:
             raise ValueError(f"selfcal: expected one of {', '.join(SELFCAL_CHOICES)}, got {self.selfcal!r}")
+        if self.selfcal_roll not in SELFCAL_ROLLS:
+            raise ValueError(
+                f"selfcal_roll: expected one of {', '.join(SELFCAL_ROLLS)}, got {self.selfcal_roll!r}"
+            )
         if self.target not in KITTI_TARGETS:
             raise ValueError(f"target: expected one of {', '.join(KITTI_TARGETS)}, got {self.target!r}")
 
@@ -438,8 +446,7 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
             f"{frame.label_path}: object {k} ({names[k]}) of frame {frame.frame}: behind the camera "
             f"(location z = {labels.distance_m[k]:g} m; a labelled object must be in front, z > 0)"
         )
-    upright_roll_deg = camera.pose.roll_deg  # a fitted roll tilts the ground, not the objects
-    camera = self_calibrate(camera, xyxy, names, setup.selfcal)
+    camera, upright_roll_deg = self_calibrate(camera, xyxy, names, setup.selfcal, setup.selfcal_roll)
     estimates, statuses = estimate_all(camera, xyxy, names, setup.position_model, setup.poi, upright_roll_deg)
     return FrameResult(
         frame=frame.frame,

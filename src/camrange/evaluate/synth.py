@@ -151,8 +151,9 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc
     xyxy = seen.xyxy
-    upright_roll_deg = camera.pose.roll_deg  # a fitted roll tilts the ground, not the objects
-    camera = self_calibrate(camera, xyxy, seen.class_name, setup.selfcal)
+    camera, upright_roll_deg = self_calibrate(
+        camera, xyxy, seen.class_name, setup.selfcal, setup.selfcal_roll
+    )
     estimates, statuses = estimate_all(
         camera, xyxy, seen.class_name, setup.position_model, setup.poi, upright_roll_deg
     )

@@ -23,7 +23,15 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.detect import Detections, Detector, GuardedDetector
-from camrange.distance import DistanceMethod, DistanceResult, Poi, PositionModel, SelfCal, estimate_distances
+from camrange.distance import (
+    DistanceMethod,
+    DistanceResult,
+    Poi,
+    PositionModel,
+    SelfCal,
+    SelfCalRoll,
+    estimate_distances,
+)
 from camrange.distance.effective_range import camera_effective_range_m
 from camrange.errors import CamrangeError
 from camrange.measure.latest import LatestFrame
@@ -57,6 +65,7 @@ class MeasureOptions:
     every_frame: bool = False  # cameras: measure every frame in order, not the newest (stale when slower)
     selfcal: SelfCal = "none"  # fit each frame's pitch (and roll, height) to its boxes: RunningSelfCal
     selfcal_frames: int = 1  # frames whose boxes the fit pools (this one included)
+    selfcal_roll: SelfCalRoll = "ground"  # a fitted roll: the ground's tilt, or the camera's (turns boxes)
 
 
 @dataclass(frozen=True)
@@ -156,7 +165,7 @@ def measure_frame(
     detector: Detector,
     options: MeasureOptions = MeasureOptions(),
     source_path: str | Path | None = None,
-    calibrate: Callable[[Camera, Detections], Camera] | None = None,
+    calibrate: RunningSelfCal | None = None,
 ) -> tuple[Detections, DistanceResult]:
     """Detect objects in one BGR image and estimate their distances.
 
@@ -170,10 +179,10 @@ def measure_frame(
     options : MeasureOptions
     source_path : str or Path, optional
         The file the image came from (label-file detectors need it).
-    calibrate : callable, optional
-        ``calibrate(camera, detections)`` returns the camera to measure with
-        (a :class:`~camrange.measure.selfcal.RunningSelfCal`: the pose fitted
-        to the boxes). By default ``options.selfcal`` fits this image alone.
+    calibrate : RunningSelfCal, optional
+        ``calibrate(camera, detections)`` returns the camera to measure with (the
+        pose fitted to the boxes), and its ``upright_roll_deg`` the roll that turns
+        the objects. By default ``options.selfcal`` fits this image alone.
 
     Returns
     -------
@@ -184,12 +193,11 @@ def measure_frame(
     if options.classes:
         detections = detections.filter_classes(options.classes)
     if calibrate is None and options.selfcal != "none":
-        calibrate = RunningSelfCal(options.selfcal)
-    upright_roll_deg = (
-        camera.pose.roll_deg
-    )  # the file's roll turns upright objects; a fitted one tilts the ground
+        calibrate = RunningSelfCal(options.selfcal, selfcal_roll=options.selfcal_roll)
+    upright_roll_deg: float | None = camera.pose.roll_deg  # the file's turns objects; a fitted one may not
     if calibrate is not None:
         camera = calibrate(camera, detections)
+        upright_roll_deg = calibrate.upright_roll_deg
     distances = estimate_distances(
         camera,
         detections.xyxy,
@@ -410,7 +418,9 @@ def measure_source(
             calibrate = None
             if options.selfcal != "none":
                 if (w, h) not in selfcals:
-                    selfcals[(w, h)] = RunningSelfCal(options.selfcal, options.selfcal_frames)
+                    selfcals[(w, h)] = RunningSelfCal(
+                        options.selfcal, options.selfcal_frames, options.selfcal_roll
+                    )
                 calibrate = selfcals[(w, h)]
             try:
                 detections, distances = measure_frame(
@@ -509,7 +519,11 @@ def measure_source(
             if isinstance(reader, LatestFrame):
                 summary.n_dropped = reader.n_dropped
         if options.selfcal != "none":
-            summary.selfcal = {"selfcal": options.selfcal, "selfcal_frames": options.selfcal_frames}
+            summary.selfcal = {
+                "selfcal": options.selfcal,
+                "selfcal_frames": options.selfcal_frames,
+                "selfcal_roll": options.selfcal_roll,
+            }
             summary.selfcal |= RunningSelfCal.summary_of(list(selfcals.values()))
         for video in videos.values():
             video.close()

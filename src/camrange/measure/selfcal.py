@@ -23,7 +23,7 @@ import numpy as np
 
 from camrange.camera import Camera
 from camrange.detect import Detections
-from camrange.distance import SelfCal, estimate_pose, selfcal_fits
+from camrange.distance import SELFCAL_ROLLS, SelfCal, SelfCalRoll, estimate_pose, selfcal_fits
 
 __all__ = ["RunningSelfCal"]
 
@@ -38,11 +38,18 @@ class RunningSelfCal:
         boxes left and right of the image centre).
     n_frames : int
         Frames whose boxes are pooled (this one included), >= 1.
+    selfcal_roll : {"ground", "camera"}
+        What a fitted roll is (:data:`~camrange.distance.SELFCAL_ROLLS`): a tilt of the
+        ground (the objects keep the file's roll) or the camera's own (it turns them).
 
     Attributes
     ----------
     camera : Camera or None
         The camera the last frame got (None before the first frame).
+    upright_roll_deg : float or None
+        The roll that turns upright objects in the last frame (the engine's
+        ``upright_roll_deg``): the file's, or the fitted one with
+        ``selfcal_roll="camera"``; None before the first frame.
     n_fitted : int
         Frames whose pose was fitted (the others kept the last fit).
     n_reduced : int
@@ -52,9 +59,14 @@ class RunningSelfCal:
         Of the fitted pitches (deg), for the run's summary.
     """
 
-    def __init__(self, selfcal: SelfCal, n_frames: int = 1) -> None:
+    def __init__(self, selfcal: SelfCal, n_frames: int = 1, selfcal_roll: SelfCalRoll = "ground") -> None:
         selfcal_fits(selfcal)  # ValueError for "none" or an unknown choice
+        if selfcal_roll not in SELFCAL_ROLLS:
+            raise ValueError(f"selfcal_roll must be one of {', '.join(SELFCAL_ROLLS)}, got {selfcal_roll!r}")
         self.selfcal = selfcal
+        self.selfcal_roll: SelfCalRoll = selfcal_roll
+        self._last_upright: float | None = None
+        self.upright_roll_deg: float | None = None
         if n_frames < 1:
             raise ValueError(f"n_frames must be >= 1, got {n_frames}")
         self._window: deque[tuple[np.ndarray, list[str]]] = deque(maxlen=int(n_frames))
@@ -79,13 +91,15 @@ class RunningSelfCal:
         self._window.append((detections.xyxy, list(detections.class_name)))
         xyxy = np.concatenate([w[0] for w in self._window]).reshape(-1, 4)
         names = [n for w in self._window for n in w[1]]
-        fit = estimate_pose(camera, xyxy, names, self.selfcal)
+        fit = estimate_pose(camera, xyxy, names, self.selfcal, self.selfcal_roll)
         if fit is None:  # no whole box of a known class in the window
             self.camera = self._last if self._last is not None else camera
+            self.upright_roll_deg = self._last_upright if self._last is not None else camera.pose.roll_deg
             return self.camera
         fitted = fit[0].camera
         self.n_reduced += fit[1]
         self._last = self.camera = fitted
+        self._last_upright = self.upright_roll_deg = fit[0].upright_roll_deg
         pitch = fitted.pose.pitch_deg
         self.n_fitted += 1
         self.pitch_deg_sum += pitch
