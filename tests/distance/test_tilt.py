@@ -182,3 +182,18 @@ def test_a_fitted_roll_turns_the_boxes_only_when_it_is_the_cameras() -> None:
     assert ground.residual_rms > 5 * camera_roll.residual_rms
     with pytest.raises(ValueError, match="selfcal_roll"):
         estimate_pitch(level, boxes, names, selfcal_roll="wall")
+
+
+def test_the_papers_models_read_the_box_as_it_is() -> None:
+    """``position_model="paper"`` is eq. 4-6 and eq. 11 literally: no turned-face reading."""
+    from camrange.distance import size_distances
+
+    cam = Camera(PIN, Pose(1.5, roll_deg=4.0), class_heights_m={"fence": (0.86, 0.0)})
+    box = np.array([_face_box(cam, 0.5, 8.0, 1.42, 0.86)])
+    paper = estimate_distances(cam, box, ["fence"], method="size", position_model="paper")
+    x1, y1, x2, y2 = box[0]
+    u = (x1 + x2) / 2 - 0.5
+    eq11 = size_distances(
+        cam, np.array([[u, y1 - 0.5]]), np.array([[u, y2 - 0.5]]), np.array([0.86]), "paper"
+    )
+    assert paper.distance_size_m[0] == pytest.approx(eq11[0], rel=1e-12)  # f H / h_px of the whole box

@@ -436,8 +436,10 @@ def _vectorised_engine(
         u_poi = np.clip(_principal_column(camera), x1 - 0.5, x2 - 0.5)
     else:
         u_poi = u_mid
-    # a rolled camera turns the objects: their edges lie inside their boxes (distance.tilt)
-    v_top, v_bottom, h_px, u_poi, v_poi = object_rows(camera.model, upright, safe, u_poi)
+    if position_model == "paper":  # the paper's eq. 4-6 and 11 read the box as it is
+        v_top, v_bottom, h_px, v_poi = y1 - 0.5, y2 - 0.5, y2 - y1, y2 - 0.5
+    else:  # a rolled camera turns the objects: their edges lie inside their boxes (distance.tilt)
+        v_top, v_bottom, h_px, u_poi, v_poi = object_rows(camera.model, upright, safe, u_poi)
     uv_poi = stack_last(u_poi, v_poi)
 
     nan = np.full(n, np.nan)
