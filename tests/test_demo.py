@@ -72,6 +72,15 @@ def test_demo_bad_input(cli, tmp_path, args, message):
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
 
 
+def test_demo_caps_objects_as_synth_does(cli, tmp_path):
+    """--objects had no cap (10^6 ran for hours); synth's counts stop at 1000 per frame, in the same words."""
+    for value in ("0", "1001", "1000000"):
+        code, out, err = cli("demo", "--out", tmp_path / "out", "--objects", value)
+        assert code == 2 and out == ""
+        assert err == f"camrange: error: --objects must be from 1 to 1000, got {value}\n"
+    assert not (tmp_path / "out").exists()
+
+
 def test_match_detections_respects_class_and_iou():
     from camrange.detect import Detections
 

@@ -661,3 +661,87 @@ def test_from_opencv_warns_once_about_a_small_skew_and_refuses_a_large_one(cli, 
             code, stdout, err = cli(*args)
             assert code == 2 and needle in err and str(path) in err, (args, err)
             assert "Traceback" not in err and len(err.strip().splitlines()) == 1 and stdout == ""
+
+
+def test_convert_from_camera_warns_about_a_dropped_skew_as_camera_show_does(cli, tmp_path):
+    """convert --from-camera read OpenCV files through load_camera_model, which dropped a skew silently."""
+    import cv2
+
+    small = _opencv_yaml_with(tmp_path / "small.yml", [[520, 0.5, 319.5], [0, 521, 239.5], [0, 0, 1]])
+    image = tmp_path / "in.png"
+    cv2.imwrite(str(image), np.full((480, 640, 3), 90, np.uint8))
+    args = ("convert", image, "--from", "perspective", "--from-camera", small, "--to", "equirect")
+    code, _, err = cli(*args, "--size", "64x32", "--output", tmp_path / "out.png")
+    assert code == 0, err
+    assert err == (
+        f"camrange: warning: {small}: camera_matrix[0, 1] (skew) 0.5 dropped: the pinhole model has none "
+        "(columns move by up to 0.23 px)\n"
+    )  # once, the line camera show and from-opencv print
+    no_skew = _opencv_yaml_with(tmp_path / "none.yml", [[520, 0, 319.5], [0, 521, 239.5], [0, 0, 1]])
+    code, _, err = cli(*args[:5], no_skew, *args[6:], "--size", "64x32", "--output", tmp_path / "o2.png")
+    assert code == 0 and err == ""
+
+
+def _kitti_calib(path):
+    """A KITTI calib file: P2 of object frame 000000 (fx = fy = 707.0493, cx = 604.0814, cy = 180.5066)."""
+    p2 = "707.0493 0 604.0814 45.75831 0 707.0493 180.5066 -0.3454157 0 0 1 0.004981016"
+    path.write_text(f"P0: {p2}\nP1: {p2}\nP2: {p2}\nP3: {p2}\n")
+    return path
+
+
+OUTSIDE = "lies outside the 640x480 image; the intrinsics may be for another resolution"
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        # a 1920x1080 calibration's centre given for a 640x480 image: accepted (inside the bound), said
+        ([*PINHOLE_NEW, "--cx", "960", "--cy", "540"], f"principal point --cx 960, --cy 540 {OUTSIDE}"),
+        ([*FISHEYE_NEW, "--cy", "-40"], f"principal point --cy -40 {OUTSIDE}"),
+        ([*PINHOLE_NEW, "--cx", "639.5", "--cy", "-0.5"], None),  # the image's outer edges: inside
+        (PINHOLE_NEW, None),
+    ],
+)
+def test_new_warns_when_the_principal_point_lies_outside_the_image(cli, tmp_path, args, expected):
+    out = tmp_path / "cam.json"
+    code, stdout, err = cli("camera", "new", *args, "--height-m", "1.5", "-o", out)
+    assert code == 0 and out.is_file() and stdout.startswith("wrote"), err
+    assert err == ("" if expected is None else f"camrange: warning: {expected}\n")
+
+
+def test_files_with_the_principal_point_outside_the_image_are_warned(cli, tmp_path):
+    """camera show and from-opencv/-kitti: a principal point outside the image names the file and values."""
+    far = save(tmp_path, Camera(Pinhole(500.0, 500.0, 960.0, 540.0, 640, 480), Pose(1.5)), "far.json")
+    code, stdout, err = cli("camera", "show", far, "--json")
+    assert code == 0 and json.loads(stdout)["intrinsics"]["cx"] == 960.0
+    assert err == f"camrange: warning: {far}: principal point cx 960, cy 540 {OUTSIDE}\n"
+    yml = _opencv_yaml_with(tmp_path / "far.yml", [[520, 0, 319.5], [0, 521, 700], [0, 0, 1]])
+    for args in (("camera", "show", yml), ("camera", "from-opencv", yml, "--height-m", "1.4")):
+        code, _, err = cli(*args)
+        assert code == 0 and err == f"camrange: warning: {yml}: principal point cy 700 {OUTSIDE}\n", args
+    calib = _kitti_calib(tmp_path / "calib.txt")
+    code, _, err = cli("camera", "from-kitti", calib, "--size", "600x180", "--height-m", "1.65")
+    assert code == 0 and err == (
+        f"camrange: warning: {calib} (P2, --size 600x180): principal point cx 604.081, cy 180.507 lies "
+        "outside the 600x180 image; the intrinsics may be for another resolution\n"
+    )
+    code, _, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert code == 0 and err == ""  # KITTI's own size: inside
+    inside = save(tmp_path, Camera(GOOD_MODEL, Pose(1.5)), "good.json")
+    assert cli("camera", "show", inside)[2] == ""
+
+
+def test_fisheye_focal_length_derived_from_the_coefficients_names_them_not_fx(cli):
+    """Without --fx, k1..k4 set the focal length fitting the image circle (it said "--fx ... got -38.8")."""
+    code, stdout, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--height-m", "1.5")
+    # Kannala-Brandt radius at 90 deg: pi/2 - 2 (pi/2)^3 = -6.18; f = 240 / -6.18 = -38.8
+    assert code == 2 and stdout == ""
+    assert err == (
+        "camrange: error: --k1..--k4 (--k1 -2) give the edge of --fov-deg 180 the radius -6.18 at unit focal "
+        "length, so the focal length that fits the image circle to the image is not positive: give --fx, "
+        "a smaller --fov-deg or other coefficients\n"
+    )
+    code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fx", "-5", "--height-m", "1.5")
+    assert code == 2 and "--fx must be a positive focal length" in err  # --fx given: named
+    code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fov-deg", "60", "--height-m", "1.5")
+    assert code == 0, err  # pi/6 - 2 (pi/6)^3 = 0.24 > 0

@@ -427,3 +427,10 @@ def test_read_opencv_yaml_drops_a_small_skew_with_a_warning(tmp_path):
     no_skew: list[str] = []
     read_opencv_yaml(_yaml_with_matrix(tmp_path / "ok.yml", model.matrix), no_skew)
     assert no_skew == []
+
+
+def test_fisheye_from_fov_with_coefficients_that_give_no_positive_focal_length_names_them():
+    # Kannala-Brandt at 90 deg off axis: pi/2 + k1 (pi/2)^3 = 1.571 - 2 * 3.876 = -6.18 ("fx must be" before)
+    match = r"^k1\.\.k4 \(-2\.0, 0\.0, 0\.0, 0\.0\) give the edge of fov_deg 180 the radius -6\.18 "
+    with pytest.raises(ValueError, match=match):
+        Fisheye.from_fov("kannala_brandt", 180.0, 640, 480, k=(-2.0, 0.0, 0.0, 0.0))

@@ -13,6 +13,7 @@ __all__ = [
     "check_image_size",
     "check_principal_point",
     "normalize",
+    "principal_point_outside",
     "propagate_nan",
     "rays_from_angles",
     "stack_last",
@@ -120,3 +121,26 @@ def check_principal_point(model: object) -> None:
                 f"{name} must be from {low:g} to {high:g} px "
                 f"(no farther outside the image than its {side}, {size} px), got {value:g}"
             )
+
+
+def principal_point_outside(model: object) -> tuple[str, ...]:
+    """Which of ``cx, cy`` lie outside the image ``[-0.5, size - 0.5]`` (px); none for a centred model.
+
+    Allowed (:func:`check_principal_point` bounds them), as a crop's may, but
+    more often intrinsics for another resolution (``cx 960`` of a 1920x1080
+    calibration on a 640x480 image): the CLI warns.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> principal_point_outside(SimpleNamespace(cx=960.0, cy=540.0, width=640, height=480))
+    ('cx', 'cy')
+    >>> principal_point_outside(SimpleNamespace(cx=639.5, cy=-0.5, width=640, height=480))
+    ()
+    """
+    outside = []
+    for name, side in (("cx", "width"), ("cy", "height")):
+        value = getattr(model, name, None)
+        if value is not None and not -0.5 <= value <= getattr(model, side) - 0.5:
+            outside.append(name)
+    return tuple(outside)

@@ -160,9 +160,22 @@ class Fisheye:
         height: int,
         k: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
     ) -> Fisheye:
-        """A centred fisheye whose image circle (at ``fov_deg``) fills the shorter side."""
+        """A centred fisheye whose image circle (at ``fov_deg``) fills the shorter side.
+
+        Raises
+        ------
+        ValueError
+            When *k* puts the edge of the field of view at a radius <= 0 (no
+            positive focal length fits the circle), naming k1..k4, or as the
+            constructor does (a NaN *k*, a *fov_deg* beyond the projection's).
+        """
         radius = min(width, height) / 2.0
         g = float(radius_of_angle(projection, np.radians(fov_deg) / 2.0, k))
+        if math.isfinite(g) and g <= 0:  # a NaN or inf k is named by the constructor
+            raise ValueError(
+                f"k1..k4 {tuple(float(c) for c in k)} give the edge of fov_deg {fov_deg:g} the radius "
+                f"{g:.3g} at unit focal length: no positive focal length fits the image circle"
+            )
         f = radius / g
         return cls(projection, f, f, (width - 1) / 2.0, (height - 1) / 2.0, width, height, fov_deg, *k)
 

@@ -201,14 +201,15 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
 OPENCV_SUFFIXES = frozenset({".yml", ".yaml", ".xml"})
 
 
-def load_camera_model(path: str | Path) -> CameraModel:
+def load_camera_model(path: str | Path, warnings: list[str] | None = None) -> CameraModel:
     """The camera model (intrinsics) of a camera file or an OpenCV calibration, without a pose.
 
-    For uses that need no pose (reprojection): an OpenCV file is enough.
+    For uses that need no pose (reprojection): an OpenCV file is enough;
+    *warnings* receives what :func:`read_opencv_yaml` drops from one.
     """
     path = Path(path)
     if path.suffix.lower() in OPENCV_SUFFIXES:
-        return read_opencv_yaml(path)
+        return read_opencv_yaml(path, warnings)
     return load_camera(path).model
 
 

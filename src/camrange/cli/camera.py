@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import typer
 
 from camrange.camera import (
@@ -35,6 +36,8 @@ from camrange.camera import (
     read_opencv_yaml,
     save_camera,
 )
+from camrange.camera._math import principal_point_outside
+from camrange.camera.fisheye import radius_of_angle
 from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
@@ -170,6 +173,22 @@ def read_opencv(path: Path) -> Pinhole:
     return model
 
 
+def warn_principal_point(model: Any, where: str = "", flags: bool = False) -> None:
+    """One warning line on stderr when *model*'s principal point lies outside its image.
+
+    *where* (a file) starts the line; with *flags* the values are named by
+    their flags (``--cx 960``), else by their fields (``cx 960``).
+    """
+    outside = principal_point_outside(model)
+    if outside:
+        values = ", ".join(f"{flag(n) if flags else n} {getattr(model, n):g}" for n in outside)
+        typer.echo(
+            f"camrange: warning: {where + ': ' if where else ''}principal point {values} lies outside the "
+            f"{model.width}x{model.height} image; the intrinsics may be for another resolution",
+            err=True,
+        )
+
+
 def _one_line(camera: Camera) -> str:
     hfov, vfov = camera.field_of_view_deg()
     return (
@@ -232,7 +251,7 @@ def _build_model(model: str, width: int, height: int, v: dict[str, Any]) -> Any:
     if model == "fisheye":
         if v["projection"] is None:
             raise CamrangeError("--model fisheye needs --projection (" + ", ".join(_projections()) + ")")
-        k = tuple(v[n] or 0.0 for n in ("k1", "k2", "k3", "k4"))
+        k = (v["k1"] or 0.0, v["k2"] or 0.0, v["k3"] or 0.0, v["k4"] or 0.0)
         if v["projection"] != "kannala_brandt" and any(v[n] is not None for n in ("k1", "k2", "k3", "k4")):
             raise CamrangeError("--k1..--k4 apply only to --projection kannala_brandt")
         fov = v["fov_deg"] if v["fov_deg"] is not None else 180.0
@@ -241,7 +260,15 @@ def _build_model(model: str, width: int, height: int, v: dict[str, Any]) -> Any:
                 raise CamrangeError("--fy needs --fx (or give neither to fit the image circle to the image)")
             if not 0 < fov <= 360:
                 raise CamrangeError(f"--fov-deg must be in (0, 360], got {fov}")
-            base = Fisheye.from_fov(v["projection"], fov, width, height, k)  # type: ignore[arg-type]
+            edge = float(radius_of_angle(v["projection"], np.radians(fov) / 2.0, k))
+            if math.isfinite(edge) and edge <= 0:  # the focal length fitting the image circle: radius / edge
+                coefs = ", ".join(f"{flag(n)} {v[n]:g}" for n in ("k1", "k2", "k3", "k4") if v[n] is not None)
+                raise CamrangeError(
+                    f"--k1..--k4 ({coefs}) give the edge of --fov-deg {fov:g} the radius {edge:.3g} at unit "
+                    "focal length, so the focal length that fits the image circle to the image is not "
+                    "positive: give --fx, a smaller --fov-deg or other coefficients"
+                )
+            base = Fisheye.from_fov(v["projection"], fov, width, height, k)
             return dataclasses.replace(base, cx=cx, cy=cy)
         fy = v["fy"] if v["fy"] is not None else v["fx"]
         return Fisheye(v["projection"], v["fx"], fy, cx, cy, width, height, fov, *k)
@@ -350,6 +377,7 @@ def new(
         raise _flagged(exc, {n: flag(n) for n in values}) from exc
     pose = pose_from_flags(height_m, pitch_deg, roll_deg, yaw_deg)
     sigmas = _uncertainty(sigma_height_m, sigma_pitch_deg, sigma_box_px, sigma_ground_slope_deg)
+    warn_principal_point(cam_model, flags=True)
     write_camera(Camera(cam_model, pose, sigmas), out, as_json)
 
 
@@ -378,6 +406,7 @@ def from_kitti(
         raise CamrangeError(f"--matrix must be one of P0, P1, P2, P3, got {matrix!r}")
     check_outputs_spare_inputs({"--out": out}, [calib])
     model, centre = read_kitti_calib(calib, width, height, matrix)
+    warn_principal_point(model, f"{calib} ({matrix}, --size {width}x{height})")
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
     if out is not None:
         x, y, z = (float(c) for c in centre)
@@ -403,6 +432,7 @@ def from_opencv(
         raise CamrangeError(f"{calibration}: an OpenCV calibration file ends in {suffixes}")
     check_outputs_spare_inputs({"--out": out}, [calibration])
     model = read_opencv(calibration)
+    warn_principal_point(model, str(calibration))
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
 
 
@@ -517,6 +547,7 @@ def show(
         if overrides:
             p = dataclasses.asdict(camera.pose) | overrides
             camera = camera.with_pose(pose_from_flags(**p))
+    warn_principal_point(model, str(path))
     doc = describe(camera, model, str(path), fmt)
     if json_out:
         echo_json(doc)

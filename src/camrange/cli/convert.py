@@ -196,7 +196,10 @@ def _source(
         strip = img if layout == "strip" else np.asarray(join_cube(split_cube(img, "dice"), "strip"))
         return CubeMap(h if layout == "strip" else h // 3, fov_deg), strip
     if camera_file is not None:
-        model = load_camera_model(camera_file)  # an OpenCV file, without pose, will do
+        dropped: list[str] = []  # an OpenCV file's skew, as camera show and from-opencv say it
+        model = load_camera_model(camera_file, dropped)  # an OpenCV file, without pose, will do
+        for warning in dropped:
+            typer.echo(f"camrange: warning: {warning}", err=True)
         wanted = (Fisheye,) if kind == "fisheye" else (Pinhole, FovLinear)
         if not isinstance(model, wanted):
             name = type(model).__name__

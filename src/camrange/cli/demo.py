@@ -23,7 +23,14 @@ import numpy as np
 import typer
 
 from camrange.cli._output import dump_json, echo_json
-from camrange.cli.synth import camera_from_spec, check_distance_range, check_positive, check_seed
+from camrange.cli.synth import (
+    MAX_PER_FRAME,
+    camera_from_spec,
+    check_count,
+    check_distance_range,
+    check_positive,
+    check_seed,
+)
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder
 from camrange.synth.demo import DEMO_METHODS, DemoRun, run_demo
@@ -166,7 +173,9 @@ def demo(
         str | None, typer.Option("--camera", help=f"Preset ({', '.join(SYNTH_CAMERAS)}) or a camera file.")
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the scene and the imaging noise.")] = 0,
-    objects: Annotated[int, typer.Option("--objects", min=1, help="Objects in the street.")] = 10,
+    objects: Annotated[
+        int, typer.Option("--objects", help=f"Objects in the street (1 to {MAX_PER_FRAME}).")
+    ] = 10,
     distance_range_m: Annotated[
         tuple[float, float], typer.Option("--distance-range-m", help="True distances LO HI (m).")
     ] = (2.0, 20.0),
@@ -179,6 +188,7 @@ def demo(
     """Run the whole pipeline on a synthetic street and score it (no network, no model)."""
     check_out_folder("--out", out)
     check_seed(seed)
+    check_count("--objects", objects, 1, MAX_PER_FRAME)  # as synth's counts: 10^6 ran for hours
     check_distance_range("--distance-range-m", distance_range_m)
     check_positive("--max-error-pct", max_error_pct, "percent")
     cam = camera_from_spec(camera, "paper")

@@ -4,13 +4,17 @@
 tool's output. The image's own path picks the label file: ``DIR/<stem>.txt``
 (YOLO txt or KITTI ``label_2``, told apart by the first line) or, when the
 source is a COCO ``.json`` file, the entry whose ``file_name`` matches the
-image's name (or stem). An image without a label file has no objects;
+image's name (or stem). Frame *i* of a video (``v.mp4#i``, *i* from 0) reads
+``DIR/frame_<i:06d>.txt`` as CVAT exports a video task, else ``DIR/v_<i+1>.txt``
+as Ultralytics' ``predict save_txt=True`` writes it (counting from 1); a COCO
+entry matches those stems. An image without a label file has no objects;
 :meth:`LabelsDetector.run_warnings` says so at the end of a run when that looks
 like a mistake (no image matched, or a gap in a KITTI folder or a COCO file).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Literal
@@ -28,6 +32,25 @@ __all__ = ["LabelFormat", "LabelsDetector", "sniff_label_format"]
 
 LabelFormat = Literal["auto", "yolo", "kitti", "coco"]
 _NAMES_FILES = ("classes.txt", "obj.names", "coco.names")
+#: How a video's frames name their label files (the end-of-run warning says it).
+_VIDEO_NAMING = "frame_<index:06d> as CVAT exports a video or {stem}_<index+1> as Ultralytics saves it"
+_VIDEO_FRAME = re.compile(r"(?P<video>.+)#(?P<index>[0-9]+)")  # a video frame's source, "v.mp4#12"
+
+
+def _label_stems(source_path: str | Path) -> tuple[tuple[str, ...], str]:
+    """The label-file stems of an image or a video frame, in the order tried, and the video's name.
+
+    Examples
+    --------
+    >>> _label_stems("dir/000012.png"), _label_stems("dir/v.mp4#12")
+    ((('000012',), ''), (('frame_000012', 'v_13'), 'v.mp4'))
+    """
+    name = Path(source_path).name
+    frame = _VIDEO_FRAME.fullmatch(name)
+    if frame is None:
+        return (Path(name).stem,), ""
+    index, video = int(frame["index"]), frame["video"]
+    return (f"frame_{index:06d}", f"{Path(video).stem}_{index + 1}"), video  # CVAT's, Ultralytics'
 
 
 def sniff_label_format(path: Path) -> Literal["yolo", "kitti"] | None:
@@ -68,7 +91,8 @@ class LabelsDetector:
     Parameters
     ----------
     source : str or Path
-        A folder of ``<image stem>.txt`` files, or a COCO JSON file.
+        A folder of ``<image stem>.txt`` files (a video's frames: one file
+        per frame, named as the module says), or a COCO JSON file.
     label_format : {"auto", "yolo", "kitti", "coco"}
         ``"auto"`` sniffs each txt file (and picks COCO for a ``.json`` source).
     class_names : sequence of str, optional
@@ -84,10 +108,11 @@ class LabelsDetector:
     Notes
     -----
     Call it as every :class:`~camrange.detect.Detector`, ``detector(image_bgr,
-    source_path)``; here *source_path* is required (the image's file path, or
-    any path whose stem names the label file, e.g. ``frame_000012`` for a
-    video frame) and the image supplies the size YOLO labels need. It counts
-    the images without a label for :meth:`run_warnings`.
+    source_path)``; here *source_path* is required (the image's file path, any
+    path whose stem names the label file, or a video frame's ``v.mp4#12``,
+    which reads ``frame_000012.txt`` or else ``v_13.txt``) and the image
+    supplies the size YOLO labels need. It counts the images without a label
+    for :meth:`run_warnings`.
     """
 
     def __init__(
@@ -122,6 +147,7 @@ class LabelsDetector:
         self._n_images = 0
         self._n_missing = 0
         self._first_missing = ""
+        self._video = ""  # the video whose frames were looked up ("" for images)
         self._kitti_read = self.label_format == "kitti"
 
     def __repr__(self) -> str:
@@ -154,16 +180,21 @@ class LabelsDetector:
     def read(self, image_bgr: np.ndarray | None, source_path: str | Path) -> Detections:
         """The labelled boxes of one image, before the class filter and threshold."""
         name = Path(source_path)
+        stems, video = _label_stems(name)
         self._n_images += 1
+        self._video = self._video or video
         if self._coco is not None:
-            found = self._coco.get(name.name) or self._coco_stems.get(name.stem)
+            found = self._coco.get(name.name) or next(
+                (self._coco_stems[s] for s in stems if s in self._coco_stems), None
+            )
             if found is None:
-                self._missing(name.name)
+                self._missing(" or ".join(stems) if video else name.name)
                 return Detections.empty(self._any_coco_names())
             return found
-        path = self.source / f"{name.stem}.txt"
+        paths = [self.source / f"{stem}.txt" for stem in stems]
+        path = next((p for p in paths if p.is_file()), paths[0])
         if not path.is_file():
-            self._missing(str(path))
+            self._missing(" or ".join(map(str, paths)))
             return Detections.empty(self.class_names or ())
         kind = sniff_label_format(path) if self.label_format == "auto" else self.label_format
         if kind == "kitti":
@@ -195,6 +226,8 @@ class LabelsDetector:
             Empty, or ``["labels:DIR: no label file for 12 of 12 images (looked
             for DIR/000000.txt); counted as images without objects"]``; the
             counts cover every image looked up since the detector was made.
+            For a video's frames the line names both per-frame names of the
+            first frame missed and the rule that makes them.
 
         Examples
         --------
@@ -210,16 +243,21 @@ class LabelsDetector:
         n, total = self._n_missing, self._n_images
         if not n:
             return []
+        items = "video frames" if self._video else "images"
+        # a video's frames: the naming rule, and the one file per video they no longer read
+        rule = f", i.e. {_VIDEO_NAMING.format(stem=Path(self._video).stem)}" if self._video else ""
         if self._coco is not None:
             return [
-                f"labels:{self.source}: no entry for {n} of {total} images in its 'images' (matched by "
-                f"file name or stem, e.g. {self._first_missing}); counted as images without objects"
+                f"labels:{self.source}: no entry for {n} of {total} {items} in its 'images' (matched by "
+                f"file name or stem, e.g. {self._first_missing}{rule}); counted as {items} without objects"
             ]
         if n < total and not self._kitti_read:
             return []  # YOLO: an image without objects needs no file
+        whole = self.source / f"{Path(self._video).stem}.txt"
+        unread = f"; {whole} is not read for a video's frames" if self._video and whole.is_file() else ""
         return [
-            f"labels:{self.source}: no label file for {n} of {total} images (looked for "
-            f"{self._first_missing}); counted as images without objects"
+            f"labels:{self.source}: no label file for {n} of {total} {items} (looked for "
+            f"{self._first_missing}{rule}); counted as {items} without objects{unread}"
         ]
 
     def _any_coco_names(self) -> tuple[str, ...]:
