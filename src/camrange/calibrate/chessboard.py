@@ -318,21 +318,8 @@ def calibrate_chessboard(
     except cv2.error as exc:  # e.g. a square size so small that its homographies degenerate
         reason = str(exc).strip().splitlines()[-1]
         raise CamrangeError(f"OpenCV's calibration failed on these corners ({reason})") from None
-    d = np.asarray(dist, dtype=np.float64).ravel()[:5]
     try:
-        model = Pinhole(
-            fx=float(k[0, 0]),
-            fy=float(k[1, 1]),
-            cx=float(k[0, 2]),
-            cy=float(k[1, 2]),
-            width=size[0],
-            height=size[1],
-            k1=float(d[0]),
-            k2=float(d[1]),
-            p1=float(d[2]),
-            p2=float(d[3]),
-            k3=float(d[4]),
-        )
+        model = Pinhole.from_matrix(k, dist, size[0], size[1])
     except ValueError as exc:  # a fit that ran away: too few or too similar views
         raise CamrangeError(
             f"OpenCV's calibration gave no usable camera from these boards ({exc}): "

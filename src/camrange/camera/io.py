@@ -304,19 +304,7 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
             "written, a homogeneous K would be divided by it: write the matrix with 1 there)"
         )
     try:
-        model = Pinhole(
-            fx=float(k[0, 0]),
-            fy=float(k[1, 1]),
-            cx=float(k[0, 2]),
-            cy=float(k[1, 2]),
-            width=int(width),
-            height=int(height),
-            k1=float(dist[0]),
-            k2=float(dist[1]),
-            p1=float(dist[2]),
-            p2=float(dist[3]),
-            k3=float(dist[4]),
-        )
+        model = Pinhole.from_matrix(k, dist, int(width), int(height))
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc
     skew = float(k[0, 1])

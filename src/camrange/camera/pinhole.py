@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from camrange.camera._math import (
     as_points,
@@ -83,6 +84,36 @@ class Pinhole:
     def matrix(self) -> np.ndarray:
         """The 3x3 intrinsic matrix K."""
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    @classmethod
+    def from_matrix(cls, matrix: ArrayLike, dist: ArrayLike, width: int, height: int) -> Pinhole:
+        """The camera of an OpenCV matrix K and distortion vector (:attr:`matrix` and :attr:`dist` inverted).
+
+        Parameters
+        ----------
+        matrix : array_like, shape (3, 3)
+            ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`` (px); its skew and last row are
+            not read: callers check them (:func:`camrange.camera.read_opencv_yaml`).
+        dist : array_like, shape (4,) or more
+            ``k1, k2, p1, p2[, k3]`` (OpenCV's order); further coefficients are not read.
+        width, height : int
+            Image size (px).
+
+        Raises
+        ------
+        ValueError
+            A value the model refuses (:meth:`__post_init__`).
+
+        Examples
+        --------
+        >>> Pinhole.from_matrix([[500, 0, 319.5], [0, 500, 239.5], [0, 0, 1]], [0.1, 0, 0, 0, 0], 640, 480).k1
+        0.1
+        """
+        k = np.asarray(matrix, dtype=np.float64).reshape(3, 3)
+        d = np.asarray(dist, dtype=np.float64).ravel()[:5]
+        k1, k2, p1, p2, k3 = (float(v) for v in np.pad(d, (0, 5 - d.size)))
+        fx, fy, cx, cy = float(k[0, 0]), float(k[1, 1]), float(k[0, 2]), float(k[1, 2])
+        return cls(fx, fy, cx, cy, int(width), int(height), k1=k1, k2=k2, p1=p1, p2=p2, k3=k3)
 
     def distort(self, xy: np.ndarray) -> np.ndarray:
         """Apply the distortion to normalised image coordinates.
