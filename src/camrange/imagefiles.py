@@ -22,7 +22,7 @@ import numpy as np
 
 from camrange import native_stderr
 
-__all__ = ["imdecode", "imdecode_upright", "imread"]
+__all__ = ["imdecode", "imdecode_upright", "imread", "turn_upright"]
 
 
 def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
@@ -128,9 +128,23 @@ def imdecode_upright(data: np.ndarray) -> tuple[np.ndarray, int] | None:
     exif_kind = getattr(cv2, "IMAGE_METADATA_EXIF", 0)
     exif = [np.asarray(b, np.uint8).tobytes() for k, b in zip(kinds, blocks, strict=False) if k == exif_kind]
     orientation = _exif_orientation(exif[0]) if exif else 1
+    return turn_upright(img, orientation), orientation
+
+
+def turn_upright(image: np.ndarray, orientation: int) -> np.ndarray:
+    """Stored pixels turned the way EXIF *orientation* (1-8; 1 or unknown: as is) shows them.
+
+    As :func:`imdecode_upright` turns a photo, for pixels that lie in its
+    stored frame without a tag of their own (a mask made from a photo as stored).
+
+    Examples
+    --------
+    >>> turn_upright(np.array([[1, 2], [3, 4]]), 6).tolist()  # 6: turned 90 deg clockwise to view
+    [[3, 1], [4, 2]]
+    """
     transpose, flipped = _EXIF_TURNS.get(orientation, (False, ()))
     if transpose:
-        img = np.swapaxes(img, 0, 1)
+        image = np.swapaxes(image, 0, 1)
     if flipped:
-        img = np.flip(img, flipped)
-    return np.ascontiguousarray(img), orientation
+        image = np.flip(image, flipped)
+    return np.ascontiguousarray(image)

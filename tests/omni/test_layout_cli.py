@@ -263,3 +263,72 @@ def test_room_height_without_ceiling_points_names_the_flags(cli, zone2, tmp_path
     # the API names its own arguments
     with pytest.raises(CamrangeError, match=r"room_height_m needs .*; give camera_height_m instead"):
         estimate_layout(boundaries_from_mask(labels), room_height_m=2.7)
+
+
+def test_no_boundary_found_by_auto_names_the_panorama(cli, tmp_path):
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((256, 512, 3), 120, np.uint8))  # no edge to find
+    for auto in ((), ("--auto",)):
+        code, out, err = cli("layout", blank, "--camera-height-m", "1.6", *auto)
+        # was "no floor-wall boundary found in the panorama", without the file
+        words = ("blank.png: no floor-wall boundary found", "--mask or --corners")
+        assert code == 2 and out == "" and one_line_error(err, *words), err
+
+
+def _with_orientation(path: Path, bgr: np.ndarray, orientation: int) -> Path:
+    """Write *bgr* as stored pixels with an EXIF Orientation tag (274), by Pillow, not OpenCV."""
+    image = pytest.importorskip("PIL.Image")
+    exif = image.Exif()
+    exif[0x0112] = orientation  # EXIF 2.32, tag 274: 3 = turn 180 deg to view, 6 = 90 deg clockwise
+    image.fromarray(np.ascontiguousarray(bgr[..., ::-1])).save(path, quality=95, exif=exif.tobytes())
+    return path
+
+
+def _upright_size(path: Path) -> tuple[int, int]:
+    return cv2.imread(str(path)).shape[:2]  # OpenCV's colour read turns it upright, as layout reads it
+
+
+def test_a_mask_of_a_sideways_stored_panorama_is_turned_with_it(cli, zone2, tmp_path):
+    pano, labels = cv2.imread(str(zone2 / "pano.png")), cv2.imread(str(zone2 / "labels.png"), -1)
+    turned = _with_orientation(tmp_path / "turned.jpg", np.rot90(pano, 1), 6)  # stored 512x1024
+    if _upright_size(turned) != (512, 1024):
+        pytest.skip("this OpenCV does not turn photos by their EXIF orientation")
+    stored = tmp_path / "stored_labels.png"
+    cv2.imwrite(str(stored), np.rot90(labels, 1))  # labels of the pixels as stored: their size tells
+    code, out, err = cli("layout", turned, "--camera-height-m", "1.6", "--mask", stored, "--json")
+    # was "mask ... is 512x1024 but the panorama is 1024x512", exit 2
+    assert code == 0, err
+    words = ("camrange: warning: mask", "stored_labels.png is 512x1024", "as stored", "EXIF orientation 6")
+    assert err.count("\n") == 1 and all(w in err for w in words), err
+    doc = json.loads(out)  # Table 4's zone 2: 2.0 m wide, 2.7 m high
+    assert doc["width_m"] == pytest.approx(2.0, rel=0.01) and doc["height_m"] == pytest.approx(2.7, rel=0.01)
+    assert sorted(doc["wall_distances_m"])[:2] == pytest.approx([0.7, 1.3], rel=0.01)
+    # a mask of the upright size labels the panorama as shown: no doubt, no warning
+    code, out, err = cli(
+        "layout", turned, "--camera-height-m", "1.6", "--mask", zone2 / "labels.png", "--json"
+    )
+    assert code == 0 and err == "" and json.loads(out)["width_m"] == pytest.approx(2.0, rel=0.01), err
+    # a panorama 2:1 only as stored says so
+    wrong = _with_orientation(tmp_path / "wrong.jpg", pano, 6)
+    code, out, err = cli("layout", wrong, "--camera-height-m", "1.6")
+    words = ("wrong.jpg is 512x1024", "EXIF orientation 6; stored 1024x512", "not a 2:1")
+    assert code == 2 and out == "" and one_line_error(err, *words), err
+
+
+def test_a_mask_of_an_upside_down_stored_panorama_is_taken_as_shown_with_a_warning(cli, zone2, tmp_path):
+    pano = cv2.imread(str(zone2 / "pano.png"))
+    flipped = _with_orientation(tmp_path / "flipped.jpg", pano[::-1, ::-1], 3)  # stored turned 180 deg
+    if np.abs(cv2.imread(str(flipped)).astype(int) - pano).mean() > 5:  # JPEG's error is ~1 grey level
+        pytest.skip("this OpenCV does not turn photos by their EXIF orientation")
+    # the mask's size fits both the stored and the upright pixels: read as of the upright ones, said once
+    code, out, err = cli(
+        "layout", flipped, "--camera-height-m", "1.6", "--mask", zone2 / "labels.png", "--json"
+    )
+    assert code == 0, err
+    words = ("camrange: warning: panorama", "flipped.jpg is stored upside down", "EXIF orientation 3")
+    assert err.count("\n") == 1 and all(w in err for w in words) and "labels.png" in err, err  # was silent
+    assert json.loads(out)["width_m"] == pytest.approx(2.0, rel=0.01)
+    code, out, err = cli(
+        "layout", zone2 / "pano.png", "--camera-height-m", "1.6", "--mask", zone2 / "labels.png"
+    )
+    assert code == 0 and err == "", err  # no EXIF orientation: no warning

@@ -123,7 +123,16 @@ def test_a_folder_gives_one_row_per_photo_and_goes_past_a_bad_one(cli, tmp_path)
 
 @pytest.mark.parametrize(
     ("extra", "message"),
-    [(["--rings", "0"], "rings"), (["--threshold", "high"], "--threshold"), (["--mask", "m.png"], "--mask")],
+    [
+        (["--rings", "0"], "--rings"),
+        (["--threshold", "high"], "--threshold"),
+        (["--mask", "m.png"], "--mask"),
+        # each was one "skipped" line per photo and exit 1, with the API's names
+        (["--gamma", "0"], "--gamma must be a positive number, got 0.0"),
+        (["--threshold", "300"], "--threshold must be 'otsu' or a grey level in [0, 255], got '300'"),
+        (["--circle", "nan", "1", "2"], "--circle must be finite numbers"),
+        (["--circle", "1", "1", "0"], "--circle radius must be > 0 px"),
+    ],
 )
 def test_a_folder_checks_its_options_before_the_first_photo(cli, tmp_path, extra, message):
     folder = tmp_path / "photos"
@@ -171,21 +180,25 @@ def _mask_file(tmp_path, shape=(N, N)):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--circle", "500", "10", "20"], "outside"),
-        (["--circle", "nan", "10", "20"], "finite"),
-        (["--circle", "10", "10", "-3"], "radius"),
+        (["--circle", "500", "10", "20"], "--circle centre (500, 10) px is outside"),
+        (["--circle", "nan", "10", "20"], "--circle must be finite"),
+        (["--circle", "10", "10", "-3"], "--circle radius"),
         (["--max-zenith-deg", "nan"], "max-zenith-deg"),
+        (["--max-zenith-deg", "200"], "--max-zenith-deg must be in (0, 180]"),  # was max_zenith_deg
         (["--lens", "fisheye"], "unknown lens"),
         (["--lens", "poly:1,x"], "poly"),
-        (["--rings", "0"], "rings"),
-        (["--ring-max-deg", "95"], "ring_max_deg"),
-        (["--azimuth-origin-deg", "nan"], "azimuth_origin_deg"),
+        (["--rings", "0"], "--rings must be a whole number"),
+        (["--sectors", "5000"], "--sectors must be a whole number"),
+        (["--ring-max-deg", "95"], "--ring-max-deg must be in (0, 90]"),  # was ring_max_deg, the API's name
+        (["--azimuth-origin-deg", "nan"], "--azimuth-origin-deg must be finite"),  # was azimuth_origin_deg
+        (["--gamma", "-1"], "--gamma must be a positive number"),
     ],
 )
 def test_bad_parameters_exit_2_with_one_line(cli, tmp_path, extra, message):
     code, _, err = cli("svf", "--mask", _mask_file(tmp_path), *extra)
     assert code == 2
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "_" not in err.replace(str(tmp_path), ""), err  # flags, not the API's argument names
 
 
 def test_bad_files_exit_2(cli, tmp_path):
@@ -342,3 +355,61 @@ def test_an_all_zero_mask_is_refused_saying_how_to_read_it_as_binary_without_sky
     # the circle given, as the message says: no sky in it, SVF 0 (the label and the binary reading agree)
     code, out, err = cli("svf", "--mask", mask, "--circle", "20", "20", "20.5", "--json")
     assert code == 0 and err == "" and json.loads(out)["svf"] == 0.0, err
+
+
+def _binary_01_disc(tmp_path, dtype=np.uint8) -> Path:
+    """A binary mask saved as 0/1 (numpy's bool as a number): sky within 30 deg of the zenith."""
+    sky = np.nan_to_num(_zenith_image(), nan=9.0) <= math.radians(30.0)
+    path = tmp_path / f"sky01_{np.dtype(dtype).itemsize * 8}.png"
+    assert cv2.imwrite(str(path), sky.astype(dtype))  # written by OpenCV, read back as 0 and 1
+    return path
+
+
+def test_a_binary_mask_of_0_and_1_is_read_as_label_ids_with_a_warning_or_as_binary_when_told(cli, tmp_path):
+    mask = _binary_01_disc(tmp_path)
+    # auto, the default: label ids 0 void and 1 sky (the values cannot tell), with one warning line
+    code, out, err = cli("svf", "--mask", mask, "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    # the circle is the sky patch's own, so all of it is sky: SVF 1
+    assert doc["mask_kind"] == "labels" and doc["svf"] == pytest.approx(1.0, abs=0.001)
+    words = (
+        "camrange: warning: mask",
+        "sky01_8.png",
+        "only the values 0 and 1",
+        "label ids",
+        "--mask-kind binary",
+    )
+    assert err.count("\n") == 1 and all(w in err for w in words), err
+    # binary: 1 = sky in the inscribed circle; cosine SVF sin^2(30 deg) = cos^2 of the sky edge's 60-deg
+    # elevation (Johnson & Watson 1984, a circular opening at the zenith), 8 and 16 bits alike
+    for path in (mask, _binary_01_disc(tmp_path, np.uint16)):
+        code, out, err = cli("svf", "--mask", path, "--mask-kind", "binary", "--json")
+        assert code == 0 and err == "", err
+        doc = json.loads(out)
+        assert doc["mask_kind"] == "binary" and doc["svf"] == pytest.approx(0.25, abs=0.005)
+        assert doc["circle"]["radius_px"] == pytest.approx(N / 2)
+    # labels: the same reading as auto, said by the user, so no warning
+    code, out, err = cli("svf", "--mask", mask, "--mask-kind", "labels", "--json")
+    assert code == 0 and err == "" and json.loads(out)["mask_kind"] == "labels", err
+
+
+def test_mask_kind_binary_reads_every_non_zero_value_as_sky_and_labels_refuses_binary(cli, tmp_path):
+    sky = np.nan_to_num(_zenith_image(), nan=9.0) <= math.radians(30.0)
+    threes, b255 = tmp_path / "threes.png", tmp_path / "b255.png"
+    cv2.imwrite(str(threes), np.where(sky, 3, 0).astype(np.uint8))  # label ids (wall) in auto
+    cv2.imwrite(str(b255), np.where(sky, 255, 0).astype(np.uint8))
+    code, out, err = cli("svf", "--mask", threes, "--mask-kind", "binary", "--json")
+    assert code == 0 and json.loads(out)["svf"] == pytest.approx(0.25, abs=0.005), err
+    code, out, err = cli("svf", "--mask", b255, "--json")  # auto: 0/255 is binary, as before
+    assert code == 0 and json.loads(out)["mask_kind"] == "binary" and err == "", err
+    code, out, err = cli("svf", "--mask", b255, "--mask-kind", "labels")
+    assert code == 2 and out == "" and one_line_error(err, "b255.png", "has values 0, 255", "label ids"), err
+    assert "or a binary mask" not in err  # labels only, as layout --mask reads a mask
+    code, _, err = cli("svf", "--mask", b255, "--mask-kind", "bits")
+    assert code == 2 and "--mask-kind" in err and len(err.strip().splitlines()) == 1, err
+    # without --mask the document says no mask was read
+    photo = tmp_path / "photo.png"
+    cv2.imwrite(str(photo), _photo())
+    code, out, err = cli("svf", photo, "--circle", "150", "150", "150.5", "--json")
+    assert code == 0 and json.loads(out)["mask_kind"] is None, err

@@ -13,13 +13,19 @@ write (a folder, an unknown extension) is an error before any work; boundaries
 that cannot make a room are an error naming their file (and the flags, not the
 API's arguments). A mask of other values than label ids (an unknown id, a
 binary 0/255 mask) is refused with the check and message of ``camrange svf
---mask`` (:func:`camrange.omni._files.read_mask`).
+--mask`` (:func:`camrange.omni._files.read_mask`). No boundary found by
+``--auto`` is an error naming the panorama.
+
+The panorama is read upright by its EXIF orientation (OpenCV's colour read);
+a mask labels it as shown. With orientation 5-8 (sides swapped) the mask's size
+tells: one of the stored size is turned upright with the panorama (said in a
+warning line). With 2-4 (mirrored or upside down) the size cannot tell, and a
+warning line says the mask is taken as labelling the panorama as shown.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
@@ -29,6 +35,7 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
+from camrange.cli._flags import as_flags
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
 from camrange.omni._files import read_mask
@@ -48,8 +55,43 @@ def _read_image(path: Path, what: str, flags: int) -> np.ndarray:
     return img
 
 
-def _from_mask(image: np.ndarray, arg: Path) -> Boundaries:
-    mask, _ = read_mask(arg, binary=False)  # label ids only: the check camrange svf --mask makes
+def _orientation(path: Path) -> int:
+    """The EXIF orientation OpenCV's colour read turned *path* upright by (1: none)."""
+    try:
+        decoded = imagefiles.imdecode_upright(np.fromfile(path, dtype=np.uint8))
+    except OSError:
+        return 1
+    return 1 if decoded is None else decoded[1]
+
+
+#: How a panorama of EXIF orientation 2-4 is stored, as the viewer turns it.
+_STORED = {2: "mirrored left-right", 3: "upside down", 4: "mirrored top-bottom"}
+
+
+def _mask_as_shown(mask: np.ndarray, arg: Path, pano: Path, shape: tuple[int, ...]) -> np.ndarray:
+    """*mask* in the frame of the upright panorama of *shape*, with a warning line where it may not be."""
+    orientation = _orientation(pano)
+    h, w = shape[:2]
+    if orientation >= 5 and mask.shape[:2] == (w, h):  # the stored size: labels of the stored pixels
+        typer.echo(
+            f"camrange: warning: mask {arg} is {h}x{w}, panorama {pano} as stored: turned upright with it "
+            f"by its EXIF orientation {orientation}",
+            err=True,
+        )
+        return imagefiles.turn_upright(mask, orientation)
+    if orientation in _STORED and mask.shape[:2] == (h, w):  # either frame fits
+        typer.echo(
+            f"camrange: warning: panorama {pano} is stored {_STORED[orientation]} and read upright by its "
+            f"EXIF orientation {orientation}: mask {arg} is taken to label it as shown (upright), "
+            "not as stored",
+            err=True,
+        )
+    return mask
+
+
+def _from_mask(image: np.ndarray, pano: Path, arg: Path) -> Boundaries:
+    mask, _ = read_mask(arg, "labels")  # label ids only: the check camrange svf --mask makes
+    mask = _mask_as_shown(mask, arg, pano, image.shape)
     if mask.shape[:2] != image.shape[:2]:
         raise CamrangeError(
             f"mask {arg} is {mask.shape[1]}x{mask.shape[0]} "
@@ -61,24 +103,24 @@ def _from_mask(image: np.ndarray, arg: Path) -> Boundaries:
         raise CamrangeError(f"mask {arg}: {exc}") from None
 
 
-def _from_corners(image: np.ndarray, arg: Path) -> Boundaries:
+def _from_corners(image: np.ndarray, pano: Path, arg: Path) -> Boundaries:
     return read_boundaries(arg, image.shape[1], image.shape[0])
 
 
-def _auto(image: np.ndarray, arg: Path | None) -> Boundaries:
-    return find_boundaries(image)
+def _auto(image: np.ndarray, pano: Path, arg: Path | None) -> Boundaries:
+    try:
+        return find_boundaries(image)
+    except CamrangeError as exc:  # say which file, and what else to give
+        raise CamrangeError(f"{pano}: {exc} (give the boundaries with --mask or --corners)") from None
 
 
-_HEIGHT_ARGS = re.compile(r"\b(camera_height_m|room_height_m)\b")
+#: :func:`estimate_layout`'s arguments that are ``camrange layout`` flags.
+_HEIGHT_ARGS = ("camera_height_m", "room_height_m")
 
 
-def _as_flags(message: str) -> str:
-    """An :func:`estimate_layout` message with its arguments named as the flags (``--room-height-m``)."""
-    return _HEIGHT_ARGS.sub(lambda m: "--" + m.group(1).replace("_", "-"), message)
-
-
-#: Where the boundaries come from, by the name of the CLI flag.
-BOUNDARY_SOURCES: dict[str, Callable[[np.ndarray, Path], Boundaries]] = {
+#: Where the boundaries come from, by the name of the CLI flag; called with the panorama, its path
+#: and the flag's file.
+BOUNDARY_SOURCES: dict[str, Callable[[np.ndarray, Path, Path], Boundaries]] = {
     "mask": _from_mask,
     "corners": _from_corners,
     "auto": _auto,
@@ -128,17 +170,25 @@ def layout(
     if picture is not None:
         check_picture_path("--picture", picture)
     check_outputs_spare_inputs({"--picture": picture}, [pano, mask, corners])
-    image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)
+    image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)  # upright by its EXIF orientation
     if image.shape[1] != 2 * image.shape[0]:
+        orientation, (h, w) = _orientation(pano), image.shape[:2]
+        turned = (
+            f" (turned upright by its EXIF orientation {orientation}; stored {h}x{w})"
+            if orientation >= 5
+            else ""
+        )
         raise CamrangeError(
-            f"panorama {pano} is {image.shape[1]}x{image.shape[0]}, not a 2:1 equirectangular image"
+            f"panorama {pano} is {image.shape[1]}x{image.shape[0]}{turned}, not a 2:1 equirectangular image"
         )
     arg = {"mask": mask, "corners": corners, "auto": None}[source]
-    boundaries = BOUNDARY_SOURCES[source](image, arg)  # type: ignore[arg-type]
+    boundaries = BOUNDARY_SOURCES[source](image, pano, arg)  # type: ignore[arg-type]
     try:
         result = estimate_layout(boundaries, camera_height_m, room_height_m=room_height_m, estimate_tilt=tilt)
     except CamrangeError as exc:  # the boundaries cannot make a room: say whose they are
-        raise CamrangeError(f"{arg if arg is not None else pano}: {_as_flags(str(exc))}") from None
+        raise CamrangeError(
+            f"{arg if arg is not None else pano}: {as_flags(str(exc), _HEIGHT_ARGS)}"
+        ) from None
     if picture is not None:
         from camrange.viz.layout_plot import draw_layout
 

@@ -2,19 +2,24 @@
 
 The sky comes from a mask (``--mask``: a label image of
 :data:`camrange.semantic.LABEL_IDS` ids, the classes of ``--sky`` counting as
-sky, or a binary 0/255 image, 255 = sky) or from classifying the photo IMAGE
+sky, or a binary 0/255 image, 255 = sky; ``--mask-kind`` says which when the
+values cannot, as for a binary mask saved as 0/1) or from classifying the photo IMAGE
 (``--channel``, ``--gamma``, ``--threshold``, as hemispheR does). The image
 circle is ``--circle X Y R`` (camrange pixel coordinates: column, row from the
 top-left pixel centre), or found in the photo, or the non-void region of a
 label mask, or the centred inscribed circle. ``--json`` prints one document
 with the keys of :class:`camrange.omni.svf.SvfResult` plus ``image``, ``mask``,
-``sky``, ``channel``, ``gamma`` and ``threshold``. IMAGE may be a folder of
+``mask_kind`` (how the mask was read: ``labels`` or ``binary``), ``sky``,
+``channel``, ``gamma`` and ``threshold``. IMAGE may be a folder of
 photos: one CSV row per photo (:data:`FOLDER_COLUMNS`), or with ``--json``
 one document per line, written as each photo is done.
 
 A mask with other values (neither label ids nor binary), an empty ``--sky``,
 and a ``--picture``/``--polar-picture`` path that is a folder or has an
-extension OpenCV / matplotlib cannot write are errors before any work.
+extension OpenCV / matplotlib cannot write are errors before any work. Option
+errors name the flag (``--ring-max-deg``, not the API's ``ring_max_deg``); a
+folder's options are checked once, before the first photo. A mask of only 0
+and 1 read as label ids (``--mask-kind auto``) is said in a warning line.
 """
 
 from __future__ import annotations
@@ -30,9 +35,10 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
+from camrange.cli._flags import named_as_flags
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
-from camrange.omni._files import read_mask
+from camrange.omni._files import MaskKindChoice, read_mask
 from camrange.omni.classify import Channel, classify_sky, find_circle
 from camrange.omni.lens import ImageCircle, Lens, parse_lens
 from camrange.omni.svf import (
@@ -51,6 +57,8 @@ from camrange.viz.files import check_figure_path, check_picture_path, write_pict
 __all__ = ["read_sky_mask", "svf", "svf_report"]
 
 OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one is 0.996+ at 50 px)
+#: :func:`check_svf_options`'s arguments that are ``camrange svf`` flags.
+_OPTION_ARGS = ("rings", "sectors", "ring_max_deg", "azimuth_origin_deg")
 
 
 def _read(path: Path, what: str) -> np.ndarray:
@@ -74,7 +82,9 @@ def _check_sky(sky: list[str]) -> None:
         raise CamrangeError(f"--sky: unknown label {unknown[0]!r}; known: {', '.join(LABEL_IDS)}")
 
 
-def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | None]:
+def read_sky_mask(
+    path: Path, sky: list[str], mask_kind: MaskKindChoice = "auto"
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Read a sky mask file.
 
     Parameters
@@ -87,6 +97,10 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
         it for ``camrange layout --mask`` too.
     sky : list of str
         Classes counted as sky in a label image (one or more).
+    mask_kind : {"auto", "labels", "binary"}
+        ``auto`` tells binary from label ids by the values; ``binary`` reads
+        every non-zero value as sky (a 0/1 mask, which ``auto`` reads as label
+        ids 0 void and 1 sky, with a warning line on stderr).
 
     Returns
     -------
@@ -101,9 +115,15 @@ def read_sky_mask(path: Path, sky: list[str]) -> tuple[np.ndarray, np.ndarray | 
         binary (listing those found), no or unknown class names.
     """
     _check_sky(sky)
-    img, kind = read_mask(path)  # the check camrange layout --mask makes too
+    img, kind = read_mask(path, mask_kind)  # the check camrange layout --mask makes too
     if kind == "binary":
-        return img == img.max(), None
+        return img != 0, None
+    if mask_kind == "auto" and img.max() == 1 and not img.all():  # 0/1: label ids, or a binary mask?
+        typer.echo(
+            f"camrange: warning: mask {path} holds only the values 0 and 1: read as label ids "
+            "(0 void, 1 sky); if it is a binary mask (1 = sky), give --mask-kind binary",
+            err=True,
+        )
     labels = img.astype(np.uint8)
     return label_mask(labels, sky), labels
 
@@ -120,14 +140,34 @@ def _lens_and_threshold(
     for name, value in (("--max-zenith-deg", max_zenith_deg), ("--gamma", gamma)):
         if not math.isfinite(value):
             raise CamrangeError(f"{name} must be a finite number, got {value}")
+    if gamma <= 0:  # classify_sky's check, made once for a folder
+        raise CamrangeError(f"--gamma must be a positive number, got {gamma}")
+    with named_as_flags("max_zenith_deg"):
+        the_lens = parse_lens(lens, max_zenith_deg)
     th = threshold.strip().lower()
     if th == "otsu":
-        return parse_lens(lens, max_zenith_deg), th
+        return the_lens, th
     try:
         value = float(th)
     except ValueError:
         raise CamrangeError(f"--threshold must be 'otsu' or a grey level, got {threshold!r}") from None
-    return parse_lens(lens, max_zenith_deg), value
+    if not (math.isfinite(value) and 0.0 <= value <= 255.0):
+        raise CamrangeError(f"--threshold must be 'otsu' or a grey level in [0, 255], got {threshold!r}")
+    return the_lens, value
+
+
+def _given_circle(circle: tuple[float, float, float] | None) -> ImageCircle | None:
+    """The checked ``--circle``, if given."""
+    if circle is None:
+        return None
+    with named_as_flags("circle"):
+        return ImageCircle(*circle)
+
+
+def _check_options(lens: Lens, *args: Any) -> None:
+    """:func:`check_svf_options` of *lens* and *args* (its other arguments), the messages naming the flags."""
+    with named_as_flags(*_OPTION_ARGS):
+        check_svf_options(lens, *args)
 
 
 def _warn_if_cut(result: SvfResult, path: Path | None = None) -> None:
@@ -145,6 +185,7 @@ def svf_report(
     image_path: Path | None,
     mask_path: Path | None = None,
     sky: tuple[str, ...] = ("sky",),
+    mask_kind: MaskKindChoice = "auto",
     lens: str = "equidistant",
     circle: tuple[float, float, float] | None = None,
     max_zenith_deg: float = 90.0,
@@ -164,7 +205,8 @@ def svf_report(
 
     *geometry_of*, :func:`hemisphere_geometry` behind a cache kept across calls
     (a folder's photos), reuses the per-pixel geometry of images that share
-    their size, circle and lens: most of the work for a photo.
+    their size, circle and lens: most of the work for a photo. *mask_kind*
+    is how *mask_path* is read (:func:`read_sky_mask`).
 
     Returns
     -------
@@ -184,14 +226,16 @@ def svf_report(
     if image_path is None and mask_path is None:
         raise CamrangeError("give an IMAGE to classify, or --mask MASK")
     the_lens, th = _lens_and_threshold(lens, max_zenith_deg, gamma, threshold)
+    # before any file is read
+    _check_options(the_lens, method, rings, sectors, ring_max_deg, binning, azimuth_origin_deg)
+    given = _given_circle(circle)
     if mask_path is not None:
         _check_sky(list(sky))
     image = _read(image_path, "image") if image_path is not None else None
-    given = ImageCircle(*circle) if circle is not None else None
 
     threshold_used: float | None = None
     if mask_path is not None:
-        sky_mask, labels = read_sky_mask(mask_path, list(sky))
+        sky_mask, labels = read_sky_mask(mask_path, list(sky), mask_kind)
         if image is not None and image.shape[:2] != sky_mask.shape:
             raise CamrangeError(
                 f"mask {mask_path} is {sky_mask.shape[1]}x{sky_mask.shape[0]} but the image is "
@@ -205,7 +249,8 @@ def svf_report(
         elif labels is not None and not labels.any():  # all 0: void labels, or binary without sky
             raise CamrangeError(
                 f"mask {mask_path} is all 0: as label ids it is all void, with no image circle to find; "
-                "if it is a binary mask without sky (SVF 0), give its circle, e.g. the inscribed one: "
+                "if it is a binary mask without sky (SVF 0), give --mask-kind binary or its circle, "
+                "e.g. the inscribed one: "
                 f"--circle {(w - 1) / 2:g} {(h - 1) / 2:g} {min(w, h) / 2:g}"
             )
         elif labels is not None and np.any(labels == LABEL_IDS["void"]):
@@ -215,9 +260,13 @@ def svf_report(
                 raise CamrangeError(f"mask {mask_path}: {exc}") from None
         else:
             the_circle = ImageCircle((w - 1) / 2.0, (h - 1) / 2.0, min(w, h) / 2.0)
-        the_circle.check_in_image(w, h)
+        with named_as_flags(*(("circle",) if given is not None else ())):
+            the_circle.check_in_image(w, h)
     else:
         assert image is not None
+        if given is not None:
+            with named_as_flags("circle"):
+                given.check_in_image(image.shape[1], image.shape[0])
         classified = classify_sky(image, channel, gamma, th, given)  # type: ignore[arg-type]
         sky_mask, the_circle, threshold_used = classified.sky_mask, classified.circle, classified.threshold
 
@@ -238,6 +287,7 @@ def svf_report(
     doc = {
         "image": image_path,
         "mask": mask_path,
+        "mask_kind": None if mask_path is None else ("binary" if labels is None else "labels"),
         "sky": list(sky) if mask_path is not None else None,
         "channel": channel if mask_path is None else None,
         "gamma": gamma if mask_path is None else None,
@@ -255,6 +305,13 @@ def svf(
     mask: Annotated[
         Path | None, typer.Option("--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255.")
     ] = None,
+    mask_kind: Annotated[
+        MaskKindChoice,
+        typer.Option(
+            "--mask-kind",
+            help="How --mask is read: auto (0/255 binary, else label ids), labels, binary (non-zero = sky).",
+        ),
+    ] = "auto",
     sky: Annotated[
         str, typer.Option("--sky", help="Label classes counted as sky; sky,ceiling,window,door = VSVF.")
     ] = "sky",
@@ -302,6 +359,7 @@ def svf(
     """Sky view factor of a hemispherical (upward fisheye) image, with gap fractions and openness."""
     options: dict[str, Any] = {
         "sky": tuple(s.strip() for s in sky.split(",") if s.strip()),
+        "mask_kind": mask_kind,
         "lens": lens,
         "circle": circle,
         "max_zenith_deg": max_zenith_deg,
@@ -389,8 +447,9 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     """One row per image of *folder* on stdout, flushed as each is done; 1 if any image failed.
 
     *options* are :func:`svf_report`'s keywords. They are checked once, before
-    the first image (:func:`check_svf_options`), so that a bad ``--rings`` is
-    one line and exit 2, not a failure per image. An image that cannot be read or measured
+    the first image (:func:`check_svf_options`, ``--gamma``, ``--threshold``,
+    ``--circle``), so that a bad ``--rings`` is one line and exit 2, not a
+    failure per image. An image that cannot be read or measured
     is reported on stderr and skipped. Images of one size, circle and lens
     share their geometry.
     """
@@ -403,15 +462,9 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     the_lens, _ = _lens_and_threshold(
         options["lens"], options["max_zenith_deg"], options["gamma"], options["threshold"]
     )
-    check_svf_options(
-        the_lens,
-        options["method"],
-        options["rings"],
-        options["sectors"],
-        options["ring_max_deg"],
-        options["binning"],
-        options["azimuth_origin_deg"],
-    )
+    checked = ("method", "rings", "sectors", "ring_max_deg", "binning", "azimuth_origin_deg")
+    _check_options(the_lens, *(options[name] for name in checked))
+    _given_circle(options["circle"])
     writer = None if json_out else csv.DictWriter(sys.stdout, FOLDER_COLUMNS, lineterminator="\n")
     if writer is not None:
         writer.writeheader()

@@ -9,7 +9,9 @@ mark is accepted (:func:`camrange.textfiles.read_text`).
 Mask files (:func:`read_mask`, for ``camrange svf --mask`` and ``camrange
 layout --mask``): one channel of :data:`camrange.semantic.LABEL_IDS` ids, or
 a binary 0/255 mask where the command takes one; any other values are refused
-with the values found listed.
+with the values found listed. The values cannot tell a binary mask saved as 0/1
+from label ids 0 (void) and 1 (sky): ``mask_kind="binary"`` (``camrange svf
+--mask-kind binary``) says which, and reads every non-zero value as sky.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from __future__ import annotations
 import csv
 import io
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 import cv2
 import numpy as np
@@ -27,10 +29,21 @@ from camrange.errors import CamrangeError
 from camrange.semantic import LABEL_IDS
 from camrange.textfiles import read_text
 
-__all__ = ["MaskKind", "mask_kind", "read_csv_rows", "read_mask", "read_text"]
+__all__ = [
+    "MASK_KINDS",
+    "MaskKind",
+    "MaskKindChoice",
+    "detect_mask_kind",
+    "read_csv_rows",
+    "read_mask",
+    "read_text",
+]
 
-#: What a mask file holds: label ids, or a binary mask (0 and its high value).
+#: What a mask file holds: label ids, or a binary mask (0 = not sky, any other value = sky).
 MaskKind = Literal["labels", "binary"]
+#: How to read a mask: ``auto`` tells the kind from the values (:func:`detect_mask_kind`).
+MaskKindChoice = Literal["auto", "labels", "binary"]
+MASK_KINDS: tuple[str, ...] = get_args(MaskKindChoice)
 
 
 def read_csv_rows(path: Path) -> list[dict[str, str]]:
@@ -49,12 +62,13 @@ def read_csv_rows(path: Path) -> list[dict[str, str]]:
         raise CamrangeError(f"{path}:{reader.reader.line_num}: not a valid CSV line ({exc})") from None
 
 
-def mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:
+def detect_mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:
     """Whether the distinct *values* of mask *path* are label ids or (if *binary* is allowed) binary.
 
     Binary is 0 and 255, or 0 and 65535 in 16 bits, the high value present;
     label ids are values of :data:`~camrange.semantic.LABEL_IDS` (0-7). A
-    mask of 0 only is label ids (all void).
+    mask of 0 only is label ids (all void), and so is one of 0 and 1 (void
+    and sky; a binary mask saved as 0/1 needs ``mask_kind="binary"``).
 
     Parameters
     ----------
@@ -72,9 +86,9 @@ def mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:
 
     Examples
     --------
-    >>> mask_kind(Path("m.png"), np.array([0, 255])), mask_kind(Path("m.png"), np.array([2, 3, 4]))
+    >>> detect_mask_kind(Path("m.png"), np.array([0, 255])), detect_mask_kind(Path("m.png"), np.array([0, 1]))
     ('binary', 'labels')
-    >>> mask_kind(Path("m.png"), np.array([0, 77]), binary=False)
+    >>> detect_mask_kind(Path("m.png"), np.array([0, 77]), binary=False)
     Traceback (most recent call last):
     ...
     camrange.errors.CamrangeError: mask m.png has values 0, 77: expected label ids (0 void, ..., 7 object)
@@ -92,17 +106,19 @@ def mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:
     raise CamrangeError(f"mask {path} has values {shown}: expected label ids ({ids}){also}")
 
 
-def read_mask(path: Path, binary: bool = True) -> tuple[np.ndarray, MaskKind]:
+def read_mask(path: Path, mask_kind: MaskKindChoice = "auto") -> tuple[np.ndarray, MaskKind]:
     """The pixels of a mask file and what they are.
 
     Parameters
     ----------
     path : Path
         A single-channel image (a 3-channel one with equal channels, or with
-        an alpha channel, is accepted), 8 or 16 bits, values as
-        :func:`mask_kind` checks them. 16-bit values are not scaled.
-    binary : bool
-        Whether a binary mask is accepted (``svf``), or only label ids (``layout``).
+        an alpha channel, is accepted), 8 or 16 bits. 16-bit values are not scaled.
+    mask_kind : {"auto", "labels", "binary"}
+        ``auto``: label ids or a binary 0/255 mask, told apart by the values
+        (:func:`detect_mask_kind`; ``camrange svf``); ``labels``: label ids
+        only (``camrange layout``); ``binary``: any values, 0 = not sky and
+        any other value = sky.
 
     Returns
     -------
@@ -112,15 +128,21 @@ def read_mask(path: Path, binary: bool = True) -> tuple[np.ndarray, MaskKind]:
     Raises
     ------
     CamrangeError
-        An unreadable file, a colour image, or values that are neither
-        (:func:`mask_kind`); each names the file.
+        An unreadable file, a colour image, or values that are not of the kind
+        (:func:`detect_mask_kind`); each names the file.
+    ValueError
+        An unknown *mask_kind*.
     """
+    if mask_kind not in MASK_KINDS:
+        raise ValueError(f"mask_kind must be one of {', '.join(MASK_KINDS)}, got {mask_kind!r}")
     img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
         raise CamrangeError(f"cannot read mask {path} (missing or not an image)")
     if img.ndim == 3:
         if not (np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2])):
-            what = "label ids or 0/255" if binary else "label ids"
-            raise CamrangeError(f"mask {path} must be single-channel ({what}), not colour")
+            what = {"auto": "label ids or 0/255", "labels": "label ids", "binary": "0 and non-zero"}
+            raise CamrangeError(f"mask {path} must be single-channel ({what[mask_kind]}), not colour")
         img = img[..., 0]
-    return img, mask_kind(path, np.unique(img), binary)
+    if mask_kind == "binary":
+        return img, "binary"
+    return img, detect_mask_kind(path, np.unique(img), binary=mask_kind == "auto")
