@@ -743,5 +743,10 @@ def test_fisheye_focal_length_derived_from_the_coefficients_names_them_not_fx(cl
     )
     code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fx", "-5", "--height-m", "1.5")
     assert code == 2 and "--fx must be a positive focal length" in err  # --fx given: named
+    code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fov-deg", "40", "--height-m", "1.5")
+    assert code == 0, err  # r(20 deg) = 0.349 - 2 * 0.349^3 = 0.26 > 0, and still rising there
+    # at 60 deg the edge's radius is positive (0.24) but the curve turns back at 23.4 deg, where
+    # dr/dtheta = 1 - 6 theta^2 = 0 (theta = 1/sqrt(6)): rays beyond it share pixels with nearer ones
     code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fov-deg", "60", "--height-m", "1.5")
-    assert code == 0, err  # pi/6 - 2 (pi/6)^3 = 0.24 > 0
+    assert code == 2 and "fold the Kannala-Brandt curve back 23.4 deg off axis" in err, err
+    assert len(err.strip().splitlines()) == 1

@@ -434,3 +434,14 @@ def test_fisheye_from_fov_with_coefficients_that_give_no_positive_focal_length_n
     match = r"^k1\.\.k4 \(-2\.0, 0\.0, 0\.0, 0\.0\) give the edge of fov_deg 180 the radius -6\.18 "
     with pytest.raises(ValueError, match=match):
         Fisheye.from_fov("kannala_brandt", 180.0, 640, 480, k=(-2.0, 0.0, 0.0, 0.0))
+
+
+def test_kannala_brandt_coefficients_that_fold_the_curve_inside_the_view_are_refused():
+    """Closed form: k1 = -2 gives dr/dtheta = 1 - 6 theta^2, zero at 1/sqrt(6) rad = 23.39 deg."""
+    from camrange.camera import Fisheye
+
+    with pytest.raises(ValueError, match=r"fold the Kannala-Brandt curve back 23\.4 deg off axis"):
+        Fisheye("kannala_brandt", 300.0, 300.0, 319.5, 239.5, 640, 480, fov_deg=60.0, k1=-2.0)
+    Fisheye("kannala_brandt", 300.0, 300.0, 319.5, 239.5, 640, 480, fov_deg=46.0, k1=-2.0)  # 23 deg: rising
+    # a real lens' coefficients (cv2.fisheye's order of magnitude) stay rising over 180 deg
+    Fisheye("kannala_brandt", 300.0, 300.0, 319.5, 239.5, 640, 480, fov_deg=180.0, k1=-0.013, k2=0.002)

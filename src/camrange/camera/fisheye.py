@@ -64,6 +64,18 @@ def _kb_inverse(r: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarr
     return np.where(ok, theta, np.nan)
 
 
+def _kb_fold_deg(k: tuple[float, float, float, float], half_fov_deg: float) -> float | None:
+    """The first off-axis angle (deg) within *half_fov_deg* where ``r(theta)`` stops rising, or None.
+
+    ``dr/dtheta = 1 + 3 k1 t^2 + 5 k2 t^4 + 7 k3 t^6 + 9 k4 t^8``, sampled every 0.05 deg.
+    """
+    theta = np.radians(np.linspace(0.0, half_fov_deg, max(2, int(half_fov_deg * 20) + 1)))
+    t2 = theta * theta
+    slope = 1.0 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])))
+    bad = np.flatnonzero(slope <= 0.0)
+    return float(np.degrees(theta[bad[0]])) if bad.size else None
+
+
 _Map = Callable[[np.ndarray], np.ndarray]
 FISHEYE_PROJECTIONS: dict[str, tuple[_Map, _Map]] = {
     "equidistant": (lambda t: t, lambda r: r),
@@ -150,6 +162,14 @@ class Fisheye:
         check_principal_point(self)
         if self.projection != "kannala_brandt" and any(self.k):
             raise ValueError("k1..k4 apply only to projection 'kannala_brandt'")
+        if self.projection == "kannala_brandt" and any(self.k):
+            fold = _kb_fold_deg(self.k, self.fov_deg / 2.0)
+            if fold is not None:
+                raise ValueError(
+                    f"k1..k4 {self.k} fold the Kannala-Brandt curve back {fold:.3g} deg off axis, inside "
+                    f"fov_deg {self.fov_deg:g}: rays beyond it would share pixels with nearer ones "
+                    f"(give fov_deg at most {2 * fold:.3g}, or check the coefficients)"
+                )
 
     @classmethod
     def from_fov(
