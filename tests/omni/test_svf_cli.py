@@ -413,3 +413,17 @@ def test_mask_kind_binary_reads_every_non_zero_value_as_sky_and_labels_refuses_b
     cv2.imwrite(str(photo), _photo())
     code, out, err = cli("svf", photo, "--circle", "150", "150", "150.5", "--json")
     assert code == 0 and json.loads(out)["mask_kind"] is None, err
+
+
+def test_mask_reading_flags_without_a_mask_are_said_once(cli, tmp_path):
+    """--mask-kind and --sky say how a mask is read: without --mask they do nothing (they were silent)."""
+    photo = tmp_path / "photo.png"
+    cv2.imwrite(str(photo), _photo())
+    code, _, err = cli("svf", photo, "--mask-kind", "binary", "--sky", "sky,ceiling")
+    assert code == 0
+    assert err.splitlines() == [
+        "camrange: warning: --mask-kind has no effect without --mask",
+        "camrange: warning: --sky has no effect without --mask",
+    ]
+    code, _, err = cli("svf", photo)
+    assert code == 0 and "has no effect" not in err

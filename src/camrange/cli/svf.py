@@ -374,6 +374,10 @@ def svf(
         "gamma": gamma,
         "threshold": threshold,
     }
+    if mask is None:  # flags that only say how a mask is read: said once, the run goes on
+        for flag, changed in (("--mask-kind", mask_kind != "auto"), ("--sky", options["sky"] != ("sky",))):
+            if changed:
+                typer.echo(f"camrange: warning: {flag} has no effect without --mask", err=True)
     if image is not None and image.is_dir():
         for flag, value in (("--mask", mask), ("--picture", picture), ("--polar-picture", polar_picture)):
             if value is not None:
