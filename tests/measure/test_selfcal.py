@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from pathlib import Path
 
@@ -158,13 +159,17 @@ def test_selfcal_roll_camera_reads_the_boxes_as_turned_by_the_fitted_roll(rolled
     args = ("measure", images, "--camera", level, "--detector", "synth:", "--selfcal", "pitch_roll")
     ground, camera = tmp_path / "ground", tmp_path / "camera"
     assert cli(*args, "--out", ground)[0] == 0
-    code, _, err = cli(*args, "--selfcal-roll", "camera", "--out", camera)
+    code, stdout, err = cli(*args, "--selfcal-roll", "camera", "--out", camera)
     assert code == 0 and err == "", err
+    assert re.search(r", roll 3\.\d\d to [34]\.\d\d deg;", stdout), stdout  # the summary line's fitted rolls
     # benchmarks/selfcal_streets.py, 12 frames: fused 4.7 -> 2.2 %, ground plane 4.2 -> 1.0 %
     for key in ("distance_m", "distance_size_m"):
         assert np.mean(_errors(camera, truth, key)) < 0.7 * np.mean(_errors(ground, truth, key)), key
     summary = json.loads((camera / "summary.json").read_text())["selfcal"]
     assert summary["selfcal_roll"] == "camera"
+    # the fitted roll is summarised as the pitch is (the file said 0)
+    assert 3.0 < summary["roll_deg_min"] <= summary["roll_deg_mean"] <= summary["roll_deg_max"] < 5.0
+    assert summary["camera_height_m_min"] == summary["camera_height_m_max"] == 1.5  # not fitted
     assert json.loads((ground / "summary.json").read_text())["selfcal"]["selfcal_roll"] == "ground"
 
 

@@ -233,6 +233,10 @@ def measure(
                 if fit["n_frames_fitted"]
                 else " (no whole box of a class with a height prior)"
             )
+            if fit["n_frames_fitted"] and "roll" in options.selfcal:
+                fitted += f", roll {fit['roll_deg_min']:.2f} to {fit['roll_deg_max']:.2f} deg"
+            if fit["n_frames_fitted"] and options.selfcal.endswith("height"):
+                fitted += f", height {fit['camera_height_m_min']:.2f} to {fit['camera_height_m_max']:.2f} m"
         typer.echo(
             f"{summary.n_frames} frame(s){newest}, {summary.n_objects} object(s), "
             f"{len(summary.failures)} failed, {summary.fps:.1f} fps{fitted}{where}"

@@ -55,8 +55,10 @@ class RunningSelfCal:
     n_reduced : int
         Of those, the frames whose boxes allowed fewer parameters than asked
         (:func:`~camrange.distance.estimate_pose`: roll dropped, then height).
-    pitch_deg_sum, pitch_deg_min, pitch_deg_max : float
-        Of the fitted pitches (deg), for the run's summary.
+    stats : dict of str to [float, float, float]
+        Sum, min and max of each fitted pose value (``pitch_deg``, ``roll_deg``,
+        ``camera_height_m``, the rows' names) over the fitted frames, for the run's
+        summary.
     """
 
     def __init__(self, selfcal: SelfCal, n_frames: int = 1, selfcal_roll: SelfCalRoll = "ground") -> None:
@@ -74,9 +76,7 @@ class RunningSelfCal:
         self.camera: Camera | None = None
         self.n_fitted = 0
         self.n_reduced = 0
-        self.pitch_deg_sum = 0.0
-        self.pitch_deg_min = math.inf
-        self.pitch_deg_max = -math.inf
+        self.stats = {key: [0.0, math.inf, -math.inf] for key in _POSE_KEYS}
 
     def __call__(self, camera: Camera, detections: Detections) -> Camera:
         """The camera to measure this frame with: *camera* (the file's) with the fitted pose.
@@ -100,25 +100,38 @@ class RunningSelfCal:
         self.n_reduced += fit[1]
         self._last = self.camera = fitted
         self._last_upright = self.upright_roll_deg = fit[0].upright_roll_deg
-        pitch = fitted.pose.pitch_deg
         self.n_fitted += 1
-        self.pitch_deg_sum += pitch
-        self.pitch_deg_min = min(self.pitch_deg_min, pitch)
-        self.pitch_deg_max = max(self.pitch_deg_max, pitch)
+        pose = fitted.pose
+        for key, value in zip(_POSE_KEYS, (pose.pitch_deg, pose.roll_deg, pose.height_m), strict=True):
+            stat = self.stats[key]
+            stat[0] += value
+            stat[1] = min(stat[1], value)
+            stat[2] = max(stat[2], value)
         return fitted
 
     def summary(self) -> dict[str, float | int]:
-        """``n_frames_fitted``, ``n_frames_reduced``, mean, min and max fitted pitch (deg; NaN if none)."""
+        """``n_frames_fitted``, ``n_frames_reduced``, and the mean, min and max of the fitted pose.
+
+        ``pitch_deg_mean``, ``pitch_deg_min``, ``pitch_deg_max``, the same for ``roll_deg``
+        and ``camera_height_m`` (the file's value where it was not fitted); NaN if no
+        frame was fitted.
+        """
         return self.summary_of([self])
 
     @staticmethod
     def summary_of(fits: list[RunningSelfCal]) -> dict[str, float | int]:
         """:meth:`summary` over several (a folder's frame sizes, one each)."""
         n = sum(f.n_fitted for f in fits)
-        return {
+        doc: dict[str, float | int] = {
             "n_frames_fitted": n,
             "n_frames_reduced": sum(f.n_reduced for f in fits),
-            "pitch_deg_mean": sum(f.pitch_deg_sum for f in fits) / n if n else math.nan,
-            "pitch_deg_min": min(f.pitch_deg_min for f in fits) if n else math.nan,
-            "pitch_deg_max": max(f.pitch_deg_max for f in fits) if n else math.nan,
         }
+        for key in _POSE_KEYS:
+            doc[f"{key}_mean"] = sum(f.stats[key][0] for f in fits) / n if n else math.nan
+            doc[f"{key}_min"] = min(f.stats[key][1] for f in fits) if n else math.nan
+            doc[f"{key}_max"] = max(f.stats[key][2] for f in fits) if n else math.nan
+        return doc
+
+
+#: The fitted pose's values summarised, named as the rows name them.
+_POSE_KEYS = ("pitch_deg", "roll_deg", "camera_height_m")
