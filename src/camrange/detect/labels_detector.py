@@ -2,9 +2,12 @@
 
 ``labels:DIR`` measures distances from existing annotations or from another
 tool's output. The image's own path picks the label file: ``DIR/<stem>.txt``
-(YOLO txt or KITTI ``label_2``, told apart by the first line) or, when the
-source is a COCO ``.json`` file, the entry whose ``file_name`` matches the
-image's name (or stem). Frame *i* of a video (``v.mp4#i``, *i* from 0) reads
+(YOLO txt or KITTI ``label_2``, told apart by the first line). When the source
+is a COCO ``.json`` file, it is the entry whose ``file_name`` matches the image's
+name (or stem); when it is a KITTI tracking label file (``label_2/SSSS.txt``,
+one file per sequence, the frame number first on each line), the objects of the
+frame whose number is the image's stem (``000012.png``) or the video frame's
+index. Frame *i* of a video (``v.mp4#i``, *i* from 0) reads
 ``DIR/frame_<i:06d>.txt`` as CVAT exports a video task, else ``DIR/v_<i+1>.txt``
 as Ultralytics' ``predict save_txt=True`` writes it (counting from 1); a COCO
 entry matches those stems. An image without a label file has no objects;
@@ -23,14 +26,14 @@ import numpy as np
 
 from camrange.detect.detections import Detections
 from camrange.detect.labels.coco import read_coco_json
-from camrange.detect.labels.kitti import KITTI_CLASSES, read_kitti_label
+from camrange.detect.labels.kitti import KITTI_CLASSES, read_kitti_label, read_kitti_tracking_label
 from camrange.detect.labels.yolo import read_class_names, read_yolo_txt
 from camrange.errors import CamrangeError
 from camrange.textfiles import read_text
 
 __all__ = ["LabelFormat", "LabelsDetector", "sniff_label_format"]
 
-LabelFormat = Literal["auto", "yolo", "kitti", "coco"]
+LabelFormat = Literal["auto", "yolo", "kitti", "coco", "kitti_tracking"]
 _NAMES_FILES = ("classes.txt", "obj.names", "coco.names")
 #: How a video's frames name their label files (the end-of-run warning says it).
 _VIDEO_NAMING = "frame_<index:06d> as CVAT exports a video or {stem}_<index+1> as Ultralytics saves it"
@@ -92,9 +95,11 @@ class LabelsDetector:
     ----------
     source : str or Path
         A folder of ``<image stem>.txt`` files (a video's frames: one file
-        per frame, named as the module says), or a COCO JSON file.
-    label_format : {"auto", "yolo", "kitti", "coco"}
-        ``"auto"`` sniffs each txt file (and picks COCO for a ``.json`` source).
+        per frame, named as the module says), a COCO JSON file, or a KITTI
+        tracking label file (a sequence's ``label_2/SSSS.txt``).
+    label_format : {"auto", "yolo", "kitti", "coco", "kitti_tracking"}
+        ``"auto"`` sniffs each txt file (and picks COCO for a ``.json`` source,
+        KITTI tracking for a ``.txt`` one).
     class_names : sequence of str, optional
         Names of YOLO class ids; default ``classes.txt``, ``obj.names`` or
         ``coco.names`` in the folder, else ``"0", "1", ...``.
@@ -130,25 +135,33 @@ class LabelsDetector:
             raise CamrangeError(f"{self.source}: label folder or file not found")
         self.label_format: LabelFormat = label_format
         if self.source.is_file():
-            if label_format not in ("auto", "coco"):
-                raise CamrangeError(f"{self.source}: a single label file must be COCO JSON")
-            self.label_format = "coco"
+            single: LabelFormat = "kitti_tracking" if self.source.suffix.lower() == ".txt" else "coco"
+            if label_format not in ("auto", single):
+                raise CamrangeError(
+                    f"{self.source}: a single label file must be COCO JSON or a KITTI tracking label file"
+                )
+            self.label_format = single
         self.classes = None if classes is None else tuple(classes)
         self.confidence = float(confidence)
         self.include_dontcare = include_dontcare
         self._coco: dict[str, Detections] | None = None
+        self._tracking: dict[int, Detections] | None = None
+        if self.label_format == "kitti_tracking":
+            frames = read_kitti_tracking_label(self.source, include_dontcare)
+            self._tracking = {frame: labels.detections for frame, labels in frames.items()}
         if self.label_format == "coco":
             self._coco = read_coco_json(self.source)
             self._coco_stems = {Path(k).stem: v for k, v in self._coco.items()}
         self.class_names = tuple(class_names) if class_names is not None else self._names_file()
-        if self.class_names is None and self._kitti_folder():  # KITTI's names are fixed: known up front
+        if self.class_names is None and (self._kitti_folder() or self._tracking is not None):  # fixed names
             self.class_names = KITTI_CLASSES
         # the images looked up and those without a label, for run_warnings()
         self._n_images = 0
         self._n_missing = 0
         self._first_missing = ""
         self._video = ""  # the video whose frames were looked up ("" for images)
-        self._kitti_read = self.label_format == "kitti"
+        self._kitti_read = self.label_format in ("kitti", "kitti_tracking")
+        self._n_unnumbered = 0  # images whose stem is no frame number (kitti_tracking)
 
     def __repr__(self) -> str:
         return f"LabelsDetector({str(self.source)!r}, label_format={self.label_format!r})"
@@ -183,6 +196,8 @@ class LabelsDetector:
         stems, video = _label_stems(name)
         self._n_images += 1
         self._video = self._video or video
+        if self._tracking is not None:
+            return self._tracking_frame(name, video)
         if self._coco is not None:
             found = self._coco.get(name.name) or next(
                 (self._coco_stems[s] for s in stems if s in self._coco_stems), None
@@ -206,6 +221,18 @@ class LabelsDetector:
             raise CamrangeError(f"{path}: YOLO labels need the image to know its size")
         h, w = np.shape(image_bgr)[:2]
         return read_yolo_txt(path, (int(w), int(h)), self.class_names)
+
+    def _tracking_frame(self, name: Path, video: str) -> Detections:
+        """A KITTI tracking sequence's objects of one frame: numbered by the image stem or the video index."""
+        frame = _VIDEO_FRAME.fullmatch(name.name)
+        key = frame["index"] if frame is not None else name.stem
+        if not key.isdigit():
+            self._n_unnumbered += 1
+            self._missing(f"frame number {name.stem!r}")
+            return Detections.empty(KITTI_CLASSES)
+        assert self._tracking is not None
+        found = self._tracking.get(int(key))
+        return found if found is not None else Detections.empty(KITTI_CLASSES)  # a frame without objects
 
     def _missing(self, looked_for: str) -> None:
         self._n_missing += 1
@@ -243,6 +270,12 @@ class LabelsDetector:
         n, total = self._n_missing, self._n_images
         if not n:
             return []
+        if self._tracking is not None:
+            return [
+                f"labels:{self.source}: {n} of {total} images have no frame number as their name (e.g. "
+                f"{self._first_missing}; a KITTI sequence names its frames 000000.png, ...); counted as "
+                "images without objects"
+            ]
         items = "video frames" if self._video else "images"
         # a video's frames: the naming rule, and the one file per video they no longer read
         rule = f", i.e. {_VIDEO_NAMING.format(stem=Path(self._video).stem)}" if self._video else ""

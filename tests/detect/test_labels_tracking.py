@@ -1,0 +1,98 @@
+"""``labels:SSSS.txt``: a KITTI tracking label file (one per sequence) as the detector of its frames."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from camrange.camera import Camera, Pinhole, Pose, save_camera
+from camrange.detect import make_detector
+from camrange.detect.labels_detector import LabelsDetector
+from camrange.errors import CamrangeError
+from tests.conftest import data_path
+
+#: KITTI tracking rows: frame, track id, type, truncated, occluded, alpha, bbox (4), dimensions (3),
+#: location (3), rotation_y (the devkit's 17 fields).
+SEQUENCE = (
+    "0 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 15.0 -1.6\n"
+    "0 2 Pedestrian 0 0 0.2 400.0 120.0 420.0 200.0 1.8 0.6 0.8 2.0 1.7 12.0 0.1\n"
+    "2 1 Car 0 0 -1.5 110.0 150.0 210.0 225.0 1.5 1.6 3.9 -3.0 1.6 14.0 -1.6\n"
+    "3 -1 DontCare -1 -1 -10 300.0 100.0 340.0 130.0 -1 -1 -1 -1000 -1000 -1000 -10\n"
+)
+
+
+def _sequence(tmp_path, text=SEQUENCE):
+    path = tmp_path / "0001.txt"
+    path.write_text(text)
+    return path
+
+
+def test_frames_are_numbered_by_the_image_stem_or_the_video_index(tmp_path):
+    detector = LabelsDetector(_sequence(tmp_path))
+    assert detector.label_format == "kitti_tracking" and detector.class_names[:2] == ("Car", "Van")
+    image = np.zeros((375, 1242, 3), np.uint8)
+    first = detector(image, "image_2/0001/000000.png")
+    assert list(first.class_name) == ["Car", "Pedestrian"]
+    np.testing.assert_allclose(first.xyxy, [[100, 150, 200, 220], [400, 120, 420, 200]])
+    assert len(detector(image, "image_2/0001/000001.png")) == 0  # a frame without objects
+    assert np.allclose(detector(image, "seq.mp4#2").xyxy, [[110, 150, 210, 225]])  # a video's index
+    assert len(detector(image, "000003.png")) == 0  # DontCare left out by default
+    assert detector.run_warnings() == []
+    assert len(LabelsDetector(_sequence(tmp_path), include_dontcare=True)(image, "000003.png")) == 1
+
+
+def test_images_not_named_by_frame_number_are_said_once(tmp_path):
+    detector = LabelsDetector(_sequence(tmp_path))
+    image = np.zeros((375, 1242, 3), np.uint8)
+    assert len(detector(image, "left.png")) == 0
+    (line,) = detector.run_warnings()
+    assert "1 of 1 images have no frame number as their name (e.g. frame number 'left'" in line
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("0 1 Car 0 0 -1.5 100 150 200 220\n", "expected 17 fields"),
+        (
+            "x 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 15.0 -1.6\n",
+            "is not a whole number",
+        ),
+    ],
+)
+def test_a_malformed_sequence_file_is_one_line_naming_it(tmp_path, text, message):
+    with pytest.raises(CamrangeError, match=message):
+        LabelsDetector(_sequence(tmp_path, text))
+    with pytest.raises(CamrangeError, match="a single label file must be COCO JSON or a KITTI tracking"):
+        LabelsDetector(_sequence(tmp_path), label_format="yolo")
+
+
+def test_cli_measure_a_folder_of_frames_with_its_sequence_file(tmp_path, cli):
+    frames = tmp_path / "image_2"
+    frames.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(frames / f"{i:06d}.png"), np.zeros((375, 1242, 3), np.uint8))
+    cam = save_camera(Camera(Pinhole(721.5, 721.5, 609.6, 172.9, 1242, 375), Pose(1.65)), tmp_path / "c.json")
+    out = tmp_path / "out"
+    spec = f"labels:{_sequence(tmp_path)}"
+    code, _, err = cli("measure", frames, "--camera", cam, "--detector", spec, "--out", out)
+    assert code == 0 and err == "", err
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert [(r["frame"], r["class_name"]) for r in rows] == [(0, "Car"), (0, "Pedestrian"), (2, "Car")]
+    assert make_detector(spec).label_format == "kitti_tracking"
+
+
+def test_kitti_tracking_0001_measured_from_its_labels():
+    """shared/data's tracking sequence 0001: 31 frames, every labelled object of the file read back."""
+    from camrange.detect.labels.kitti import read_kitti_tracking_label
+
+    label = data_path("kitti", "tracking", "0001", "label_2", "0001.txt")
+    frames = sorted(data_path("kitti", "tracking", "0001", "image_2", "0001").glob("*.png"))
+    detector = LabelsDetector(label)
+    truth = read_kitti_tracking_label(label)
+    image = np.zeros((375, 1242, 3), np.uint8)
+    counts = [len(detector(image, path)) for path in frames]
+    assert counts == [len(truth[int(p.stem)].detections) if int(p.stem) in truth else 0 for p in frames]
+    assert sum(counts) > 200 and detector.run_warnings() == []
