@@ -49,7 +49,11 @@ def measure(
     camera: Annotated[Path, typer.Option("--camera", help="Camera file (JSON, or OpenCV YAML).")],
     detector: Annotated[
         str | None,
-        typer.Option("--detector", help="default | model.onnx | model.cfg | labels:DIR | synth: (README)."),
+        typer.Option(
+            "--detector",
+            help="default | model.onnx | model.cfg | labels:DIR | labels:coco.json | labels:SSSS.txt (KITTI "
+            "tracking) | synth: (README, Detector specs).",
+        ),
     ] = None,
     method: Annotated[str, typer.Option("--method", help="position | size | fused.")] = "fused",
     position_model: Annotated[
