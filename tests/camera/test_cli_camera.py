@@ -750,3 +750,37 @@ def test_fisheye_focal_length_derived_from_the_coefficients_names_them_not_fx(cl
     code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "-2", "--fov-deg", "60", "--height-m", "1.5")
     assert code == 2 and "fold the Kannala-Brandt curve back 23.4 deg off axis" in err, err
     assert len(err.strip().splitlines()) == 1
+
+
+KITTI_P2 = "P2: 721.5377 0 609.5593 44.85728 0 721.5377 172.854 0.2163791 0 0 1 0.002745884\n"
+
+
+@pytest.mark.parametrize(
+    ("p2", "code", "needle"),
+    [
+        (KITTI_P2.replace(" 0 0 1 0.002745884", " 0 0 2 0.002745884"), 2, "P2[2, 2] must be 1, got 2"),
+        (KITTI_P2.replace("721.5377 0 609.5593", "721.5377 9 609.5593"), 2, "P2[0, 1] (skew) is 9"),
+        (KITTI_P2.replace("721.5377 0 609.5593", "721.5377 0.5 609.5593"), 0, "P2[0, 1] (skew) 0.5 dropped"),
+        (KITTI_P2.replace("0 721.5377 172.854", "3 721.5377 172.854"), 2, "[2, 1] must be 0"),
+    ],
+)
+def test_kitti_calibs_are_checked_as_opencv_files_are(cli, tmp_path, p2, code, needle):
+    """A KITTI P2 whose left 3x3 is no intrinsic matrix (it was used as written, skew dropped in silence)."""
+    calib = tmp_path / "000000.txt"
+    calib.write_text(p2)
+    got, _, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert got == code and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_opencv_yaml_with_a_byte_order_mark_or_a_fractional_size(cli, tmp_path):
+    """A BOM is read as in camera JSON (FileStorage refused it); a 640.5 px size is refused (it was cut)."""
+    yml = _opencv_yaml(tmp_path / "left.yml")
+    marked = tmp_path / "bom.yml"
+    marked.write_bytes(b"\xef\xbb\xbf" + yml.read_bytes())
+    from camrange.camera import read_opencv_yaml
+
+    assert read_opencv_yaml(marked) == read_opencv_yaml(yml)
+    fractional = tmp_path / "frac.yml"
+    fractional.write_text(yml.read_text().replace("image_width: 640", "image_width: 640.5"))
+    code, _, err = cli("camera", "from-opencv", fractional, "--height-m", "1.5")
+    assert code == 2 and "image_width must be a whole number of pixels, got 640.5" in err

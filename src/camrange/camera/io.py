@@ -265,8 +265,9 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
     path = Path(path)
     if not path.is_file():
         raise CamrangeError(f"cannot read camera file {path}: no such file")
+    text = read_text(path, "camera file")  # UTF-8, a byte-order mark dropped (FileStorage refuses one)
     try:
-        fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
+        fs = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)
     except (cv2.error, SystemError) as exc:  # an empty or malformed file: SystemError from the binding
         raise CamrangeError(f"{path}: not an OpenCV FileStorage file (empty or malformed YAML/XML)") from exc
     try:
@@ -288,44 +289,69 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
         fs.release()
     if not width or not height:
         raise CamrangeError(f"{path}: image_width / image_height are missing")
-    k = np.asarray(k, dtype=np.float64)
+    for name, value in (("image_width", width), ("image_height", height)):
+        if not float(value).is_integer():
+            raise CamrangeError(f"{path}: {name} must be a whole number of pixels, got {value:g}")
+    model = _pinhole_of_matrix(
+        np.asarray(k, dtype=np.float64), dist, int(width), int(height), path, "camera_matrix"
+    )
+    _drop_skew(np.asarray(k, dtype=np.float64), model, path, "camera_matrix", warnings)
+    return model
+
+
+def _pinhole_of_matrix(
+    k: np.ndarray, dist: np.ndarray, width: int, height: int, path: Path, name: str
+) -> Pinhole:
+    """The pinhole camera of an intrinsic matrix *k* (3x3) checked as the pinhole model needs it.
+
+    Raises
+    ------
+    CamrangeError
+        A non-finite entry, entries below the diagonal, ``k[2, 2]`` other than 1 (not
+        guessed at: OpenCV uses fx, fy, cx, cy as written, a homogeneous K would be
+        divided by it), or a value the model refuses; named ``path: name[i, j]``.
+    """
     for (i, j), value in np.ndenumerate(k):
         if not math.isfinite(value):
-            raise CamrangeError(f"{path}: camera_matrix[{i}, {j}] must be finite, got {value}")
+            raise CamrangeError(f"{path}: {name}[{i}, {j}] must be finite, got {value}")
     below = (k[1, 0], k[2, 0], k[2, 1])
     if any(below):
         raise CamrangeError(
-            f"{path}: camera_matrix[1, 0], [2, 0] and [2, 1] must be 0 in an intrinsic matrix, "
+            f"{path}: {name}[1, 0], [2, 0] and [2, 1] must be 0 in an intrinsic matrix, "
             f"got {', '.join(f'{v:g}' for v in below)}"
         )
     if abs(k[2, 2] - 1.0) > 1e-6:
         raise CamrangeError(
-            f"{path}: camera_matrix[2, 2] must be 1, got {k[2, 2]:g} (OpenCV takes fx, fy, cx, cy as "
+            f"{path}: {name}[2, 2] must be 1, got {k[2, 2]:g} (OpenCV takes fx, fy, cx, cy as "
             "written, a homogeneous K would be divided by it: write the matrix with 1 there)"
         )
     try:
-        model = Pinhole.from_matrix(k, dist, int(width), int(height))
+        return Pinhole.from_matrix(k, dist, width, height)
     except ValueError as exc:
         raise CamrangeError(f"{path}: {exc}") from exc
+
+
+def _drop_skew(k: np.ndarray, model: Pinhole, path: Path, name: str, warnings: list[str] | None) -> None:
+    """Refuse a skew ``k[0, 1]`` moving columns more than :data:`MAX_SKEW_SHIFT_PX`; say a smaller one."""
     skew = float(k[0, 1])
-    if skew:
-        # dropping it moves pixel (u, v) to u - skew * (v - cy) / fy
-        shift = abs(skew) * max(abs(model.cy + 0.5), abs(model.height - 0.5 - model.cy)) / model.fy
-        if shift > MAX_SKEW_SHIFT_PX:
-            raise CamrangeError(
-                f"{path}: camera_matrix[0, 1] (skew) is {skew:g}, which moves columns by up to "
-                f"{shift:.3g} px: camrange's pinhole model has none (calibrate without skew, as OpenCV does)"
-            )
-        if warnings is not None:
-            warnings.append(
-                f"{path}: camera_matrix[0, 1] (skew) {skew:g} dropped: the pinhole model has none "
-                f"(columns move by up to {shift:.2g} px)"
-            )
-    return model
+    if not skew:
+        return
+    # dropping it moves pixel (u, v) to u - skew * (v - cy) / fy
+    shift = abs(skew) * max(abs(model.cy + 0.5), abs(model.height - 0.5 - model.cy)) / model.fy
+    if shift > MAX_SKEW_SHIFT_PX:
+        raise CamrangeError(
+            f"{path}: {name}[0, 1] (skew) is {skew:g}, which moves columns by up to "
+            f"{shift:.3g} px: camrange's pinhole model has none (calibrate without skew, as OpenCV does)"
+        )
+    if warnings is not None:
+        warnings.append(
+            f"{path}: {name}[0, 1] (skew) {skew:g} dropped: the pinhole model has none "
+            f"(columns move by up to {shift:.2g} px)"
+        )
 
 
 def read_kitti_calib(
-    path: str | Path, width: int, height: int, matrix: str = "P2"
+    path: str | Path, width: int, height: int, matrix: str = "P2", warnings: list[str] | None = None
 ) -> tuple[Pinhole, np.ndarray]:
     """Read a KITTI ``calib`` file's projection matrix (P2: left colour camera).
 
@@ -336,6 +362,8 @@ def read_kitti_calib(
         Image size (px); KITTI calib files do not hold it (frames are ~1242x375).
     matrix : str
         Which matrix (``P0``..``P3``).
+    warnings : list of str, optional
+        Receives a line for a small skew dropped, as :func:`read_opencv_yaml` does.
 
     Returns
     -------
@@ -345,6 +373,13 @@ def read_kitti_calib(
         Position of that camera's centre in the rectified camera-0 frame (m),
         from ``P = K [I | t]``: ``-K^-1 p4``. Needed to measure distances from
         camera 2 rather than camera 0.
+
+    Raises
+    ------
+    CamrangeError
+        A missing or malformed line, or a left 3x3 that is no intrinsic matrix as
+        :func:`read_opencv_yaml` checks it (``P2[2, 2]`` must be 1, as in KITTI's
+        rectified projections; a skew is dropped or refused the same way).
     """
     path = Path(path)
     lines = read_text(path, "KITTI calib").splitlines()
@@ -359,10 +394,8 @@ def read_kitti_calib(
                 raise CamrangeError(f"{path}: {matrix} must have 12 values, got {values.size}")
             p = values.reshape(3, 4)
             k = p[:, :3]
-            try:
-                model = Pinhole(float(k[0, 0]), float(k[1, 1]), float(k[0, 2]), float(k[1, 2]), width, height)
-            except ValueError as exc:
-                raise CamrangeError(f"{path}: {matrix}: {exc}") from exc
+            model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
+            _drop_skew(k, model, path, matrix, warnings)
             try:
                 center = -np.linalg.solve(k, p[:, 3])
             except np.linalg.LinAlgError:

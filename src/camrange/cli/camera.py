@@ -405,7 +405,10 @@ def from_kitti(
     if matrix not in ("P0", "P1", "P2", "P3"):
         raise CamrangeError(f"--matrix must be one of P0, P1, P2, P3, got {matrix!r}")
     check_outputs_spare_inputs({"--out": out}, [calib])
-    model, centre = read_kitti_calib(calib, width, height, matrix)
+    warnings: list[str] = []
+    model, centre = read_kitti_calib(calib, width, height, matrix, warnings)
+    for warning in warnings:
+        typer.echo(f"camrange: warning: {warning}", err=True)
     warn_principal_point(model, f"{calib} ({matrix}, --size {width}x{height})")
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
     if out is not None:
