@@ -784,3 +784,13 @@ def test_opencv_yaml_with_a_byte_order_mark_or_a_fractional_size(cli, tmp_path):
     fractional.write_text(yml.read_text().replace("image_width: 640", "image_width: 640.5"))
     code, _, err = cli("camera", "from-opencv", fractional, "--height-m", "1.5")
     assert code == 2 and "image_width must be a whole number of pixels, got 640.5" in err
+
+
+def test_fisheye_coefficients_deriving_an_absurd_focal_length_are_named(cli):
+    code, _, err = cli("camera", "new", *FISHEYE_NEW, "--k1", "1e300", "--height-m", "1.5")
+    # 240 px / 3.88e300 (the image circle over the edge radius at unit focal length)
+    assert code == 2 and "(--k1 1e+300)" in err and "6.19e-299 px, outside 0.001 to 1e+09" in err, err
+    code, _, err = cli(
+        "camera", "new", "--model", "pinhole", "--size", "100000x100000", "--fx", "500", "--height-m", "1"
+    )
+    assert code == 2 and "width must be at most 65536 px" in err, err

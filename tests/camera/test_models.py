@@ -445,3 +445,19 @@ def test_kannala_brandt_coefficients_that_fold_the_curve_inside_the_view_are_ref
     Fisheye("kannala_brandt", 300.0, 300.0, 319.5, 239.5, 640, 480, fov_deg=46.0, k1=-2.0)  # 23 deg: rising
     # a real lens' coefficients (cv2.fisheye's order of magnitude) stay rising over 180 deg
     Fisheye("kannala_brandt", 300.0, 300.0, 319.5, 239.5, 640, 480, fov_deg=180.0, k1=-0.013, k2=0.002)
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"fx": 1e-298}, r"fx must be a focal length from 0\.001 to 1e\+09 px, got 1e-298"),
+        ({"fy": 1e12}, r"fy must be a focal length from 0\.001 to 1e\+09 px"),
+        ({"width": 100000, "cx": 49999.5}, r"width must be at most 65536 px, got 100000"),
+    ],
+)
+def test_focal_lengths_and_image_sides_have_physical_bounds(fields, message):
+    """No lens has a 1e-298 px focal length (a Kannala-Brandt k1 of 1e300 derived one); a camera file refuses
+    sides above 65536 px, so the camera itself does (camera new wrote a file camera show refused)."""
+    values = {"fx": 500.0, "fy": 500.0, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480} | fields
+    with pytest.raises(ValueError, match=message):
+        Pinhole(**values)

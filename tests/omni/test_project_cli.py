@@ -370,7 +370,7 @@ def _square(tmp_path, n: int = 64):
         # the size derived from the input's resolution is bounded (these hung, taking GBs)
         (["PANO", "--to", "perspective", "--fov-deg", "179.99"], "give --size"),
         (["SQUARE", "--from", "fisheye", "--from-fov-deg", "1"], "give --size"),
-        (["SQUARE", "--from", "fisheye", "--from-fov-deg", "1e-9"], "more than 1e9 px a side"),
+        (["SQUARE", "--from", "fisheye", "--from-fov-deg", "1e-9"], "--from-fov-deg 1e-09 on a"),  # 3.7e12 px
         (["PANO", "--to", "cube", "--fov-deg", "179"], "give --size"),
         (["SQUARE", "--from", "perspective", "--from-fov-deg", "0.01", "--to", "equirect"], "give --size"),
     ],

@@ -70,21 +70,37 @@ def propagate_nan(inputs: np.ndarray, outputs: np.ndarray) -> np.ndarray:
     return outputs
 
 
+#: Focal lengths (px) a camera may have: beyond them no lens and sensor exist, and the
+#: projections lose their precision (a Kannala-Brandt k1 of 1e300 derived 1e-298 px).
+FOCAL_RANGE_PX = (1e-3, 1e9)
+
+#: The largest image side (px) of a camera: 2^16 (a side of 2^40 asked numpy for 8 TiB).
+MAX_IMAGE_SIDE_PX = 65536
+
+
 def check_focal_lengths(model: object, names: tuple[str, ...] = ("fx", "fy")) -> None:
-    """Raise ``ValueError`` naming the first of *names* that is not a positive, finite length (px)."""
+    """Raise ``ValueError`` naming the first of *names* not a focal length in :data:`FOCAL_RANGE_PX` (px)."""
+    lo, hi = FOCAL_RANGE_PX
     for name in names:
         value = getattr(model, name)
         if not np.isfinite(value) or value <= 0:
             raise ValueError(f"{name} must be a positive focal length in pixels, got {value}")
+        if not lo <= value <= hi:
+            raise ValueError(f"{name} must be a focal length from {lo:g} to {hi:g} px, got {value:g}")
 
 
 def check_image_size(model: object, minimum: int = 1) -> None:
-    """Raise ``ValueError`` unless ``width`` and ``height`` are whole numbers of pixels >= *minimum*."""
+    """Raise ``ValueError`` unless ``width`` and ``height`` are whole numbers of pixels >= *minimum*.
+
+    At most :data:`MAX_IMAGE_SIDE_PX` a side.
+    """
     for name in ("width", "height"):
         value = getattr(model, name)
         if int(value) != value or value < minimum:
             kind = "a positive whole number" if minimum == 1 else f"a whole number >= {minimum}"
             raise ValueError(f"{name} must be {kind} of pixels, got {value}")
+        if value > MAX_IMAGE_SIDE_PX:
+            raise ValueError(f"{name} must be at most {MAX_IMAGE_SIDE_PX} px, got {int(value)}")
 
 
 def check_finite(model: object, names: tuple[str, ...]) -> None:

@@ -154,10 +154,10 @@ class Fisheye:
             )
         # before the focal lengths: from_fov derives them from k, a NaN k1 made "fx must be positive"
         check_finite(self, ("cx", "cy", "k1", "k2", "k3", "k4"))
-        check_focal_lengths(self)
         limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[self.projection]))
         if not np.isfinite(self.fov_deg) or not 0.0 < self.fov_deg <= limit:
             raise ValueError(f"fov_deg must be in (0, {limit:.4g}] for {self.projection}, got {self.fov_deg}")
+        check_focal_lengths(self)  # after fov_deg: from_fov derives them from it
         check_image_size(self)
         check_principal_point(self)
         if self.projection != "kannala_brandt" and any(self.k):

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from camrange.camera._math import MAX_IMAGE_SIDE_PX
 from camrange.camera.base import CAMERA_MODELS, Camera, CameraModel, model_name
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
@@ -50,8 +51,6 @@ __all__ = [
 
 FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
-#: The largest image side a camera file may give (px): a 64K panorama's width.
-MAX_IMAGE_SIDE_PX = 65536
 
 
 def _number(where: str, value: Any, *, integer: bool = False) -> float | int:

@@ -36,7 +36,7 @@ from camrange.camera import (
     read_opencv_yaml,
     save_camera,
 )
-from camrange.camera._math import principal_point_outside
+from camrange.camera._math import FOCAL_RANGE_PX, principal_point_outside
 from camrange.camera.fisheye import radius_of_angle
 from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
 from camrange.cli._output import dump_json, echo_json
@@ -261,12 +261,15 @@ def _build_model(model: str, width: int, height: int, v: dict[str, Any]) -> Any:
             if not 0 < fov <= 360:
                 raise CamrangeError(f"--fov-deg must be in (0, 360], got {fov}")
             edge = float(radius_of_angle(v["projection"], np.radians(fov) / 2.0, k))
-            if math.isfinite(edge) and edge <= 0:  # the focal length fitting the image circle: radius / edge
+            focal = min(width, height) / 2.0 / edge if edge else math.inf  # fits the image circle
+            lo, hi = FOCAL_RANGE_PX
+            if math.isfinite(edge) and not lo <= focal <= hi:
                 coefs = ", ".join(f"{flag(n)} {v[n]:g}" for n in ("k1", "k2", "k3", "k4") if v[n] is not None)
+                what = "not positive" if edge <= 0 else f"{focal:.3g} px, outside {lo:g} to {hi:g}"
                 raise CamrangeError(
                     f"--k1..--k4 ({coefs}) give the edge of --fov-deg {fov:g} the radius {edge:.3g} at unit "
-                    "focal length, so the focal length that fits the image circle to the image is not "
-                    "positive: give --fx, a smaller --fov-deg or other coefficients"
+                    f"focal length, so the focal length that fits the image circle to the image is {what}: "
+                    "give --fx, a smaller --fov-deg or other coefficients"
                 )
             base = Fisheye.from_fov(v["projection"], fov, width, height, k)
             return dataclasses.replace(base, cx=cx, cy=cy)

@@ -212,9 +212,12 @@ def _source(
                 )
             model = model.scaled(w, h)
         return model, img
-    if kind == "fisheye":
-        return Fisheye.from_fov(projection, fov_deg, w, h), img
-    return pinhole_from_fov(fov_deg, None, w, h), img
+    try:
+        if kind == "fisheye":
+            return Fisheye.from_fov(projection, fov_deg, w, h), img
+        return pinhole_from_fov(fov_deg, None, w, h), img
+    except ValueError as exc:  # a field of view whose focal length no camera has (1e-9 deg: 3.7e12 px)
+        raise CamrangeError(f"--from-fov-deg {fov_deg:g} on a {w}x{h} image: {exc}") from None
 
 
 def _target(
