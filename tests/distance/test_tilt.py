@@ -197,3 +197,19 @@ def test_the_papers_models_read_the_box_as_it_is() -> None:
         cam, np.array([[u, y1 - 0.5]]), np.array([[u, y2 - 0.5]]), np.array([0.86]), "paper"
     )
     assert paper.distance_size_m[0] == pytest.approx(eq11[0], rel=1e-12)  # f H / h_px of the whole box
+
+
+def test_measure_warns_about_a_roll_beyond_what_a_box_can_tell(tmp_path, cli):
+    """Measured: 6 rendered streets rolled 38 deg give fused AbsRel 0.27 (0.027 at 30 deg)."""
+    import cv2
+
+    from camrange.camera import save_camera
+
+    image = tmp_path / "street.png"
+    cv2.imwrite(str(image), np.zeros((720, 1280, 3), np.uint8))
+    for roll, warned in ((MAX_TILT_DEG, False), (38.0, True), (-38.0, True)):
+        cam = save_camera(Camera(PIN, Pose(1.5, roll_deg=roll)), tmp_path / "cam.json")
+        code, _, err = cli("measure", image, "--camera", cam, "--detector", "synth:")
+        assert code == 0
+        assert ("a box no longer tells an upright object's top and bottom" in err) is warned, err
+        assert len(err.strip().splitlines()) == int(warned)

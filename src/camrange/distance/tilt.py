@@ -37,10 +37,14 @@ as a face up to 4e-4 of its range).
 
 A level camera (roll 0) has ``psi = 0`` and no inset, whatever its lens: its
 distances do not change. Where ``|psi|`` exceeds :data:`MAX_TILT_DEG` the inversion is
-ill-conditioned and no correction is made; the inset is at most a quarter of
+ill-conditioned (the box of a face turned by 45 deg is the same for every width
+and height of the same sum) and no correction is made: the distances are then
+unreliable, and ``camrange measure`` says so. The inset is at most a quarter of
 the box's height (a box flatter than any turned rectangle is not a face seen
 square on). Measured on ``benchmarks/selfcal_streets.py`` (a camera rolled
-4 deg): the fused error 4.7 -> 2.2 %, as for the level camera.
+4 deg): the fused error 4.7 -> 2.2 %, as for the level camera; on 6 streets of
+``camrange synth street`` seen by the ``pinhole-640`` camera rolled 10, 20, 30 and
+38 deg, the fused AbsRel is 0.021, 0.027, 0.027 and 0.27.
 """
 
 from __future__ import annotations
@@ -54,7 +58,7 @@ from camrange.camera.base import CameraModel
 __all__ = ["MAX_TILT_DEG", "axis_lean", "axis_tilt", "pinhole_tilt", "turned_face", "turned_face_scalar"]
 
 #: Largest image angle of horizontal edges (deg) at which boxes are corrected.
-MAX_TILT_DEG = 40.0
+MAX_TILT_DEG = 30.0
 
 _MAX_TAN = math.tan(math.radians(MAX_TILT_DEG))
 
