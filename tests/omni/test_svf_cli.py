@@ -427,3 +427,13 @@ def test_mask_reading_flags_without_a_mask_are_said_once(cli, tmp_path):
     ]
     code, _, err = cli("svf", photo)
     assert code == 0 and "has no effect" not in err
+
+
+def test_sky_classes_on_a_binary_mask_are_said_to_do_nothing(cli, tmp_path):
+    code, _, err = cli("svf", "--mask", _mask_file(tmp_path), "--sky", "window")
+    assert (
+        code == 0
+        and err == "camrange: warning: --sky has no effect on a binary mask (its non-zero pixels are sky)\n"
+    )
+    code, _, err = cli("svf", "--mask", _mask_file(tmp_path))
+    assert code == 0 and err == ""

@@ -389,6 +389,10 @@ def svf(
         check_figure_path("--polar-picture", polar_picture, "the SVF polar plot")
     check_outputs_spare_inputs({"--picture": picture, "--polar-picture": polar_picture}, [image, mask])
     doc, result, sky_mask, img = svf_report(image, mask, **options)
+    if doc["mask_kind"] == "binary" and options["sky"] != ("sky",):
+        typer.echo(
+            "camrange: warning: --sky has no effect on a binary mask (its non-zero pixels are sky)", err=True
+        )
     if picture is not None:
         from camrange.viz.svf_plots import svf_picture
 
