@@ -483,3 +483,21 @@ def test_a_panorama_is_the_way_up_its_exif_orientation_shows_it(cli, tmp_path):
     code, out, err = cli("convert", sideways, "-o", tmp_path / "fish.png", "--size", "64")
     words = ("sideways.jpg", "must be 2:1, got 64x128", "EXIF orientation 8", "stored 128x64")
     assert code == 2 and out == "" and err.count("\n") == 1 and all(w in err for w in words), err
+
+
+def test_a_16_bit_result_written_as_jpeg_is_scaled_not_saturated(cli, tmp_path):
+    """OpenCV's JPEG writer saturates uint16 to 255 (a mean of 255 where 158 was meant); now x/257, said."""
+    pano = tmp_path / "pano16.png"
+    cv2.imwrite(str(pano), pano_image().astype(np.uint16) * 257)  # 8-bit levels scaled to 16 bits
+    out = tmp_path / "view.jpg"
+    code, _, err = cli("convert", pano, "--to", "perspective", "--size", "64x48", "-o", out)
+    assert code == 0 and "holds 8 bits a channel; the 16-bit result is scaled to 8 bits" in err, err
+    written = cv2.imread(str(out))
+    reference = tmp_path / "view.png"
+    assert cli("convert", pano, "--to", "perspective", "--size", "64x48", "-o", reference)[0] == 0
+    expected = cv2.imread(str(reference), cv2.IMREAD_UNCHANGED) / 257.0
+    assert written.max() < 255 and abs(float(written.mean()) - float(expected.mean())) < 2.0  # JPEG's loss
+    labels = tmp_path / "labels16.png"
+    cv2.imwrite(str(labels), np.full((128, 256), 300, np.uint16))
+    code, _, err = cli("convert", labels, "--mask", "--to", "perspective", "--size", "64x48", "-o", out)
+    assert code == 2 and "16-bit mask's label ids cannot be scaled" in err

@@ -298,6 +298,10 @@ def _view_pose(
         raise CamrangeError(f"--camera-out: {exc}") from None
 
 
+#: Image formats whose OpenCV writers hold 8 bits a channel (a 16-bit image saturates to 255).
+_EIGHT_BIT_SUFFIXES = frozenset({".jpg", ".jpeg", ".jpe", ".bmp", ".dib", ".webp"})
+
+
 def _write(path: Path, img: np.ndarray) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -381,6 +385,18 @@ def convert(
     )
     pose = _view_pose(camera_out, height_m, from_, to, yaw_deg, pitch_deg, roll_deg)
     img, turned = _read_image(image)
+    eight_bit = output.suffix.lower() in _EIGHT_BIT_SUFFIXES and img.dtype == np.uint16
+    if eight_bit and mask:  # scaled label ids would be other labels
+        raise CamrangeError(
+            f"{output}: a {output.suffix} file holds 8 bits a channel, and this 16-bit mask's label ids "
+            "cannot be scaled: write .png or .tif"
+        )
+    if eight_bit:
+        typer.echo(
+            f"camrange: warning: {output}: a {output.suffix} file holds 8 bits a channel; the 16-bit "
+            "result is scaled to 8 bits (write .png or .tif to keep 16)",
+            err=True,
+        )
     try:
         src, src_img = _source(img, image, from_, from_projection, src_fov, from_camera, turned)
         dst = _target(to, projection, dst_fov, size_wh, layout, src)
@@ -406,6 +422,8 @@ def convert(
         if isinstance(dst, CubeMap):
             out = join_cube(split_cube(out, "strip"), layout, fill_value)
     assert isinstance(out, np.ndarray)
+    if eight_bit:  # OpenCV would saturate 16-bit values to 255, not scale them
+        out = np.round(out / 257.0).astype(np.uint8)
     _write(output, out)
     if camera_out is not None and pose is not None:
         assert not isinstance(dst, CubeMap)
