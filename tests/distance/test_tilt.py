@@ -88,6 +88,8 @@ def test_a_level_camera_has_no_tilt_and_a_rolled_one_its_roll(model, pitch_deg) 
     rolled = rotation_ground_from_camera(math.radians(pitch_deg), math.radians(4.0), 0.0)
     fx_over_fy = 1.0 if not isinstance(model, FovLinear) else (640 / 60.0) / (480 / 45.0)
     expected = -math.tan(math.radians(4.0)) / fx_over_fy  # the horizon rises to the right
+    if isinstance(model, Fisheye):
+        expected = 0.0  # one tilt does not hold across a fisheye's view: its boxes are read as they are
     assert axis_tilt(model, rolled) == pytest.approx(expected, rel=1e-3)
 
 
@@ -213,3 +215,19 @@ def test_measure_warns_about_a_roll_beyond_what_a_box_can_tell(tmp_path, cli):
         assert code == 0
         assert ("a box no longer tells an upright object's top and bottom" in err) is warned, err
         assert len(err.strip().splitlines()) == int(warned)
+
+
+def test_wide_lenses_read_their_boxes_as_they_are():
+    """A rolled panorama: one tilt does not hold across it (at a bearing of 90 deg under a 10 deg roll,
+    the turned-face reading put a face 8 m away at 13.6 m by its size; read as is the box gives 8 m)."""
+    from camrange.camera import Equirectangular
+
+    pano = Equirectangular(2048, 1024)
+    cam = Camera(pano, Pose(1.5, roll_deg=10.0), class_heights_m={"face": (1.0, 0.0)})
+    # a 1.4 x 1 m face 8 m to the right, facing the camera (the plane x = 8)
+    corners = np.array([[8.0, y, z - 1.5] for y in (-0.7, 0.7) for z in (0.0, 1.0)])
+    uv = pano.project(corners @ cam.pose.rotation)
+    box = [[uv[:, 0].min() + 0.5, uv[:, 1].min() + 0.5, uv[:, 0].max() + 0.5, uv[:, 1].max() + 0.5]]
+    r = estimate_distances(cam, box, ["face"], method="size")
+    assert r.distance_size_m[0] == pytest.approx(8.0, rel=0.01)  # the turned-face reading gave 13.6 m
+    assert axis_tilt(pano, cam.pose.rotation) == 0.0

@@ -30,10 +30,14 @@ direction ``(-v_y, v_x, 0)`` in the camera frame for the vertical
 ``v = R^T e_z``). Through a pinhole camera without distortion such lines are
 parallel in the image, ``tan psi = f_y v_x / (-f_x v_y)`` everywhere
 (:func:`pinhole_tilt`), which depends on the roll alone, not on the pitch.
-Other lenses bend them; there ``psi`` is taken at the image of the optical
-axis (:func:`axis_tilt`), so that what is corrected is the turn of the whole
-image by the roll, not the lens' curves (a pole bowed by a rolled lens reads
-as a face up to 4e-4 of its range).
+A distorting pinhole and the paper's FOV-linear camera bend them a little;
+there ``psi`` is taken at the image of the optical axis (:func:`axis_tilt`), so
+that what is corrected is the turn of the whole image by the roll, not the
+lens' curves (a pole bowed by a rolled lens reads as a face up to 4e-4 of its
+range). Fisheye and equirectangular cameras are not corrected: across their
+wide view one tilt does not hold (an object at a bearing of 90 deg under a
+10 deg roll came out 13.6 m for 8 m by its size), and their boxes are read as
+they are.
 
 A level camera (roll 0) has ``psi = 0`` and no inset, whatever its lens: its
 distances do not change. Where ``|psi|`` exceeds :data:`MAX_TILT_DEG` the inversion is
@@ -42,7 +46,9 @@ and height of the same sum) and no correction is made: the distances are then
 unreliable, and ``camrange measure`` says so. The inset is at most a quarter of
 the box's height (a box flatter than any turned rectangle is not a face seen
 square on). Measured on ``benchmarks/selfcal_streets.py`` (a camera rolled
-4 deg): the fused error 4.7 -> 2.2 %, as for the level camera; on 6 streets of
+4 deg): the fused error 4.7 -> 2.2 %, as for the level camera; on 8 streets seen
+rolled 10 deg by a distorting pinhole (k1 -0.25) and by the paper's FOV-linear
+camera, fused AbsRel 0.082 -> 0.021 and 0.088 -> 0.021; on 6 streets of
 ``camrange synth street`` seen by the ``pinhole-640`` camera rolled 10, 20, 30 and
 38 deg, the fused AbsRel is 0.021, 0.027, 0.027 and 0.27.
 """
@@ -113,15 +119,19 @@ def axis_tilt(model: CameraModel, rotation: np.ndarray) -> float:
 
     Notes
     -----
-    A lens that bends lines (fisheye, distortion) tilts the edges of a level
-    camera's off-centre objects too, but along curves whose lowest point may lie
-    inside the box; the turn of the whole image by the roll is what is corrected.
+    A lens that bends lines (distortion) tilts the edges of a level camera's
+    off-centre objects too, but along curves whose lowest point may lie inside
+    the box; the turn of the whole image by the roll is what is corrected. For
+    fisheye and equirectangular cameras the tilt is 0: one tilt does not hold
+    across a wide view.
     """
-    from camrange.camera import Pinhole
+    from camrange.camera import Equirectangular, Fisheye, Pinhole
 
     vx, vy, vz = (float(c) for c in rotation[2])
     if isinstance(model, Pinhole) and not model.has_distortion:
         return pinhole_tilt(model.fx, model.fy, (vx, vy, vz))
+    if isinstance(model, (Fisheye, Equirectangular)):
+        return 0.0  # one tilt does not hold across their view: boxes are read as they are
     if not -vy > 0.0:
         return 0.0
     eps = 1e-4 / math.hypot(vx, vy)
