@@ -155,3 +155,20 @@ def test_estimate_pose_drops_roll_then_height_when_the_boxes_are_too_few() -> No
     assert estimate_pose(start, boxes[:0], [], "pitch") is None
     with pytest.raises(ValueError, match="selfcal"):
         estimate_pose(start, boxes, names, "none")
+
+
+def test_a_start_beyond_the_search_bounds_starts_on_them_and_a_fit_there_is_flagged():
+    """A camera file rolled 60 deg (or pitched 89.5) with a roll fit: least_squares refused the start."""
+    from camrange.camera import Camera, Pinhole, Pose
+    from camrange.distance import estimate_pitch
+
+    cam = Camera(Pinhole(700.0, 700.0, 639.5, 359.5, 1280, 720), Pose(1.6, roll_deg=60.0))
+    # people 6-14 m away as that camera sees them: the roll the search can reach stops at 45 deg
+    boxes = [[535.5, 508.1, 684.7, 581.6], [661.4, 296.6, 780.7, 355.4], [705.3, 228.1, 790.5, 270.1]]
+    boxes.append([617.3, 355.3, 816.2, 453.3])
+    fit = estimate_pitch(cam, boxes, ["person"] * 4, fit_roll=True)
+    assert fit.roll_deg == pytest.approx(45.0) and fit.at_bound == ("roll_deg",)
+    steep = cam.with_pose(Pose(1.6, pitch_deg=89.5))
+    assert abs(estimate_pitch(steep, boxes, ["person"] * 4).pitch_deg) <= 89.0
+    person = [[600.0, 300.0, 640.0, 420.0]]
+    assert estimate_pitch(cam.with_pose(Pose(1.6)), person, ["person"]).at_bound == ()

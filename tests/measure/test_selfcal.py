@@ -19,7 +19,7 @@ import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, load_camera, save_camera
 from camrange.detect import Detections
-from camrange.measure.selfcal import RunningSelfCal
+from camrange.measure.selfcal import RunningSelfCal, selfcal_warnings
 
 TRUE_PITCH_DEG = 3.0  # the pinhole-640 preset's pose (README, Synthetic scenes)
 
@@ -311,3 +311,30 @@ def test_tracker_keeps_objects_by_the_fitted_pose_s_blind_area(street, monkeypat
     run.measure_source(open_source(images), camera, make_detector("synth:"), None, options)
     assert limits == pytest.approx(fits) and len(limits) == 4
     assert all(limit != pytest.approx(1.5 * camera.blind_area_m()) for limit in limits)  # not the file's
+
+
+def test_a_fit_on_a_bound_or_beyond_the_box_reading_is_said_at_the_end(rolled_street, tmp_path, cli):
+    """A file rolled 60 deg with a roll fit: a traceback (the start was outside the search) before."""
+    images, _, level = rolled_street
+    doc = json.loads(level.read_text())
+    doc["pose"]["roll_deg"] = 60.0
+    rolled60 = tmp_path / "roll60.json"
+    rolled60.write_text(json.dumps(doc))
+    args = ("measure", images, "--camera", rolled60, "--detector", "synth:", "--selfcal", "pitch_roll")
+    code, _, err = cli(*args, "--out", tmp_path / "out")
+    assert code == 0 and "Traceback" not in err, err
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["selfcal"]
+    # started on the 45 deg bound, the fit still finds the streets' 4 deg
+    assert summary["n_frames_at_bound"] == 0 and abs(summary["roll_deg_mean"] - TRUE_ROLL_DEG) < 1.0
+    # people as a camera really rolled 60 deg sees them: the search's roll stops at 45 deg, and says so
+    cam = Camera(Pinhole(700.0, 700.0, 639.5, 359.5, 1280, 720), Pose(1.6, roll_deg=60.0))
+    boxes = np.array(
+        [[535.5, 508.1, 684.7, 581.6], [661.4, 296.6, 780.7, 355.4], [705.3, 228.1, 790.5, 270.1]]
+    )
+    people = Detections(boxes, np.ones(3), np.zeros(3, int), ("person",))
+    fits = RunningSelfCal("pitch_roll", selfcal_roll="camera")
+    fits(cam, people)
+    assert fits.n_at_bound == 1 and fits.n_beyond_tilt == 1
+    lines = selfcal_warnings(fits.summary())
+    assert lines[0].startswith("self-calibration: the fit ended on a bound of its search in 1 of 1 frame(s)")
+    assert lines[1].startswith("self-calibration: the fitted roll is at or beyond 30 deg in 1 of 1 frame(s)")

@@ -126,6 +126,7 @@ def measure(
     from camrange.distance import SELFCAL_CHOICES, SELFCAL_ROLLS
     from camrange.distance.tilt import MAX_TILT_DEG
     from camrange.measure.run import MeasureOptions, measure_source
+    from camrange.measure.selfcal import selfcal_warnings
     from camrange.measure.sources import open_source
     from camrange.measure.writers import FanoutWriter, RowWriter, open_writer
 
@@ -204,6 +205,8 @@ def measure(
             progress.stop()
         fanout.close()
     summary.warnings.extend(getattr(det, "run_warnings", list)())  # labels:DIR: images without labels
+    if summary.selfcal is not None:  # fits on a bound, or rolled beyond the turned-box reading
+        summary.warnings.extend(selfcal_warnings(summary.selfcal))
     # the run's settings beside its totals: results without them cannot be reproduced
     run = {
         "camrange": __version__,

@@ -109,6 +109,11 @@ class SelfCalResult:
         The roll that turns upright objects in the image, for
         :func:`~camrange.distance.estimate_distances`' ``upright_roll_deg``: the
         input roll, or the fitted one with ``selfcal_roll="camera"``.
+    at_bound : tuple of str
+        The fitted parameters (``"pitch_deg"``, ``"roll_deg"``, ``"camera_height_m"``)
+        that ended on a bound of the search (pitch +-89 deg, roll +-45 deg, height
+        0.05-100 m): the boxes pull them further than a camera goes, and the pose is
+        not to be trusted.
     """
 
     pitch_deg: float
@@ -118,6 +123,7 @@ class SelfCalResult:
     camera: Camera
     roll_deg: float = 0.0
     upright_roll_deg: float = 0.0
+    at_bound: tuple[str, ...] = ()
 
 
 def estimate_pitch(
@@ -257,6 +263,8 @@ def estimate_pitch(
     if fit_height:
         start.append((math.log(pose.height_m), math.log(0.05), math.log(100.0)))
     x0, lower, upper = (list(v) for v in zip(*start, strict=True))
+    # a starting pose beyond a bound (a file's roll of 60 deg) starts on it: least_squares refuses one outside
+    x0 = [min(max(x, lo), hi) for x, lo, hi in zip(x0, lower, upper, strict=True)]
     from scipy.optimize import least_squares  # lazy, as in effective_range
 
     fit = least_squares(residuals, x0, bounds=(lower, upper), loss="soft_l1", f_scale=1.0, x_scale="jac")
@@ -266,7 +274,13 @@ def estimate_pitch(
     rms = float(np.sqrt(np.mean(log_ratio(fit.x) ** 2)))
     fitted = camera.with_pose(pose.replace(pitch_deg=pitch_deg, roll_deg=roll_deg, height_m=height))
     upright = roll_deg if turned_by_fit else pose.roll_deg
-    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg, upright)
+    names_fitted = ["pitch_deg"] + ["roll_deg"] * fit_roll + ["camera_height_m"] * fit_height
+    on_bound = tuple(
+        name
+        for name, x, lo, hi in zip(names_fitted, fit.x, lower, upper, strict=True)
+        if min(x - lo, hi - x) <= 1e-6 * max(1.0, hi - lo)
+    )
+    return SelfCalResult(pitch_deg, height, rms, int(use.sum()), fitted, roll_deg, upright, on_bound)
 
 
 def estimate_pose(

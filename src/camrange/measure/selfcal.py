@@ -24,8 +24,9 @@ import numpy as np
 from camrange.camera import Camera
 from camrange.detect import Detections
 from camrange.distance import SELFCAL_ROLLS, SelfCal, SelfCalRoll, estimate_pose, selfcal_fits
+from camrange.distance.tilt import MAX_TILT_DEG
 
-__all__ = ["RunningSelfCal"]
+__all__ = ["RunningSelfCal", "selfcal_warnings"]
 
 
 class RunningSelfCal:
@@ -55,6 +56,13 @@ class RunningSelfCal:
     n_reduced : int
         Of those, the frames whose boxes allowed fewer parameters than asked
         (:func:`~camrange.distance.estimate_pose`: roll dropped, then height).
+    n_at_bound : int
+        Of those, the frames whose fit ended on a bound of the search
+        (:attr:`~camrange.distance.SelfCalResult.at_bound`).
+    n_beyond_tilt : int
+        With ``selfcal_roll="camera"``, the frames whose fitted roll is at or beyond
+        :data:`~camrange.distance.tilt.MAX_TILT_DEG`, where the boxes are no longer
+        read as turned objects.
     stats : dict of str to [float, float, float]
         Sum, min and max of each fitted pose value (``pitch_deg``, ``roll_deg``,
         ``camera_height_m``, the rows' names) over the fitted frames, for the run's
@@ -76,6 +84,8 @@ class RunningSelfCal:
         self.camera: Camera | None = None
         self.n_fitted = 0
         self.n_reduced = 0
+        self.n_at_bound = 0
+        self.n_beyond_tilt = 0
         self.stats = {key: [0.0, math.inf, -math.inf] for key in _POSE_KEYS}
 
     def __call__(self, camera: Camera, detections: Detections) -> Camera:
@@ -101,6 +111,9 @@ class RunningSelfCal:
         self._last = self.camera = fitted
         self._last_upright = self.upright_roll_deg = fit[0].upright_roll_deg
         self.n_fitted += 1
+        self.n_at_bound += bool(fit[0].at_bound)
+        # at the reading limit too: beyond it the boxes stop changing with the roll, and fits stop there
+        self.n_beyond_tilt += self.selfcal_roll == "camera" and abs(fit[0].roll_deg) >= MAX_TILT_DEG - 1e-3
         pose = fitted.pose
         for key, value in zip(_POSE_KEYS, (pose.pitch_deg, pose.roll_deg, pose.height_m), strict=True):
             stat = self.stats[key]
@@ -125,12 +138,43 @@ class RunningSelfCal:
         doc: dict[str, float | int] = {
             "n_frames_fitted": n,
             "n_frames_reduced": sum(f.n_reduced for f in fits),
+            "n_frames_at_bound": sum(f.n_at_bound for f in fits),
+            "n_frames_beyond_tilt": sum(f.n_beyond_tilt for f in fits),
         }
         for key in _POSE_KEYS:
             doc[f"{key}_mean"] = sum(f.stats[key][0] for f in fits) / n if n else math.nan
             doc[f"{key}_min"] = min(f.stats[key][1] for f in fits) if n else math.nan
             doc[f"{key}_max"] = max(f.stats[key][2] for f in fits) if n else math.nan
         return doc
+
+
+def selfcal_warnings(summary: dict[str, float | int]) -> list[str]:
+    """Lines to show at the end of a run whose fits ended on a bound or beyond the turned-box reading.
+
+    Parameters
+    ----------
+    summary : dict
+        :meth:`RunningSelfCal.summary_of`'s.
+
+    Examples
+    --------
+    >>> selfcal_warnings({"n_frames_fitted": 4, "n_frames_at_bound": 1, "n_frames_beyond_tilt": 0})[0][:60]
+    'self-calibration: the fit ended on a bound of its search in '
+    """
+    n, lines = summary["n_frames_fitted"], []
+    if summary.get("n_frames_at_bound"):
+        lines.append(
+            f"self-calibration: the fit ended on a bound of its search in {summary['n_frames_at_bound']} of "
+            f"{n} frame(s) (pitch +-89 deg, roll +-45 deg, height 0.05-100 m): the boxes pull the pose "
+            "further than a camera goes; check the camera file and the classes"
+        )
+    if summary.get("n_frames_beyond_tilt"):
+        lines.append(
+            f"self-calibration: the fitted roll is at or beyond {MAX_TILT_DEG:g} deg in "
+            f"{summary['n_frames_beyond_tilt']} of {n} frame(s), where a box no longer tells an upright "
+            "object's top and bottom: their distances are unreliable"
+        )
+    return lines
 
 
 #: The fitted pose's values summarised, named as the rows name them.
