@@ -461,3 +461,13 @@ def test_focal_lengths_and_image_sides_have_physical_bounds(fields, message):
     values = {"fx": 500.0, "fy": 500.0, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480} | fields
     with pytest.raises(ValueError, match=message):
         Pinhole(**values)
+
+
+def test_pinhole_from_matrix_refuses_what_it_would_cut():
+    """The inverse of .matrix/.dist: a 640.5 px width was cut to 640 and 3 coefficients padded (sweep 3)."""
+    k = [[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]]
+    assert Pinhole.from_matrix(k, [0.1, 0, 0, 0], 640, 480).dist == (0.1, 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="4 or more values"):
+        Pinhole.from_matrix(k, [0.1, 0, 0], 640, 480)
+    with pytest.raises(ValueError, match=r"width must be a whole number of pixels, got 640\.5"):
+        Pinhole.from_matrix(k, [0, 0, 0, 0, 0], 640.5, 480)

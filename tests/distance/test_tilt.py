@@ -147,8 +147,9 @@ def test_upright_roll_decides_what_is_turned_and_a_fitted_roll_turns_nothing() -
     assert (
         turned.distance_size_m[0] == estimate_distances(cam, box, ["fence"], method="size").distance_size_m[0]
     )
-    with pytest.raises(ValueError, match="upright_roll_deg"):
-        estimate_distances(cam, box, ["fence"], upright_roll_deg=math.nan)
+    for bad in (math.nan, 180.0, 1e6):  # as Pose.roll_deg
+        with pytest.raises(ValueError, match="upright_roll_deg must be within"):
+            estimate_distances(cam, box, ["fence"], upright_roll_deg=bad)
 
 
 def test_self_calibration_of_a_rolled_camera_reads_its_turned_boxes() -> None:

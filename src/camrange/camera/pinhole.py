@@ -111,6 +111,11 @@ class Pinhole:
         """
         k = np.asarray(matrix, dtype=np.float64).reshape(3, 3)
         d = np.asarray(dist, dtype=np.float64).ravel()[:5]
+        if d.size < 4:
+            raise ValueError(f"dist: expected k1, k2, p1, p2[, k3] (4 or more values), got {d.size}")
+        for name, value in (("width", width), ("height", height)):
+            if int(value) != value:
+                raise ValueError(f"{name} must be a whole number of pixels, got {value}")
         k1, k2, p1, p2, k3 = (float(v) for v in np.pad(d, (0, 5 - d.size)))
         fx, fy, cx, cy = float(k[0, 0]), float(k[1, 1]), float(k[0, 2]), float(k[1, 2])
         return cls(fx, fy, cx, cy, int(width), int(height), k1=k1, k2=k2, p1=p1, p2=p2, k3=k3)

@@ -373,8 +373,8 @@ def estimate_distances(
     names = list(class_names)
     if len(names) != n:
         raise ValueError(f"class_names: expected {n} names (one per box), got {len(names)}")
-    if upright_roll_deg is not None and not math.isfinite(upright_roll_deg):
-        raise ValueError(f"upright_roll_deg must be finite, got {upright_roll_deg}")
+    if upright_roll_deg is not None and not abs(upright_roll_deg) <= 90.0:  # NaN too, as Pose.roll_deg
+        raise ValueError(f"upright_roll_deg must be within +-90 degrees, got {upright_roll_deg}")
     return DISTANCE_METHODS[method](
         camera, boxes, names, position_model, poi, max_error_pct, upright_roll_deg
     )
