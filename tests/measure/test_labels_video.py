@@ -108,3 +108,18 @@ def test_video_frames_match_coco_entries_by_the_same_stems(tmp_path):
         "e.g. frame_000000 or v_1, i.e. frame_<index:06d> as CVAT exports a video or v_<index+1> as "
         "Ultralytics saves it); counted as video frames without objects"
     ]
+
+
+def test_ultralytics_style_files_counted_from_0_are_said_to_be_read_late(measure_video, tmp_path):
+    """v_0.txt exists: frame i reads v_<i+1>.txt, so each frame silently got the next one's boxes."""
+    labels = _folder(tmp_path / "v0", {"v_0.txt": LEFT, "v_1.txt": RIGHT, "v_2.txt": LEFT, "v_3.txt": RIGHT})
+    code, err, _, summary = measure_video(labels)
+    assert code == 0 and "v_0.txt exists: frame i reads v_<i+1>.txt" in err, err
+    assert summary["warnings"][0].endswith("read one frame late; name them frame_<i:06d>.txt, or from 1")
+
+
+def test_classes_asked_of_a_label_folder_matching_nothing_fail_no_frame(measure_video, tmp_path):
+    """--classes on frames without labels: each was a failed item ('unknown class ...; classes are: ')."""
+    code, err, rows, summary = measure_video(_folder(tmp_path / "empty", {}), "--classes", "fence")
+    assert code == 0 and rows == [] and summary["n_failed"] == 0
+    assert err.count("\n") == 1 and "no label file for 4 of 4 video frames" in err, err

@@ -175,6 +175,8 @@ class Detections:
         ------
         CamrangeError
             If a name is not a class of this model (a user's ``--classes`` typo).
+            No boxes are never an error: a label file's frame without objects has
+            no class names to check against.
 
         Examples
         --------
@@ -182,6 +184,8 @@ class Detections:
         >>> d.filter_classes(["car"]).class_name
         ('car',)
         """
+        if len(self) == 0:
+            return self
         ids = class_ids_for(names, self.class_names)
         return self[np.isin(self.class_id, ids)]
 

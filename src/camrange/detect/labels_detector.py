@@ -267,6 +267,21 @@ class LabelsDetector:
         ...     f"{d / 'a.txt'}); counted as images without objects")
         True
         """
+        stem = Path(self._video).stem
+        zero = self.source / f"{stem}_0.txt"
+        if (
+            self._video and self.source.is_dir() and zero.is_file()
+        ):  # counted from 0: each frame reads the next's
+            late = (
+                f"labels:{self.source}: {zero} exists: frame i reads {stem}_<i+1>.txt (Ultralytics counts "
+                "from 1), so files counted from 0 are read one frame late; name them frame_<i:06d>.txt, "
+                "or from 1"
+            )
+            return [late, *self._missing_warnings()]
+        return self._missing_warnings()
+
+    def _missing_warnings(self) -> list[str]:
+        """:meth:`run_warnings`' line about images without a label file."""
         n, total = self._n_missing, self._n_images
         if not n:
             return []
