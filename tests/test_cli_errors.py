@@ -179,7 +179,7 @@ def test_second_sweep_inputs_are_one_line(cli, tmp_path):
     sky = tmp_path / "sky.png"
     cv2.imwrite(str(sky), np.full((41, 41), 255, np.uint8))  # a binary mask, all sky
     calib = tmp_path / "calib.txt"
-    calib.write_text("P2: 1 0 0 0 0 1 0 0 0 0 0 0\n")  # its left 3x3 is singular
+    calib.write_text("P2: 1 0 0 0 0 1 0 0 0 0 0 0\n")  # its left 3x3 is singular: refused by its P2[2, 2]
     cases = [
         (("measure", huge, "--camera", camera, "--detector", "synth:"), "huge.png", "not a decodable image"),
         (("svf", huge), "huge.png", ""),
@@ -187,7 +187,11 @@ def test_second_sweep_inputs_are_one_line(cli, tmp_path):
         (("layout", huge, "--camera-height-m", "1.5"), "huge.png", ""),
         (("range", "--camera", deep), "deep.json", "nested too deeply"),
         (("range", "--camera", wide), "width must be from 1 to 65536 px", ""),
-        (("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65"), "singular", ""),
+        (
+            ("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65"),
+            "P2[2, 2] must be 1",
+            "",
+        ),
         (("svf", "--mask", sky, "--rings", "10000000"), "rings must be a whole number from 1 to 3600", ""),
         (
             ("svf", "--mask", sky, "--sectors", str(2**64)),

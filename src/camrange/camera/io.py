@@ -395,10 +395,7 @@ def read_kitti_calib(
             k = p[:, :3]
             model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
             _drop_skew(k, model, path, matrix, warnings)
-            try:
-                center = -np.linalg.solve(k, p[:, 3])
-            except np.linalg.LinAlgError:
-                raise CamrangeError(f"{path}: {matrix}'s left 3x3 is singular (not a projection)") from None
+            center = -np.linalg.solve(k, p[:, 3])  # K: upper triangular, a positive diagonal: invertible
             return model, center
     raise CamrangeError(f"{path}: no {matrix} line")
 
