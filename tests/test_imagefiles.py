@@ -1,4 +1,5 @@
-"""Decoding users' images: EXIF orientation kept with every channel and bit depth (imdecode_upright)."""
+"""Decoding users' images: EXIF orientation kept with every channel and bit depth (imdecode_upright),
+a file cut short refused (imread)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from camrange.imagefiles import _exif_orientation, imdecode_upright
+from camrange.imagefiles import _exif_orientation, imdecode_upright, imread
 
 Image = pytest.importorskip("PIL.Image")  # an EXIF writer that is not OpenCV
 
@@ -51,3 +52,16 @@ def test_no_or_a_damaged_exif_block_is_upright_and_no_image_is_none(tmp_path):
     assert _exif_orientation(b"MM\0*\0\0\0\x08\0\x01\x01\x12\0\x03\0\0\0\x01\0\x06\0\0") == 6
     assert imdecode_upright(np.frombuffer(b"not an image", np.uint8)) is None
     assert imdecode_upright(np.zeros(0, np.uint8)) is None
+
+
+@pytest.mark.parametrize("flags", [cv2.IMREAD_COLOR, cv2.IMREAD_GRAYSCALE, cv2.IMREAD_UNCHANGED])
+def test_imread_is_opencvs_for_a_whole_file_and_none_for_a_jpeg_cut_short(tmp_path, flags):
+    rgb = np.random.default_rng(0).integers(0, 255, (240, 320, 3), dtype=np.uint8)  # the scan: most bytes
+    path = tmp_path / "o6.jpg"
+    data = _save(path, rgb, 6).tobytes()  # turned by its EXIF orientation as cv2.imread turns it
+    assert np.array_equal(imread(path, flags), cv2.imread(str(path), flags))
+    cut = tmp_path / "cut.jpg"
+    cut.write_bytes(data[: len(data) // 2])
+    assert cv2.imread(str(cut), flags) is not None  # OpenCV's file read: the first rows, then grey
+    assert imread(cut, flags) is None  # was that half-grey image
+    assert imread(tmp_path / "missing.png", flags) is None and imread(tmp_path, flags) is None

@@ -7,6 +7,13 @@ goes through these functions, so that such a file is one more
 "not a decodable image" for the caller to name, and libpng's and libjpeg's
 own lines stay off the CLI's stderr (:mod:`camrange.native_stderr`).
 
+:func:`imread` decodes a regular file from its bytes (:func:`imdecode`), as
+``camrange measure`` and ``camrange convert`` read images: ``cv2.imread``
+decodes a truncated JPEG as far as it goes (libjpeg's "Premature end of JPEG
+file" warning, the rest grey) and returns it, where ``cv2.imdecode`` refuses it.
+A half-downloaded photo is then one more file that is not an image, not a
+measurement of a grey half.
+
 OpenCV turns a photo upright by its EXIF Orientation tag for ``IMREAD_COLOR``
 and ``IMREAD_GRAYSCALE``, not for ``IMREAD_UNCHANGED``; :func:`imdecode_upright`
 keeps every channel and bit depth and turns the image as OpenCV's own decoder would.
@@ -26,7 +33,14 @@ __all__ = ["imdecode", "imdecode_upright", "imread", "turn_upright"]
 
 
 def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
-    """``cv2.imread``, or None where OpenCV cannot or will not decode the file.
+    """The image in file *path* as ``cv2.imread`` gives it, or None where OpenCV will not decode it whole.
+
+    A regular file is read and decoded from memory (:func:`imdecode`), so that
+    a truncated JPEG is None rather than its first rows over grey (the
+    module doc). EXIF orientation is applied as ``cv2.imread`` applies it (for
+    ``IMREAD_COLOR`` and ``IMREAD_GRAYSCALE``). A FIFO or a device is left to
+    ``cv2.imread``, which waits for a writer as ``cat`` would and then cannot
+    seek it (None); a missing file or a folder is None.
 
     Parameters
     ----------
@@ -38,11 +52,30 @@ def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None
     -------
     numpy.ndarray or None
         The image as OpenCV reads it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> jpeg = cv2.imencode(".jpg", np.full((64, 64, 3), 200, np.uint8))[1].tobytes()
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     _ = (Path(folder) / "cut.jpg").write_bytes(jpeg[: len(jpeg) // 2])
+    ...     _ = (Path(folder) / "whole.jpg").write_bytes(jpeg)
+    ...     imread(Path(folder) / "cut.jpg") is None, imread(Path(folder) / "whole.jpg").shape
+    (True, (64, 64, 3))
     """
+    path = Path(path)
+    if path.is_file():
+        try:
+            data = np.frombuffer(path.read_bytes(), np.uint8)
+        except OSError:  # no permission, or gone since
+            return None
+        return imdecode(data, flags)
+    if not path.exists() or path.is_dir():
+        return None
     with native_stderr.quiet():
         try:
             return cv2.imread(str(path), flags)
-        except cv2.error:  # e.g. a header claiming more than CV_IO_MAX_IMAGE_PIXELS
+        except cv2.error:
             return None
 
 

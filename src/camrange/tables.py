@@ -10,6 +10,8 @@ the line and column:
 
 * the file cannot be read, or holds no header / no data rows;
 * a requested column is missing (the message lists the columns found);
+* a line the ``csv`` module refuses (a cell of more than 131072 characters), or
+  one whose quote opens a cell that does not end on it (each row is one line);
 * a row has another number of cells than the header (unless ``ragged=True``):
   a stray cell is more likely a shifted row or an unquoted decimal comma
   (``1,5`` in a comma file) than a note to ignore, so every command refuses it
@@ -87,11 +89,34 @@ def _parse(
     return value
 
 
+def _rows(path: Path, numbered: Sequence[tuple[int, str]], delimiter: str) -> list[list[str]]:
+    """The cells of each numbered line: one row per line, a ``csv`` module error named ``path:line``.
+
+    A quote opened and not closed on its line would take the next lines into
+    its cell (the ``csv`` module's quoted line breaks): refused here, as the
+    rows are read one per line.
+    """
+    reader = csv.reader((line for _, line in numbered), delimiter=delimiter)
+    rows: list[list[str]] = []
+    try:
+        for row in reader:
+            if reader.line_num != len(rows) + 1:  # the row took more than one line
+                raise CamrangeError(
+                    f'{path}:{numbered[len(rows)][0]}: a quote (") opens a cell that does not end on its line'
+                )
+            rows.append(row)
+    except csv.Error as exc:  # a cell over csv.field_size_limit(): 131072 characters
+        raise CamrangeError(
+            f"{path}:{numbered[reader.line_num - 1][0]}: not a valid CSV line ({exc})"
+        ) from None
+    return rows
+
+
 def read_columns(
     path: str | Path,
     names: Sequence[str],
     *,
-    missing: Collection[str] = (),
+    missing: Collection[str] | Mapping[str, Collection[str]] = (),
     ragged: bool = False,
 ) -> Columns:
     r"""Read the numeric columns *names* of a CSV file with a header row.
@@ -106,10 +131,12 @@ def read_columns(
         spreadsheets export) reads as a decimal point.
     names : sequence of str
         Columns to read; others are ignored.
-    missing : collection of str
+    missing : collection of str, or mapping of str to collection of str
         Cell texts (lower-case) that read as NaN instead of an error, e.g.
-        :data:`MISSING_CELLS`; with *ragged*, a cell beyond the end of a short
-        row counts as ``""``. None by default: every requested cell must hold a number.
+        :data:`MISSING_CELLS`; a mapping gives each column its own (a column
+        it leaves out has none). With *ragged*, a cell beyond the end of a
+        short row counts as ``""``. None by default: every requested cell must
+        hold a number.
     ragged : bool
         Accept rows with more or fewer cells than the header; by default
         (False) such a row is an error naming ``file:line``.
@@ -123,8 +150,10 @@ def read_columns(
     ------
     CamrangeError
         Unreadable or empty file, a missing column (named, with the columns
-        found), a row of the wrong length (unless *ragged*), or a cell that is
-        empty, non-numeric or not finite (named by ``file:line`` and column).
+        found), a line the ``csv`` module refuses (a cell over its 131072
+        characters) or whose quote runs past its end, a row of the wrong
+        length (unless *ragged*), or a cell that is empty, non-numeric or not
+        finite (named by ``file:line`` and column).
 
     Examples
     --------
@@ -152,7 +181,7 @@ def read_columns(
     if not numbered:
         raise CamrangeError(f"{path}: empty file (expected a header with columns {wanted})")
     delimiter = max(",;\t", key=numbered[0][1].count)
-    rows = list(csv.reader((line for _, line in numbered), delimiter=delimiter))
+    rows = _rows(path, numbered, delimiter)
     header = [h.strip() for h in rows[0]]
     for name in names:
         if name not in header:
@@ -162,7 +191,8 @@ def read_columns(
         raise CamrangeError(f"{path}: no data rows below the header (expected columns {wanted})")
     index = {name: header.index(name) for name in names}
     values: dict[str, list[float]] = {name: [] for name in names}
-    tokens = frozenset(m.strip().lower() for m in missing)
+    per_column = missing if isinstance(missing, Mapping) else dict.fromkeys(names, missing)
+    tokens = {name: frozenset(m.strip().lower() for m in per_column.get(name, ())) for name in names}
     for (lineno, _), row in zip(numbered[1:], rows[1:], strict=True):
         where = f"{path}:{lineno}"
         if not ragged and len(row) != len(header):
@@ -171,7 +201,7 @@ def read_columns(
             )
         for name, col in index.items():
             cell = row[col] if col < len(row) else None
-            values[name].append(_parse(cell, where, name, tokens, decimal_comma=delimiter == ";"))
+            values[name].append(_parse(cell, where, name, tokens[name], decimal_comma=delimiter == ";"))
     return Columns(
         path=path,
         columns={name: np.asarray(v, dtype=np.float64) for name, v in values.items()},

@@ -79,6 +79,24 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
     assert code == 0 and f"{blank}  rejected: board not found" in out and "4 of 8 images used" in out
 
 
+def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, images, tmp_path):
+    """A FIFO was "unreadable: no such file"; a JPEG cut in half was searched ("board not found")."""
+    import os
+
+    fifo = tmp_path / "fifo.png"
+    os.mkfifo(fifo)  # not opened: it would wait for a writer
+    cut = tmp_path / "cut.jpg"
+    data = images[3].read_bytes()
+    cut.write_bytes(data[: len(data) // 2])  # the lower half of the board lost: OpenCV's imread fills it grey
+    code, out, err = cli("calibrate", "chessboard", *images[:3], fifo, cut, "--json")
+    assert code == 0, err
+    reasons = {r["image"]: r["reason"] for r in json.loads(out)["rejected"]}
+    assert reasons == {
+        str(fifo): "unreadable: not a regular file (a FIFO or a device?)",
+        str(cut): "unreadable: not an image OpenCV can decode",
+    }
+
+
 def test_a_folder_stands_for_its_images(cli, images, tmp_path):
     folder = tmp_path / "boards"
     folder.mkdir()

@@ -46,6 +46,19 @@ def test_bom_spaces_and_comment_lines(tmp_path):
         ("a,b\n1,2,3\n", ["a", "b"], ":2: expected 2 cells like the header (a, b), got 3"),
         ("a\nnan\n", ["a"], ":2: column 'a': 'nan' is not a finite number"),
         ("a\n-inf\n", ["a"], ":2: column 'a': '-inf' is not a finite number"),
+        # a cell over the csv module's field_size_limit (131072 characters): was a traceback (sweep 3)
+        (
+            "a,b\n1,2\n" + "9" * 200_000 + ",3\n",
+            ["a"],
+            ":3: not a valid CSV line (field larger than field limit",
+        ),
+        # a quote left open took the next lines into its cell: was a traceback (zip() ... shorter)
+        ('x,a,b\n"p,1,2\nq",3,4\n', ["a", "b"], ':2: a quote (") opens a cell that does not end on its line'),
+        (
+            'a,b\n1,2\n\n# note\n"3,4\n5,6\n',
+            ["a"],
+            ':5: a quote (") opens a cell that does not end on its line',
+        ),
     ],
 )
 def test_errors_name_the_problem(tmp_path, text, names, expected):
@@ -92,3 +105,12 @@ def test_missing_tokens_read_as_nan_and_ragged_rows_are_refused_unless_asked(tmp
         read_columns(path, ["a", "b"], missing=MISSING_CELLS)
     with pytest.raises(CamrangeError, match=r":2: column 'b': 'N' is not a number"):
         read_columns(path, ["a", "b"])  # no missing tokens: every cell must be a number
+
+
+def test_missing_tokens_may_differ_by_column(tmp_path):
+    path = write(tmp_path, "a,b,c\n1,nan,-\n2,3,\n")
+    table = read_columns(path, ["a", "b", "c"], missing={"b": {"nan"}, "c": MISSING_CELLS})
+    assert table["a"].tolist() == [1.0, 2.0]  # a column the mapping leaves out has none
+    assert np.isnan(table["b"][0]) and table["b"][1] == 3.0 and np.isnan(table["c"]).all()
+    with pytest.raises(CamrangeError, match=r":2: column 'b': 'nan' is not a finite number"):
+        read_columns(path, ["b", "c"], missing={"c": MISSING_CELLS})

@@ -278,3 +278,19 @@ def test_a_broken_link_in_the_cache_is_listed_as_broken(empty_cache, tmp_path, c
     doc = json.loads(cli("models", "list", "--json")[1])
     gone = next(m for m in doc["models"] if m["name"] == "gone")
     assert gone["size_bytes"] is None and gone["error"] == infos["gone"].error
+
+
+def test_a_folder_or_fifo_named_onnx_in_the_cache_is_said_to_be_no_regular_file(empty_cache, tmp_path, cli):
+    """These were listed as "model file not found", for an entry that is there (sweep 3)."""
+    root = models_dir()
+    (root / "dir.onnx").mkdir(parents=True)
+    os.mkfifo(root / "fifo.onnx")  # not opened: listing it must not block
+    (root / "link.onnx").symlink_to(tmp_path)
+    infos = {i.name: i for i in list_models()}
+    assert infos["dir"].error == f"{root / 'dir.onnx'}: not a regular file (a folder)"
+    assert infos["fifo"].error == f"{root / 'fifo.onnx'}: not a regular file (a FIFO)"
+    assert infos["link"].error == f"{root / 'link.onnx'}: not a regular file (a link to a folder)"
+    assert all(i.size_bytes is None for i in infos.values())
+    code, out, err = cli("models", "list", "--json")
+    assert code == 0 and len(json.loads(out)["models"]) == 3
+    assert sorted(err.splitlines()) == sorted(f"camrange: warning: {i.error}" for i in infos.values())

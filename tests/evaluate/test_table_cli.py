@@ -48,6 +48,24 @@ def test_text_output(cli, table):
         ("", ("--truth", "truth", "--estimate", "est"), "empty file"),
         ("truth,est\n", ("--truth", "truth", "--estimate", "est"), "no data rows"),
         ("truth,est\n2,inf\n", ("--truth", "truth", "--estimate", "est"), "not a finite number"),
+        # a nan truth turned the object into a false positive, silently (sweep 3)
+        (
+            "truth,est\n2,2\nnan,4\n",
+            ("--truth", "truth", "--estimate", "est"),
+            ":3: column 'truth': 'nan' is",
+        ),
+        (
+            "truth,est\n2,2\nNaN,4\n",
+            ("--truth", "truth", "--estimate", "est"),
+            ":3: column 'truth': 'NaN' is",
+        ),
+        ("truth\nnan\n", ("--truth", "truth", "--estimate", "truth"), ":2: column 'truth': 'nan' is not a"),
+        # a cell over the csv module's 131072 characters: was a traceback (_csv.Error)
+        (
+            "truth,est\n2,2\n" + "9" * 200_000 + ",4\n",
+            ("--truth", "truth", "--estimate", "est"),
+            ":3: not a valid CSV line (field larger than field limit",
+        ),
         ("truth,est\n2,2\n", ("--truth", "truth", "--estimate", "est", "--range-m", "10", "0"), "LO < HI"),
     ],
 )
@@ -59,6 +77,16 @@ def test_bad_input_is_one_line_and_exit_2(cli, tmp_path, content, args, message)
     assert message in err
     assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
+
+
+def test_a_nan_estimate_is_still_a_missed_object_and_an_empty_truth_a_false_positive(cli, tmp_path):
+    path = tmp_path / "r.csv"
+    path.write_text("truth,est\n2,2.2\n4,nan\n8,N\n,5\nn/a,6\n", encoding="utf-8")
+    code, out, err = cli("eval", "table", path, "--truth", "truth", "--estimate", "est", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    # objects 2, 4, 8 m; one estimated; two estimates without an object (empty and "n/a" truth)
+    assert (doc["n_objects"], doc["n_detected"], doc["n_estimates"]) == (3, 1, 3)
 
 
 def test_missing_file(cli, tmp_path):

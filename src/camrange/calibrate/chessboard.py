@@ -176,8 +176,12 @@ def find_board(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
 def _read_gray(path: Path) -> np.ndarray | str:
     if path.is_dir():
         return "unreadable: a directory, not an image"
-    if not path.is_file():
-        return "unreadable: no such file"
+    if not path.is_file():  # a FIFO would block: not read, as measure refuses it
+        return (
+            "unreadable: not a regular file (a FIFO or a device?)"
+            if path.exists()
+            else "unreadable: no such file"
+        )
     gray = imagefiles.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if gray is None or gray.size == 0:
         return "unreadable: not an image OpenCV can decode"

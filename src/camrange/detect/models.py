@@ -35,6 +35,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import stat
 import subprocess
 import sys
 import tarfile
@@ -260,6 +261,20 @@ def _unreadable(path: Path, exc: OSError) -> str:
     return f"{path}: cannot be read ({exc.strerror or exc})"
 
 
+def _not_a_file(path: Path, mode: int) -> str:
+    """Why the cache entry *path*, there but of *mode* (``st_mode``), is no model file.
+
+    Examples
+    --------
+    >>> _not_a_file(Path("m/x.onnx"), stat.S_IFIFO)
+    'm/x.onnx: not a regular file (a FIFO)'
+    """
+    kind = "a folder" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else "a device or a socket"
+    if path.is_symlink():
+        kind = f"a link to {kind}"
+    return f"{path}: not a regular file ({kind})"
+
+
 def _file_digest(paths: Sequence[Path], salt: str = "") -> str:
     digest = hashlib.sha256(salt.encode())
     for path in paths:
@@ -353,7 +368,8 @@ def list_models() -> list[ModelInfo]:
     """The ONNX models in the cache (default model first, then by name).
 
     An entry that cannot be used is listed with its :attr:`ModelInfo.error`
-    (a broken link, an unreadable file, a file that is not an ONNX model)
+    (a broken link, an unreadable file, a folder or a FIFO named ``*.onnx``, a
+    file that is not an ONNX model)
     rather than stopping the listing.
     """
     from camrange.detect.onnx_yolo import OnnxYoloDetector
@@ -364,9 +380,13 @@ def list_models() -> list[ModelInfo]:
     infos = []
     for path in paths:
         try:
-            size = path.stat().st_size
+            info = path.stat()
+            mode, size = info.st_mode, info.st_size
         except OSError as exc:  # a link to a model since deleted, or an entry the system refuses
             infos.append(ModelInfo(path.stem, path, None, None, (), "", error=_unreadable(path, exc)))
+            continue
+        if not stat.S_ISREG(mode):  # a folder named *.onnx, a FIFO: there, but no model file
+            infos.append(ModelInfo(path.stem, path, None, None, (), "", error=_not_a_file(path, mode)))
             continue
         try:
             det = OnnxYoloDetector(path)

@@ -4,7 +4,11 @@ A comma-, semicolon- or tab-separated file with a header row, read by
 :func:`camrange.tables.read_columns`. A cell of :data:`~camrange.tables.MISSING_CELLS`
 (empty, ``nan``, ``na``, ``n/a``, ``n``, ``none``, ``null``, ``-``; the nfd paper
 writes "N") is a missing value: a missing estimate is a missed object, a
-missing truth an estimate with no object (a false positive).
+missing truth an estimate with no object (a false positive). In the truth
+column ``nan`` is refused, as ``inf``, ``0`` and ``-4.5`` are: it is the text
+numeric code writes for a NaN (a truth that failed to compute), and read as
+missing it turned an object into a false positive without a word. A row with
+no object is marked there with an empty cell (or ``na``, ``-``, ...).
 """
 
 from __future__ import annotations
@@ -16,7 +20,11 @@ import numpy as np
 from camrange.errors import CamrangeError
 from camrange.tables import MISSING_CELLS, read_columns
 
-__all__ = ["MISSING_CELLS", "read_distance_columns"]
+__all__ = ["MISSING_CELLS", "TRUTH_MISSING_CELLS", "read_distance_columns"]
+
+#: The cells that mark a row without a true distance (an estimate with no object):
+#: :data:`~camrange.tables.MISSING_CELLS` but ``nan``, a number that is not a distance.
+TRUTH_MISSING_CELLS: frozenset[str] = MISSING_CELLS - {"nan"}
 
 
 def read_distance_columns(path: str | Path, truth: str, estimate: str) -> tuple[np.ndarray, np.ndarray]:
@@ -32,15 +40,17 @@ def read_distance_columns(path: str | Path, truth: str, estimate: str) -> tuple[
     Returns
     -------
     truth_m, estimate_m : numpy.ndarray, shape (N,), float64, metres
-        One value per data row, NaN for a missing cell.
+        One value per data row, NaN for a missing cell (of
+        :data:`MISSING_CELLS` for an estimate, :data:`TRUTH_MISSING_CELLS`
+        for the truth: ``nan`` there is refused).
 
     Raises
     ------
     CamrangeError
         The file cannot be read, has no header or no data row, lacks a column
         (the message lists the columns it has), has a row of another length
-        than the header, or a cell is not a positive number; the message names
-        the file and line.
+        than the header, or a cell is not a positive number (a truth of
+        ``nan`` included); the message names the file, line and column.
 
     Examples
     --------
@@ -49,9 +59,15 @@ def read_distance_columns(path: str | Path, truth: str, estimate: str) -> tuple[
     >>> _ = p.write_text("gt,est\n4.53,4.50\n10.05,\n")
     >>> read_distance_columns(p, "gt", "est")[1].tolist()
     [4.5, nan]
+    >>> _ = p.write_text("gt,est\n4.53,4.50\nnan,5.2\n")
+    >>> read_distance_columns(p, "gt", "est")
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: ...r.csv:3: column 'gt': 'nan' is not a finite number
     """
     names = list(dict.fromkeys((truth, estimate)))
-    table = read_columns(path, names, missing=MISSING_CELLS, ragged=False)
+    missing = {estimate: MISSING_CELLS, truth: TRUTH_MISSING_CELLS}  # one column for both: the truth's
+    table = read_columns(path, names, missing=missing, ragged=False)
     for name in names:
         values = table[name]
         bad = np.flatnonzero(~(values > 0) & ~np.isnan(values))
