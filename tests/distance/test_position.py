@@ -99,7 +99,7 @@ def test_exact_round_trip_ground_point(lateral, forward, pitch, roll, height) ->
     cam = Camera(PIN, Pose(height, pitch_deg=pitch, roll_deg=roll))
     p = np.array([lateral, forward, -height]) @ cam.pose.rotation
     uv = PIN.project(p)
-    if not (0 <= uv[0] < PIN.width and 0 <= uv[1] < PIN.height):
+    if not (0 <= uv[0] < PIN.width and 0 <= uv[1] < PIN.height - 0.5):  # the box's bottom edge in the image
         return
     # a point-like box: nothing in it that a roll could turn (distance.tilt)
     box = _box_with_bottom(uv[0], uv[1], half_w=1e-6, height=1e-6)
