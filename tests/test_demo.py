@@ -90,3 +90,56 @@ def test_match_detections_respects_class_and_iou():
     truth = np.array([[0, 0, 10, 10], [52, 52, 62, 62], [80, 80, 90, 90]], dtype=float)
     assert match_detections(truth, ["fence", "fence", "fence"], d).tolist() == [1, 2, -1]
     assert match_detections(truth, ["person", "person", "person"], d).tolist() == [0, -1, -1]
+
+
+def _rolled_paper_camera(tmp_path, roll_deg, box_px=1.0):
+    import dataclasses
+
+    from camrange.camera import save_camera
+    from camrange.synth.generate import SYNTH_CAMERAS
+
+    paper = SYNTH_CAMERAS["paper"]
+    camera = dataclasses.replace(
+        paper,
+        pose=paper.pose.replace(roll_deg=roll_deg),
+        uncertainty=dataclasses.replace(paper.uncertainty, box_px=box_px),
+    )
+    return save_camera(camera, tmp_path / f"roll{roll_deg:g}_box{box_px:g}.json")
+
+
+def test_demo_rolled_90_deg_prints_its_near_limit_before_its_far_limit(cli, tmp_path):
+    """Sweep 3: ``demo --camera roll90.json`` printed ``effective range 31.2-28.6 m``."""
+    from camrange.camera import load_camera
+    from camrange.distance import pixel_shift_error_m
+
+    path = _rolled_paper_camera(tmp_path, 90.0)
+    code, out, err = cli("demo", "--out", tmp_path / "d", "--objects", "3", "--camera", path, "--json")
+    assert code == 0, err
+    near, far = json.loads(out)["effective_range_m"]
+    assert 0.0 < near < far
+    # the far limit is where a 1 px shift along the (turned) ground line ahead costs 3 %
+    assert float(pixel_shift_error_m(load_camera(path), far, 1.0)) / far == pytest.approx(0.03, rel=1e-6)
+    code, out, err = cli("demo", "--out", tmp_path / "t", "--objects", "3", "--camera", path)
+    assert f"effective range {near:.1f}-{far:.1f} m (1 px <= 3 %)" in out
+
+
+def test_demo_without_an_effective_range_says_so(cli, tmp_path):
+    # the paper camera at 1 px: 0.6 % of error at its 2.4 m blind area, so 0.1 % is met nowhere
+    code, out, err = cli("demo", "--out", tmp_path / "d", "--objects", "3", "--max-error-pct", "0.1")
+    assert code == 0, err
+    assert "no effective range (1 px <= 0.1 %)" in out and "nan" not in out
+    code, out, err = cli(
+        "demo", "--out", tmp_path / "j", "--objects", "3", "--max-error-pct", "0.1", "--json"
+    )
+    doc = json.loads(out)
+    assert doc["effective_range_m"] == [None, None]
+    assert not any(r["in_effective_range"] for r in doc["objects"])
+    assert doc["summary"]["fused"]["n_in_range"] == 0
+
+
+def test_demo_with_exact_box_edges_runs(cli, tmp_path):
+    """A camera file with ``box_px: 0`` failed: 'pixel_error_px must be a positive number, got 0.0'."""
+    path = _rolled_paper_camera(tmp_path, 0.0, box_px=0.0)
+    code, out, err = cli("demo", "--out", tmp_path / "d", "--objects", "3", "--camera", path)
+    assert code == 0, err
+    assert "effective range 2.4 m to the horizon (exact box edges)" in out

@@ -314,6 +314,18 @@ def test_show_looking_up_has_no_blind_area(cli, tmp_path):
     assert "none (the bottom row sees no ground)" in out and "outside the image's 480 rows" in out
 
 
+def test_show_camera_looking_straight_down_has_no_horizon_row(cli, tmp_path):
+    """Sweep 3: p90r10.json printed ``horizon row    -8914176084559170560.00 px``."""
+    camera = Camera(Pinhole(554.256, 554.256, 319.5, 239.5, 640, 480), Pose(1.5, pitch_deg=90, roll_deg=10))
+    path = save(tmp_path, camera)
+    code, out, _ = cli("camera", "show", path)
+    assert code == 0
+    assert "horizon row    none (no horizon in view)" in out
+    assert "blind area     0.000 m" in out  # the nadir is the principal point
+    code, out, _ = cli("camera", "show", path, "--json")
+    assert code == 0 and json.loads(out)["horizon_row"] is None
+
+
 def test_show_opencv_yaml(cli):
     path = data_path("chessboard", "reference_left_intrinsics.yml")
     code, out, _ = cli("camera", "show", path, "--json")

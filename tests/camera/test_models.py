@@ -214,6 +214,44 @@ def test_pinhole_horizon_with_pitch():
     assert cam.horizon_row() == pytest.approx(240.0 - 520.0 * math.tan(math.radians(4.0)))
 
 
+@pytest.mark.parametrize(
+    ("pose", "expected"),
+    [
+        (Pose(1.5, pitch_deg=4.0), 240.0 - 520.0 * math.tan(math.radians(4.0))),
+        # a yaw turns the heading with the camera: still the level row (was NaN at 180 deg, the
+        # ground's y axis being behind the camera)
+        (Pose(1.5, pitch_deg=4.0, yaw_deg=180.0), 240.0 - 520.0 * math.tan(math.radians(4.0))),
+        (Pose(1.5, pitch_deg=4.0, yaw_deg=-60.0), 240.0 - 520.0 * math.tan(math.radians(4.0))),
+        # the reach: 10 image heights beyond the image. fy tan(p) = 4800 + 240 px at p = 84.33 deg
+        (Pose(1.5, pitch_deg=84.0), 240.0 - 520.0 * math.tan(math.radians(84.0))),  # -4707 px: 9.8 heights
+        (Pose(1.5, pitch_deg=-84.0), 240.0 + 520.0 * math.tan(math.radians(84.0))),
+        (Pose(1.5, pitch_deg=85.0), math.nan),  # -5704 px
+        (Pose(1.5, pitch_deg=89.0), math.nan),
+        (Pose(1.5, pitch_deg=90.0), math.nan),  # sweep 3: -9.05e18 px
+        (Pose(1.5, pitch_deg=90.0, roll_deg=10.0), math.nan),  # sweep 3: -8.91e18 px
+        (Pose(1.5, pitch_deg=-90.0), math.nan),
+    ],
+)
+def test_pinhole_horizon_row_and_its_reach(pose, expected):
+    """Closed form ``cy - fy tan(pitch)``; NaN (no horizon in view) beyond 10 image heights of the image."""
+    row = Camera(Pinhole(500.0, 520.0, 320.0, 240.0, 640, 480), pose).horizon_row()
+    if math.isnan(expected):
+        assert math.isnan(row)
+    else:
+        assert row == pytest.approx(expected, rel=1e-9)
+
+
+def test_horizon_row_of_fisheye_looking_down_is_on_its_circle():
+    # a 180 deg fisheye pointing straight down sees the horizon on the rim of its image circle:
+    # 90 deg off axis, r = f pi / 2 = 400 px above the centre (equidistant)
+    f = 400.0 / (math.pi / 2)
+    lens = Fisheye("equidistant", f, f, 399.5, 399.5, 800, 800, fov_deg=180.0)
+    assert Camera(lens, Pose(1.5, pitch_deg=90.0)).horizon_row() == pytest.approx(-0.5)
+    # with a 120 deg FOV the heading is beyond it: none
+    narrow = Fisheye("equidistant", f, f, 399.5, 399.5, 800, 800, fov_deg=120.0)
+    assert math.isnan(Camera(narrow, Pose(1.5, pitch_deg=90.0)).horizon_row())
+
+
 def test_pose_roll_and_ground_point():
     """A rolled camera: the ground point of the principal point is unchanged (roll is about the axis)."""
     base = Pinhole(500.0, 500.0, 320.0, 240.0, 640, 480)

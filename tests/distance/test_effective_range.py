@@ -102,3 +102,148 @@ def test_camera_effective_range_uses_the_cameras_box_error():
     # a camera file with exact box edges used to make every estimate raise
     result = estimate_distances(exact, [[300.0, 205.0, 340.0, 290.0]], ["person"])
     assert np.isfinite(result.distance_m[0]) and bool(result.in_range[0])
+
+
+# -- rolled, yawed and steep cameras: the limits and the table measure the same line -----------
+
+# the sweep's cameras (sweep 3): 640x480 pinhole with a 60 deg horizontal FOV (fx = 320 / tan 30 deg)
+# at 1.5 m, pitched 3 deg down
+SWEEP_PIN = Pinhole(
+    320.0 / math.tan(math.radians(30.0)), 320.0 / math.tan(math.radians(30.0)), 319.5, 239.5, 640, 480
+)
+
+
+def _sweep_camera(roll_deg: float = 0.0, pitch_deg: float = 3.0, yaw_deg: float = 0.0) -> Camera:
+    return Camera(SWEEP_PIN, Pose(1.5, pitch_deg=pitch_deg, roll_deg=roll_deg, yaw_deg=yaw_deg))
+
+
+def _fisheye_180(roll_deg: float) -> Camera:
+    from camrange.camera import Fisheye
+
+    # the sweep's fe10.json: equidistant 180 deg fisheye, 800x800, f = 400 px / (pi / 2)
+    f = 400.0 / (math.pi / 2)
+    lens = Fisheye("equidistant", f, f, 399.5, 399.5, 800, 800, fov_deg=180.0)
+    return Camera(lens, Pose(1.5, roll_deg=roll_deg))
+
+
+def _equirect(roll_deg: float) -> Camera:
+    from camrange.camera import Equirectangular
+
+    return Camera(Equirectangular(1024, 512), Pose(1.5, roll_deg=roll_deg))
+
+
+AGREEMENT_CAMERAS = {
+    "roll 20": _sweep_camera(20.0),
+    "roll 30": _sweep_camera(30.0),
+    "roll 45": _sweep_camera(45.0),
+    "roll 60": _sweep_camera(60.0),
+    "roll 90": _sweep_camera(90.0),
+    "roll -90": _sweep_camera(-90.0),
+    "yaw 30, roll 30": _sweep_camera(30.0, yaw_deg=30.0),
+    "yaw 180": _sweep_camera(yaw_deg=180.0),
+    "pitch 80": Camera(Pinhole(300.0, 300.0, 319.5, 239.5, 640, 480), Pose(2.0, pitch_deg=80.0)),
+    "fisheye roll 10": _fisheye_180(10.0),
+    "equirect roll 30": _equirect(30.0),
+}
+
+
+@pytest.mark.parametrize("name", list(AGREEMENT_CAMERAS))
+def test_range_limits_agree_with_the_pixel_shift_error(name) -> None:
+    """Sweep 3: roll30.json claimed 3.53-45.7 m at 5 % while its own table gave 30.9 % at 3.53 m.
+
+    Inside [near, far] the table's error (:func:`pixel_shift_error_m`) stays within the
+    tolerance; a limit not at the edge of the view is where it reaches the tolerance.
+    """
+    cam = AGREEMENT_CAMERAS[name]
+    near, far = effective_range_m(cam, 5.0, 1.0)
+    assert 0.0 < near < far < 1e3
+    d = np.geomspace(near, far, 200)
+    rel = np.abs(pixel_shift_error_m(cam, d, 1.0)) / d
+    assert np.all(rel <= 0.05 * (1 + 1e-6)), rel.max()
+    # beyond either limit the error is too large, or the ground is out of view (NaN); a limit
+    # inside the view is where the error reaches the tolerance
+    for limit, outside in ((far, far * 1.01), (near, near * 0.99)):
+        beyond = float(pixel_shift_error_m(cam, outside, 1.0))
+        if math.isnan(beyond):
+            continue
+        assert abs(beyond) / outside > 0.05
+        assert abs(float(pixel_shift_error_m(cam, limit, 1.0))) / limit == pytest.approx(0.05, rel=1e-6)
+    if name != "pitch 80":  # whose far limit is the top row
+        assert abs(float(pixel_shift_error_m(cam, far, 1.0))) / far == pytest.approx(0.05, rel=1e-6)
+
+
+def test_rolled_pinhole_range_is_the_unrolled_ones_along_the_turned_line() -> None:
+    """A roll turns the ground line straight ahead with the image: the error along it does not change.
+
+    Square pixels: the roll is a rotation of the image about the principal point, so the
+    far limit is the level camera's; only where the line leaves the image (the near limit)
+    moves. Closed forms: a ground point straight ahead seen ``theta`` below the horizon is
+    ``s = f tan(theta - pitch)`` from the principal point along the line, and lies at
+    ``h / tan(theta)``: the line leaves through the bottom row centre (s = 479 - 239.5) when
+    not rolled, through a side (s = 320 px = f tan 30 deg) when rolled 90 deg.
+    """
+    level_near, level_far = effective_range_m(_sweep_camera(0.0), 5.0, 1.0)
+    assert level_near == pytest.approx(
+        1.5 / math.tan(math.radians(3.0) + math.atan(239.5 / SWEEP_PIN.fy)), rel=1e-9
+    )
+    for roll in (20.0, 30.0, 45.0, 60.0, 90.0, -90.0):
+        near, far = effective_range_m(_sweep_camera(roll), 5.0, 1.0)
+        assert far == pytest.approx(level_far, rel=1e-9), roll
+    near, far = effective_range_m(_sweep_camera(90.0), 5.0, 1.0)  # sweep 3: 31.186 m (near) to 28.622 m (far)
+    assert near == pytest.approx(1.5 / math.tan(math.radians(3.0 + 30.0)), rel=1e-9)  # 2.310 m
+    assert near < far
+
+
+def test_yawed_camera_measures_along_its_heading() -> None:
+    # the ground straight ahead of a yawed camera is along its heading, not the ground's y axis:
+    # a yaw turns the whole scene, so the table and the limits are those of the camera at yaw 0
+    ahead = _sweep_camera(0.0)
+    d = np.array([2.5, 5.0, 10.0, 20.0, 40.0])
+    for yaw in (30.0, 180.0, -135.0):
+        turned = _sweep_camera(yaw_deg=yaw)
+        np.testing.assert_allclose(pixel_shift_error_m(turned, d), pixel_shift_error_m(ahead, d), rtol=1e-9)
+        np.testing.assert_allclose(effective_range_m(turned), effective_range_m(ahead), rtol=1e-9)
+
+
+def test_steep_camera_near_limit_is_ahead_of_the_camera() -> None:
+    # pitched 80 deg, the principal column's bottom rows see the ground behind the camera: the
+    # near limit was 1.09 m behind it for any tolerance; now it is where the error of the ground
+    # ahead reaches the tolerance near the nadir (one row there moves the point by h / f)
+    cam = Camera(Pinhole(300.0, 300.0, 319.5, 239.5, 640, 480), Pose(2.0, pitch_deg=80.0))
+    nears = []
+    for tol_pct in (2.0, 5.0, 20.0):
+        near, _ = effective_range_m(cam, tol_pct, 1.0)
+        assert float(pixel_shift_error_m(cam, near, 1.0)) / near == pytest.approx(tol_pct / 100, rel=1e-6)
+        nears.append(near)
+    assert nears[0] > nears[1] > nears[2] > 0.0
+    assert nears[1] == pytest.approx(2.0 / 300.0 / 0.05, rel=0.02)  # h / f / tol near the nadir
+
+
+def test_camera_effective_range_exact_edges_of_a_rolled_camera_start_where_the_line_leaves_the_image():
+    from camrange.camera import PoseUncertainty
+    from camrange.distance import camera_effective_range_m
+
+    exact = Camera(
+        SWEEP_PIN, Pose(1.5, pitch_deg=3.0, roll_deg=90.0), uncertainty=PoseUncertainty(box_px=0.0)
+    )
+    near, far = camera_effective_range_m(exact, 5.0)
+    assert near == pytest.approx(1.5 / math.tan(math.radians(33.0)), rel=1e-9) and far == math.inf
+
+
+def test_principal_point_outside_the_image_keeps_the_principal_column() -> None:
+    # a crop (cx up to a width outside the image, as camera files allow): the ground straight
+    # ahead is imaged on the principal column, outside the crop; it is still measured there, as
+    # before. Level pinhole: the relative error of a row shift does not depend on the column.
+    inside = Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5))
+    for cx in (-640.5, -0.5, 639.5, 700.0, 1279.5):
+        crop = Camera(Pinhole(500.0, 500.0, cx, 239.5, 640, 480), Pose(1.5))
+        np.testing.assert_allclose(effective_range_m(crop), effective_range_m(inside), rtol=1e-9)
+
+
+def test_telephoto_camera_is_found_in_view() -> None:
+    # f = 1e6 px: 0.027 deg of vertical FOV, narrower than the scan's steps; the near limit is
+    # the bottom row centre, h / tan(pitch + atan((479 - cy) / f))
+    cam = Camera(Pinhole(1e6, 1e6, 319.5, 239.5, 640, 480), Pose(1.5, pitch_deg=5.0))
+    near, far = effective_range_m(cam, 5.0, 1.0)
+    assert near == pytest.approx(1.5 / math.tan(math.radians(5.0) + math.atan(239.5 / 1e6)), rel=1e-9)
+    assert near < far

@@ -16,6 +16,7 @@ from camrange.camera.pose import Pose, PoseUncertainty
 
 __all__ = [
     "CAMERA_MODELS",
+    "HORIZON_REACH_HEIGHTS",
     "Camera",
     "CameraModel",
     "ModelName",
@@ -32,6 +33,10 @@ CAMERA_MODELS: dict[str, type] = {
     "fisheye": Fisheye,
     "equirectangular": Equirectangular,
 }
+
+
+#: How far beyond the image (in image heights) :meth:`Camera.horizon_row` still gives a row.
+HORIZON_REACH_HEIGHTS = 10.0
 
 
 @runtime_checkable
@@ -177,16 +182,34 @@ class Camera:
         return np.stack([t * d[..., 0], t * d[..., 1]], axis=-1)
 
     def horizon_row(self) -> float:
-        """Image row of the horizon at the principal column (px).
+        """Image row of the horizon straight ahead (px), or NaN when there is none in view.
 
-        Rows below it (larger ``v``) see the ground. The row may lie outside
-        ``[0, height)`` when the horizon is out of view (a steeply pitched camera);
-        it is NaN only when the model cannot project the horizontal forward
-        direction at all (it lies behind the camera or beyond a fisheye's FOV).
+        The row of the vanishing point of the camera's heading on the ground
+        (``yaw_deg``): on the principal column for a camera that is not rolled,
+        where rows below it (larger ``v``) see the ground; a rolled camera's
+        horizon is a line turned with the image through this point. The row may
+        lie outside ``[0, height)`` (a steeply pitched camera). It is NaN when
+        the model cannot project the heading (it lies behind the camera or
+        beyond a fisheye's FOV) or when the row is more than
+        :data:`HORIZON_REACH_HEIGHTS` image heights beyond the image: a pinhole
+        pitched by ``p`` has it ``fy tan(p)`` from the centre, which grows
+        without bound (1e19 px at 90 deg) and says nothing about the image.
+
+        Examples
+        --------
+        >>> cam = Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5, pitch_deg=45.0))
+        >>> round(cam.horizon_row(), 6)  # cy - fy tan(45 deg)
+        -260.5
+        >>> cam.with_pose(Pose(1.5, pitch_deg=90.0)).horizon_row()  # looking straight down
+        nan
         """
-        forward = self.pose.rotation.T @ np.array([0.0, 1.0, 0.0])
-        uv = self.model.project(forward)
-        return float(uv[1])
+        yaw = self.pose.yaw
+        heading = np.array([np.sin(yaw), np.cos(yaw), 0.0])
+        row = float(self.model.project(self.pose.rotation.T @ heading)[1])
+        reach = HORIZON_REACH_HEIGHTS * self.model.height
+        if not -0.5 - reach <= row <= self.model.height - 0.5 + reach:  # also NaN
+            return float("nan")
+        return row
 
     def blind_area_m(self) -> float:
         """Ground distance (m) to the nearest visible ground point.

@@ -451,7 +451,8 @@ def describe(camera: Camera | None, model: Any, source: str, fmt: str) -> dict[s
     Keys: ``source``, ``format``, ``model``, ``intrinsics``, ``pose``,
     ``uncertainty``, ``class_heights_m``, ``horizontal_fov_deg``,
     ``vertical_fov_deg``, ``horizon_row`` (px), ``blind_area_m``; the last two
-    (and ``pose``) are ``null`` without a pose or where not defined.
+    (and ``pose``) are ``null`` without a pose or where not defined (``horizon_row``
+    when no horizon is in view: see :meth:`~camrange.camera.Camera.horizon_row`).
     """
     hfov, vfov = Camera(model, Pose(1.0)).field_of_view_deg()
     doc: dict[str, Any] = {
@@ -510,7 +511,7 @@ def format_description(doc: dict[str, Any]) -> str:
         row = doc["horizon_row"]
         rows = doc["intrinsics"]["height"]
         if not _finite(row):
-            lines.append("horizon row    none (the horizon is behind the camera)")
+            lines.append("horizon row    none (no horizon in view)")
         elif -0.5 <= row <= rows - 0.5:
             lines.append(f"horizon row    {row:.2f} px (rows below it see the ground)")
         else:

@@ -105,17 +105,25 @@ def _fmt(value: Any, spec: str = ".2f") -> str:
     return format(value, spec)
 
 
+def _range_title(run: DemoRun) -> str:
+    """``effective range 2.4-14.6 m (1 px <= 3 %)``, or that there is none (near and far NaN)."""
+    near, far = run.effective_range_m
+    box_px = run.camera.uncertainty.box_px
+    tolerance = f"({box_px:g} px <= {run.document['max_error_pct']:g} %)"
+    if not (math.isfinite(near) and near <= far):
+        return f"no effective range {tolerance}"
+    if math.isinf(far):  # exact box edges (box_px 0): nothing limits it but the horizon
+        return f"effective range {near:.1f} m to the horizon (exact box edges)"
+    return f"effective range {near:.1f}-{far:.1f} m {tolerance}"
+
+
 def _print_report(run: DemoRun, paths: dict[str, Path]) -> None:
     from rich.console import Console
     from rich.table import Table
 
     doc = run.document
     console = Console()
-    near, far = run.effective_range_m
-    table = Table(
-        title=f"camrange demo: seed {doc['seed']}, effective range {near:.1f}-{far:.1f} m "
-        f"(1 px <= {doc['max_error_pct']:g} %)"
-    )
+    table = Table(title=f"camrange demo: seed {doc['seed']}, {_range_title(run)}")
     for col in (
         "#",
         "class",

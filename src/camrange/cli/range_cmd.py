@@ -2,10 +2,12 @@
 
 Prints the near limit (the blind area, or farther for steep cameras) and the
 far limit of the ground-plane model, and the error a pixel shift of the point
-of interest causes at a few distances. ``--json`` prints one document with the
+of interest causes at a few distances, all on the ground straight ahead
+(:func:`~camrange.distance.effective_range_m`). ``--json`` prints one document with the
 keys ``near_m``, ``far_m``, ``blind_area_m``, ``horizon_row_px``,
 ``max_error_pct``, ``pixel_error_px`` and ``table`` (rows ``distance_m``,
-``error_m``, ``error_pct``).
+``error_m``, ``error_pct``); ``near_m`` and ``far_m`` are ``null`` when there is
+no effective range, ``horizon_row_px`` when no horizon is in view.
 """
 
 from __future__ import annotations
@@ -52,10 +54,8 @@ def range_report(camera_path: Path, max_error_pct: float, pixel_error_px: float)
     near, far = effective_range_m(camera, max_error_pct, pixel_error_px)
     blind = camera.blind_area_m()
     distances = sorted({*(d for d in (near, far) if math.isfinite(d)), *TABLE_DISTANCES_M})
-    if math.isfinite(blind):
-        distances = [d for d in distances if d >= blind - 1e-9]
     err = pixel_shift_error_m(camera, np.array(distances, dtype=np.float64), pixel_error_px)
-    table = [
+    table = [  # NaN: not in view straight ahead (nearer than the blind area of a camera not rolled)
         {"distance_m": d, "error_m": float(e), "error_pct": float(100.0 * e / d)}
         for d, e in zip(distances, err, strict=True)
         if not math.isnan(e)
@@ -91,11 +91,14 @@ def range_(
     if json_out:
         echo_json(doc)
         return
-    typer.echo(
-        f"effective range for {max_error_pct:g} % error at {pixel_error_px:g} px: "
-        f"{_fmt(doc['near_m'])} (near) to {_fmt(doc['far_m'])} (far)"
-    )
-    typer.echo(f"blind area: {_fmt(doc['blind_area_m'])}; horizon row: {_fmt(doc['horizon_row_px'], ' px')}")
+    head = f"effective range for {max_error_pct:g} % error at {pixel_error_px:g} px: "
+    if math.isfinite(doc["near_m"]) and math.isfinite(doc["far_m"]):
+        typer.echo(f"{head}{_fmt(doc['near_m'])} (near) to {_fmt(doc['far_m'])} (far)")
+    else:
+        typer.echo(f"{head}none (near) to none (far): no ground straight ahead in view meets it")
+    horizon = doc["horizon_row_px"]
+    horizon_text = _fmt(horizon, " px") if math.isfinite(horizon) else "none (no horizon in view)"
+    typer.echo(f"blind area: {_fmt(doc['blind_area_m'])}; horizon row: {horizon_text}")
     typer.echo(f"{'distance_m':>11} {'error_m':>9} {'error_pct':>9}")
     for row in doc["table"]:
         typer.echo(f"{row['distance_m']:11.3f} {row['error_m']:9.3f} {row['error_pct']:9.2f}")

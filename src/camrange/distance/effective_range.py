@@ -7,7 +7,15 @@ moves the ground-plane estimate by ``h tan(theta + 2 alpha/(n-1)) - h tan(theta)
 2.4-10 m. camrange generalises this to any camera model and pose: the effective
 range is where a shift of ``pixel_error_px`` rows of the POI, towards the horizon
 (the larger of the two errors), changes the distance by at most ``max_error_pct``
-percent; the near limit is at least the blind area (the nearest ground seen).
+percent; the near limit is at least the nearest ground seen (the blind area).
+
+Both the limits and the error table are measured on the ground straight ahead
+(the camera's heading), the line the paper's analysis follows. A camera that is not
+rolled sees it on its principal column; a rolled one sees it turned with the
+image, and the POI is moved along that image line (rows turned by the roll), so
+that the roll only changes which part of the line is in view: the near limit is
+where the line leaves the image, and the far limit of a rolled pinhole is the
+level camera's.
 
 :func:`paper_pixel_error_m` is eq. 14-15 as printed: note it divides the FOV by
 ``n`` (416) where eq. 4 divides by ``n - 1`` and counts rows from the bottom; with
@@ -36,39 +44,106 @@ __all__ = [
 ]
 
 _SAMPLES = 2048
+#: Depression angles (rad) scanned for the part of the ground line straight ahead in view:
+#: 32 towards the horizon (1e-8 rad is 150,000 km at 1.5 m) and 1024 down to the nadir.
+_VIEW_DEPRESSIONS = np.concatenate(
+    [np.geomspace(1e-8, 1e-2, 32, endpoint=False), np.linspace(1e-2, math.pi / 2.0, 1024)]
+)
+_IN_VIEW_SLACK_PX = 1e-6
+_TANGENT_STEP_RAD = 1e-7
 
 
-def _principal(camera: Camera) -> tuple[float, float]:
-    model = camera.model
-    return (
-        float(getattr(model, "cx", (model.width - 1) / 2.0)),
-        float(getattr(model, "cy", (model.height - 1) / 2.0)),
-    )
+def _ahead_pixels(camera: Camera, depression: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels of the ground straight ahead seen *depression* rad below the horizon, and how far in view.
+
+    "Straight ahead" is the camera's heading on the ground (``yaw_deg``; the
+    principal column of a camera that is not rolled). Returns ``uv (..., 2)`` and
+    the margin (px) inside the window ``u`` in ``[-0.5, width - 0.5]``, ``v`` in
+    ``[-0.5, height - 1]`` (the last row's centre, where the blind area is
+    measured), negative outside and ``-1`` where the model cannot project the ray.
+    The columns are widened to the principal column if it lies outside the image
+    (a crop): a camera that is not rolled is measured on it, as the paper does.
+    """
+    yaw = camera.pose.yaw
+    c = np.cos(depression)
+    rays = np.stack([c * math.sin(yaw), c * math.cos(yaw), -np.sin(depression)], axis=-1)
+    uv = camera.model.project(rays @ camera.pose.rotation)  # ground -> camera frame: R^T p
+    u, v = uv[..., 0], uv[..., 1]
+    cx = float(getattr(camera.model, "cx", (camera.width - 1) / 2.0))
+    left, right = min(-0.5, cx), max(camera.width - 0.5, cx)
+    margin = np.minimum(np.minimum(u - left, right - u), np.minimum(v + 0.5, camera.height - 1.0 - v))
+    return uv, np.where(np.isfinite(margin), margin, -1.0)
 
 
-def _distance_at_rows(camera: Camera, rows: np.ndarray) -> np.ndarray:
-    cx, _ = _principal(camera)
-    uv = np.stack([np.full_like(rows, cx), rows], axis=-1)
-    ground = camera.ground_point(uv)
-    return np.hypot(ground[..., 0], ground[..., 1])
+def _ground_distance(camera: Camera, depression: np.ndarray | float) -> np.ndarray:
+    dep = np.asarray(depression, dtype=np.float64)
+    with np.errstate(divide="ignore"):
+        return np.where(dep >= math.pi / 2.0, 0.0, camera.pose.height_m / np.tan(dep))
 
 
-def _row_of_distance(camera: Camera, distance_m: np.ndarray) -> np.ndarray:
-    """Image row of the ground point straight ahead at *distance_m* (principal column)."""
-    pts = np.stack(
-        [np.zeros_like(distance_m), distance_m, np.full_like(distance_m, -camera.pose.height_m)], axis=-1
-    )
-    uv = camera.model.project(pts @ camera.pose.rotation)  # ground -> camera frame: R^T p
-    return uv[..., 1]
+def _shifted_distance(
+    camera: Camera, depression: np.ndarray, pixel_error_px: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distance after moving the POI *pixel_error_px* px towards the horizon along the line ahead.
+
+    The shift follows the image of the ground line straight ahead (its tangent),
+    which is the image row for a camera that is not rolled. Returns the distance
+    (NaN where the shifted pixel sees no ground) and the margin of
+    :func:`_ahead_pixels`.
+    """
+    uv, margin = _ahead_pixels(camera, depression)
+    towards, _ = _ahead_pixels(camera, depression - _TANGENT_STEP_RAD)
+    step = towards - uv
+    with np.errstate(invalid="ignore", divide="ignore"):
+        step = step / np.linalg.norm(step, axis=-1, keepdims=True)
+    ground = camera.ground_point(uv + pixel_error_px * step)
+    return np.hypot(ground[..., 0], ground[..., 1]), margin
+
+
+def _ahead_in_view(camera: Camera) -> tuple[float, float] | None:
+    """Depressions (rad) of the farthest and the nearest ground straight ahead in view, or None."""
+    # and the depressions the principal column sees: a telephoto lens's few tenths of a degree
+    # can fall between two of the fixed ones (the optical axis is on the line ahead)
+    cx = float(getattr(camera.model, "cx", (camera.width - 1) / 2.0))
+    rows = np.linspace(-0.5, camera.height - 1.0, 65)
+    seen = -camera.rays_ground(np.stack([np.full_like(rows, cx), rows], axis=-1))[..., 2]
+    with np.errstate(invalid="ignore"):
+        seen = np.arcsin(seen[(seen > 0) & (seen <= 1.0)])
+    deps = np.unique(np.concatenate([_VIEW_DEPRESSIONS, seen]))
+    inside = _ahead_pixels(camera, deps)[1] >= -_IN_VIEW_SLACK_PX
+    if not inside.any():
+        return None
+    first = int(np.argmax(inside))
+    last = len(deps) - 1 - int(np.argmax(inside[::-1]))
+
+    def edge(i_in: int, i_out: int) -> float:
+        from scipy.optimize import brentq  # lazy: scipy.optimize costs 0.3 s of CLI start-up
+
+        # the root of margin + 1e-9 px: the margin is 0 all along a line on the window's edge
+        # (a principal point on the image border), and brentq would stop anywhere on it
+        def inside_by(d: float) -> float:
+            return float(_ahead_pixels(camera, np.array(d))[1]) + 1e-9
+
+        lo, hi = sorted((deps[i_in], deps[i_out]))
+        try:
+            return float(brentq(inside_by, lo, hi, xtol=1e-15))
+        except ValueError:  # the sample inside is within the slack of the edge: it is the edge
+            return float(deps[i_in])
+
+    far = deps[first] if first == 0 else edge(first, first - 1)
+    near = deps[last] if last == len(deps) - 1 else edge(last, last + 1)
+    return float(far), float(near)
 
 
 def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: float = 1.0) -> np.ndarray:
-    """Change of the ground-plane distance when the POI moves *pixel_error_px* rows up.
+    """Change of the ground-plane distance when the POI moves *pixel_error_px* px towards the horizon.
 
-    The generalised eq. 14-15: the ground point straight ahead at ``distance_m``
-    is projected into the image, its row moved towards the horizon, and the
-    exact ground intersection (:meth:`~camrange.camera.Camera.ground_point`)
-    recomputed.
+    The generalised eq. 14-15: the ground point straight ahead (along the
+    camera's heading) at ``distance_m`` is projected into the image, moved
+    towards the horizon along the image of that ground line (up its rows for a
+    camera that is not rolled; across them for a rolled one, where the line is
+    turned with the image), and the exact ground intersection
+    (:meth:`~camrange.camera.Camera.ground_point`) recomputed.
 
     Parameters
     ----------
@@ -76,13 +151,15 @@ def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: f
     distance_m : array_like, shape (...)
         Ground distances straight ahead (m).
     pixel_error_px : float
-        Row shift (px), > 0.
+        Shift (px), > 0.
 
     Returns
     -------
     numpy.ndarray, shape (...)
-        Distance change (m), ``inf`` if the shifted row sees no ground, NaN if the
-        ground point at that distance is outside the image (rows -0.5 to height - 0.5).
+        Distance change (m), ``inf`` if the shifted pixel sees no ground, NaN if the
+        ground point at that distance is outside the image (columns -0.5 to
+        width - 0.5, widened to the principal column; rows -0.5 to the last row's
+        centre, height - 1, where the blind area is measured).
 
     Examples
     --------
@@ -92,18 +169,22 @@ def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: f
     0.0135
     """
     d = np.asarray(distance_m, dtype=np.float64)
-    rows = _row_of_distance(camera, d)
     with np.errstate(invalid="ignore"):
-        rows = np.where((rows >= -0.5) & (rows <= camera.height - 0.5), rows, np.nan)
-    shifted = _distance_at_rows(camera, rows - pixel_error_px)
-    err = shifted - d
-    return np.where(np.isnan(rows), np.nan, np.where(np.isnan(shifted), np.inf, err))
+        dep = np.where(d >= 0, np.arctan2(camera.pose.height_m, d), np.nan)
+    shifted, margin = _shifted_distance(camera, dep, pixel_error_px)
+    seen = np.isfinite(dep) & (margin >= -_IN_VIEW_SLACK_PX)
+    return np.where(seen, np.where(np.isnan(shifted), np.inf, shifted - d), np.nan)
 
 
 def effective_range_m(
     camera: Camera, max_error_pct: float = 5.0, pixel_error_px: float = 1.0
 ) -> tuple[float, float]:
     """Near and far limits (m) of the range where a pixel error stays within a tolerance.
+
+    Measured on the ground straight ahead of the camera (along its heading), as
+    :func:`pixel_shift_error_m` is: a rolled camera sees that line turned in the
+    image, and its point of interest is shifted along it, so the roll changes
+    which part of the line is in view, not the error along it.
 
     Parameters
     ----------
@@ -116,11 +197,12 @@ def effective_range_m(
     Returns
     -------
     near_m, far_m : float
-        ``near_m`` is the blind area (nearest ground seen on the principal column)
-        or, if larger, the nearest distance meeting the tolerance (steep cameras);
-        ``far_m`` the farthest distance meeting it, capped at the farthest ground
-        in view. ``(nan, nan)`` if the camera sees no ground or no distance meets
-        the tolerance.
+        ``near_m`` is the nearest ground straight ahead in view (the blind area
+        of a camera that is not rolled) or, if larger, the nearest distance
+        meeting the tolerance (steep cameras); ``far_m`` the farthest distance
+        meeting it, capped at the farthest ground in view; ``near_m <= far_m``.
+        ``(nan, nan)`` if the camera sees no ground straight ahead or no distance
+        meets the tolerance (no effective range).
 
     Raises
     ------
@@ -139,47 +221,38 @@ def effective_range_m(
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a positive number, got {value}")
     tol = max_error_pct / 100.0
-    bottom = camera.height - 1.0
-    horizon = camera.horizon_row()
-    top = -0.5 if not math.isfinite(horizon) else max(-0.5, horizon + 1e-6)
-    if not math.isfinite(horizon):
-        # horizon not in view: either everything (steep) or nothing is ground
-        if not np.isfinite(_distance_at_rows(camera, np.array(bottom))):
-            return math.nan, math.nan
-    if top >= bottom:
+    view = _ahead_in_view(camera)
+    if view is None:
         return math.nan, math.nan
 
-    def rel(v: float | np.ndarray) -> np.ndarray:
-        v = np.asarray(v, dtype=np.float64)
-        d0 = _distance_at_rows(camera, v)
-        d1 = _distance_at_rows(camera, v - pixel_error_px)
+    def rel(dep: float | np.ndarray) -> np.ndarray:
+        dep = np.asarray(dep, dtype=np.float64)
+        d0 = _ground_distance(camera, dep)
+        d1, margin = _shifted_distance(camera, dep, pixel_error_px)
         with np.errstate(invalid="ignore", divide="ignore"):
             r = np.abs(d1 - d0) / d0
-        return np.where(np.isfinite(r), r, np.inf) - tol
+        return np.where(np.isfinite(r) & (margin >= -_IN_VIEW_SLACK_PX), r, np.inf) - tol
 
-    rows = np.linspace(bottom, top, _SAMPLES)
-    f = rel(rows)
-    good = f <= 0
+    deps = np.linspace(view[0], view[1], _SAMPLES)  # from the farthest ground in view to the nearest
+    good = rel(deps) <= 0
     if not good.any():
         return math.nan, math.nan
     first = int(np.argmax(good))
-    last = len(rows) - 1 - int(np.argmax(good[::-1]))
+    last = len(deps) - 1 - int(np.argmax(good[::-1]))
 
     def refine(i_good: int, i_bad: int) -> float:
-        a, b = rows[i_good], rows[i_bad]
+        a, b = deps[i_good], deps[i_bad]
         try:
             from scipy.optimize import brentq  # lazy: scipy.optimize costs 0.3 s of CLI start-up
 
-            # rel once per step (it is two ground intersections); inf (no ground) as a bad 1.0
-            return float(brentq(lambda v: min(float(rel(v)), 1.0), a, b, xtol=1e-9))
+            # rel once per step (it is two projections and a ground intersection); inf as a bad 1.0
+            return float(brentq(lambda v: min(float(rel(v)), 1.0), a, b, xtol=1e-15))
         except ValueError:
             return float(a)
 
-    v_near = rows[first] if first == 0 else refine(first, first - 1)
-    v_far = rows[last] if last == len(rows) - 1 else refine(last, last + 1)
-    near = float(_distance_at_rows(camera, np.array(v_near)))
-    far = float(_distance_at_rows(camera, np.array(v_far)))
-    return near, far
+    far_dep = deps[first] if first == 0 else refine(first, first - 1)
+    near_dep = deps[last] if last == len(deps) - 1 else refine(last, last + 1)
+    return float(_ground_distance(camera, near_dep)), float(_ground_distance(camera, far_dep))
 
 
 def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tuple[float, float]:
@@ -188,7 +261,8 @@ def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tupl
     :func:`effective_range_m` with ``pixel_error_px = camera.uncertainty.box_px``,
     cached per (model, pose, tolerance, error) since every frame of a run asks for
     it. A camera whose box edges are exact (``box_px = 0``) has no pixel error to
-    limit it: the range is then from the blind area (0 if none) to the horizon.
+    limit it: the range is then from the nearest ground straight ahead in view
+    (the blind area of a camera that is not rolled; 0 if none) to the horizon.
 
     Returns
     -------
@@ -206,8 +280,8 @@ def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tupl
 def _camera_range(model: Hashable, pose: object, max_error_pct: float, box_px: float) -> tuple[float, float]:
     camera = Camera(model, pose)  # type: ignore[arg-type]
     if box_px == 0:
-        blind = camera.blind_area_m()
-        return (blind if math.isfinite(blind) else 0.0), math.inf
+        view = _ahead_in_view(camera)
+        return (0.0 if view is None else float(_ground_distance(camera, view[1]))), math.inf
     return effective_range_m(camera, max_error_pct, box_px)
 
 

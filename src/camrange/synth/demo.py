@@ -56,7 +56,8 @@ class DemoRun:
     match : numpy.ndarray, shape (M,), int
         Per scene object, the index of its detection or -1 (missed / not in view).
     effective_range_m : (float, float)
-        Near and far limits for ``max_error_pct``.
+        Near and far limits for ``max_error_pct`` (m); NaN for both when the
+        camera has no effective range, far ``inf`` for exact box edges (``box_px = 0``).
     document : dict
         The ``results.json`` document (see :func:`run_demo`).
     """
@@ -163,8 +164,9 @@ def run_demo(
     distance_range_m : (float, float)
         Range of the true nearest-point distances (m).
     max_error_pct : float
-        Tolerance defining the effective range (a 1-px shift of the bottom
-        edge moves the distance by at most this, :func:`camrange.distance.effective_range_m`).
+        Tolerance defining the effective range (a shift of the bottom edge by the
+        camera's ``box_px`` moves the distance by at most this,
+        :func:`camrange.distance.camera_effective_range_m`, the range of ``in_range``).
     classes : tuple of str
         Object classes drawn in turn.
 
@@ -181,7 +183,7 @@ def run_demo(
              "timing_s": {"render", "detect", "estimate", "total"}}
     """
     from camrange.camera import camera_to_dict
-    from camrange.distance import effective_range_m, estimate_distances
+    from camrange.distance import camera_effective_range_m, estimate_distances
 
     t0 = time.perf_counter()
     cam = with_class_priors(camera, classes)
@@ -199,7 +201,7 @@ def run_demo(
                 cam, detections.xyxy, names, method=method, position_model=model, max_error_pct=max_error_pct
             )
     t3 = time.perf_counter()
-    near, far = effective_range_m(cam, max_error_pct, cam.uncertainty.box_px)
+    near, far = camera_effective_range_m(cam, max_error_pct)  # in_range's: NaN if none, far inf at box_px 0
 
     truths = rendering.objects
     truth_xyxy = np.array([t.xyxy for t in truths], dtype=np.float64).reshape(-1, 4)
