@@ -31,6 +31,7 @@ from camrange.cli.synth import (
     check_positive,
     check_seed,
 )
+from camrange.distance.tilt import roll_warning
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder
 from camrange.synth.demo import DEMO_METHODS, DemoRun, run_demo
@@ -200,6 +201,9 @@ def demo(
     check_distance_range("--distance-range-m", distance_range_m)
     check_positive("--max-error-pct", max_error_pct, "percent")
     cam = camera_from_spec(camera, "paper")
+    rolled = roll_warning(cam.pose.roll_deg)
+    if rolled is not None:
+        typer.echo(f"camrange: warning: {rolled}", err=True)
     try:
         run = run_demo(
             cam, seed=seed, objects=objects, distance_range_m=distance_range_m, max_error_pct=max_error_pct

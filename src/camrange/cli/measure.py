@@ -124,7 +124,7 @@ def measure(
     from camrange.detect import make_detector
     from camrange.detect.detections import class_ids_for
     from camrange.distance import SELFCAL_CHOICES, SELFCAL_ROLLS
-    from camrange.distance.tilt import MAX_TILT_DEG
+    from camrange.distance.tilt import roll_warning
     from camrange.measure.run import MeasureOptions, measure_source
     from camrange.measure.selfcal import selfcal_warnings
     from camrange.measure.sources import open_source
@@ -156,13 +156,9 @@ def measure(
     cam = load_camera(camera)
     source = open_source(input, stride=stride)
     # flags that do nothing here: said once, the run goes on
-    if abs(cam.pose.roll_deg) > MAX_TILT_DEG:
-        typer.echo(
-            f"camrange: warning: the camera is rolled {cam.pose.roll_deg:g} deg: beyond {MAX_TILT_DEG:g} "
-            "deg a box no longer tells an upright object's top and bottom, so its distances are "
-            "unreliable (README: A rolled camera's boxes)",
-            err=True,
-        )
+    rolled = roll_warning(cam.pose.roll_deg)
+    if rolled is not None:
+        typer.echo(f"camrange: warning: {rolled}", err=True)
     if selfcal_frames != 1 and options.selfcal == "none":
         typer.echo("camrange: warning: --selfcal-frames has no effect without --selfcal", err=True)
     if options.selfcal_roll != "ground" and "roll" not in options.selfcal:

@@ -61,12 +61,38 @@ import numpy as np
 
 from camrange.camera.base import CameraModel
 
-__all__ = ["MAX_TILT_DEG", "axis_lean", "axis_tilt", "pinhole_tilt", "turned_face", "turned_face_scalar"]
+__all__ = [
+    "MAX_TILT_DEG",
+    "axis_lean",
+    "axis_tilt",
+    "pinhole_tilt",
+    "roll_warning",
+    "turned_face",
+    "turned_face_scalar",
+]
 
 #: Largest image angle of horizontal edges (deg) at which boxes are corrected.
 MAX_TILT_DEG = 30.0
 
 _MAX_TAN = math.tan(math.radians(MAX_TILT_DEG))
+
+
+def roll_warning(roll_deg: float) -> str | None:
+    """The line to show for a camera rolled beyond :data:`MAX_TILT_DEG`, else None.
+
+    Examples
+    --------
+    >>> roll_warning(4.0) is None
+    True
+    >>> roll_warning(38.0)[:60]
+    'the camera is rolled 38 deg: beyond 30 deg a box no longer t'
+    """
+    if abs(roll_deg) <= MAX_TILT_DEG:
+        return None
+    return (
+        f"the camera is rolled {roll_deg:g} deg: beyond {MAX_TILT_DEG:g} deg a box no longer tells an "
+        "upright object's top and bottom, so its distances are unreliable (README: A rolled camera's boxes)"
+    )
 
 
 def pinhole_tilt(fx: float, fy: float, vertical: tuple[float, float, float]) -> float:
