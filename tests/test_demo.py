@@ -143,3 +143,15 @@ def test_demo_with_exact_box_edges_runs(cli, tmp_path):
     code, out, err = cli("demo", "--out", tmp_path / "d", "--objects", "3", "--camera", path)
     assert code == 0, err
     assert "effective range 2.4 m to the horizon (exact box edges)" in out
+
+
+def test_demo_warns_about_a_camera_rolled_beyond_what_a_box_can_tell(tmp_path, cli):
+    """As measure does (sweep 3: a demo rolled 60 deg gave AbsRel 0.47 in silence)."""
+    code, _, err = cli(
+        "demo", "--camera", _rolled_paper_camera(tmp_path, 38.0), "--out", tmp_path / "o", "--objects", "3"
+    )
+    assert code == 0 and "camrange: warning: the camera is rolled 38 deg: beyond 30 deg" in err, err
+    code, _, err = cli(
+        "demo", "--camera", _rolled_paper_camera(tmp_path, 4.0), "--out", tmp_path / "p", "--objects", "3"
+    )
+    assert code == 0 and "rolled" not in err, err
