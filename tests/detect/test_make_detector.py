@@ -38,6 +38,13 @@ def test_bad_specs(spec, match):
         make_detector(spec)
 
 
+def test_a_folder_named_like_a_model_is_said_to_be_no_file(tmp_path):
+    """A folder named *.onnx was "model file not found" (sweep 3)."""
+    (tmp_path / "d.onnx").mkdir()
+    with pytest.raises(CamrangeError, match=r"d\.onnx: not a regular file \(a folder, a FIFO\?\)"):
+        make_detector(str(tmp_path / "d.onnx"))
+
+
 def test_folder_without_prefix_suggests_labels(tmp_path):
     with pytest.raises(CamrangeError, match=f"labels:{tmp_path}"):
         make_detector(str(tmp_path))

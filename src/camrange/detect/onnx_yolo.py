@@ -201,7 +201,10 @@ class OnnxYoloDetector:
 
         path = Path(model_path)
         if not path.is_file():
-            raise CamrangeError(f"{path}: model file not found")
+            found = path.exists()  # a folder named *.onnx, a FIFO: there, but not a model file
+            raise CamrangeError(
+                f"{path}: {'not a regular file (a folder, a FIFO?)' if found else 'model file not found'}"
+            )
         options = ort.SessionOptions()
         options.log_severity_level = 3
         # the intra-op threads stop spinning when a run ends, so the pipeline's own work
