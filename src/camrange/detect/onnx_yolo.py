@@ -201,9 +201,9 @@ class OnnxYoloDetector:
 
         path = Path(model_path)
         if not path.is_file():
-            found = path.exists()  # a folder named *.onnx, a FIFO: there, but not a model file
+            there = path.exists()  # a folder named *.onnx, a FIFO: there, but not a model file
             raise CamrangeError(
-                f"{path}: {'not a regular file (a folder, a FIFO?)' if found else 'model file not found'}"
+                f"{path}: {'not a regular file (a folder, a FIFO?)' if there else 'model file not found'}"
             )
         options = ort.SessionOptions()
         options.log_severity_level = 3
