@@ -126,8 +126,8 @@ def _exif_orientation(exif: bytes) -> int:
     return 1
 
 
-def imdecode_upright(data: np.ndarray) -> tuple[np.ndarray, int] | None:
-    """``IMREAD_UNCHANGED`` decode of a file's bytes, turned upright by its EXIF Orientation tag.
+def imdecode_upright(data: np.ndarray, flags: int = cv2.IMREAD_UNCHANGED) -> tuple[np.ndarray, int] | None:
+    """A decode of a file's bytes (``IMREAD_UNCHANGED`` by default) turned upright by its EXIF orientation.
 
     Alpha, one channel and 16 bits are kept (unlike ``IMREAD_COLOR``), and the
     image is the way up ``IMREAD_COLOR`` reads it (unlike ``IMREAD_UNCHANGED``).
@@ -138,6 +138,10 @@ def imdecode_upright(data: np.ndarray) -> tuple[np.ndarray, int] | None:
     ----------
     data : numpy.ndarray, shape (N,), uint8
         The file's bytes.
+    flags : int
+        OpenCV's ``IMREAD_*`` flags; the image is the one ``imdecode`` gives with
+        them (``IMREAD_COLOR``: as OpenCV's own colour read turns it), and the
+        orientation comes with it, from one decode.
 
     Returns
     -------
@@ -150,10 +154,12 @@ def imdecode_upright(data: np.ndarray) -> tuple[np.ndarray, int] | None:
     img: np.ndarray | None
     with native_stderr.quiet():
         try:
+            # the turn is made here, once, for every flag (IMREAD_UNCHANGED, -1, never turns)
+            stored = flags if flags == cv2.IMREAD_UNCHANGED else flags | cv2.IMREAD_IGNORE_ORIENTATION
             if hasattr(cv2, "imdecodeWithMetadata"):
-                img, kinds, blocks = cv2.imdecodeWithMetadata(data, cv2.IMREAD_UNCHANGED)
-            else:  # pragma: no cover - OpenCV < 4.12
-                img, kinds, blocks = cv2.imdecode(data, cv2.IMREAD_UNCHANGED), (), ()
+                img, kinds, blocks = cv2.imdecodeWithMetadata(data, stored)
+            else:  # pragma: no cover - OpenCV < 4.12: no EXIF, so OpenCV's own turn is kept
+                img, kinds, blocks = cv2.imdecode(data, flags), (), ()
         except cv2.error:
             return None
     if img is None or img.size == 0:

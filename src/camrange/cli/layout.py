@@ -48,29 +48,25 @@ from camrange.viz.files import check_picture_path, write_picture
 __all__ = ["BOUNDARY_SOURCES", "layout"]
 
 
-def _read_image(path: Path, what: str, flags: int) -> np.ndarray:
-    img = imagefiles.imread(str(path), flags)
-    if img is None:
-        raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
-    return img
-
-
-def _orientation(path: Path) -> int:
-    """The EXIF orientation OpenCV's colour read turned *path* upright by (1: none)."""
+def _read_panorama(path: Path) -> tuple[np.ndarray, int]:
+    """The panorama as OpenCV's colour read gives it (upright), and the EXIF orientation that turned it."""
     try:
-        decoded = imagefiles.imdecode_upright(np.fromfile(path, dtype=np.uint8))
+        decoded = imagefiles.imdecode_upright(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_COLOR)
     except OSError:
-        return 1
-    return 1 if decoded is None else decoded[1]
+        decoded = None
+    if decoded is None:
+        raise CamrangeError(f"cannot read panorama {path} (missing or not an image)")
+    return decoded
 
 
 #: How a panorama of EXIF orientation 2-4 is stored, as the viewer turns it.
 _STORED = {2: "mirrored left-right", 3: "upside down", 4: "mirrored top-bottom"}
 
 
-def _mask_as_shown(mask: np.ndarray, arg: Path, pano: Path, shape: tuple[int, ...]) -> np.ndarray:
+def _mask_as_shown(
+    mask: np.ndarray, arg: Path, pano: Path, shape: tuple[int, ...], orientation: int
+) -> np.ndarray:
     """*mask* in the frame of the upright panorama of *shape*, with a warning line where it may not be."""
-    orientation = _orientation(pano)
     h, w = shape[:2]
     if orientation >= 5 and mask.shape[:2] == (w, h):  # the stored size: labels of the stored pixels
         typer.echo(
@@ -89,9 +85,9 @@ def _mask_as_shown(mask: np.ndarray, arg: Path, pano: Path, shape: tuple[int, ..
     return mask
 
 
-def _from_mask(image: np.ndarray, pano: Path, arg: Path) -> Boundaries:
+def _from_mask(image: np.ndarray, pano: Path, arg: Path, orientation: int) -> Boundaries:
     mask, _ = read_mask(arg, "labels")  # label ids only: the check camrange svf --mask makes
-    mask = _mask_as_shown(mask, arg, pano, image.shape)
+    mask = _mask_as_shown(mask, arg, pano, image.shape, orientation)
     if mask.shape[:2] != image.shape[:2]:
         raise CamrangeError(
             f"mask {arg} is {mask.shape[1]}x{mask.shape[0]} "
@@ -103,11 +99,11 @@ def _from_mask(image: np.ndarray, pano: Path, arg: Path) -> Boundaries:
         raise CamrangeError(f"mask {arg}: {exc}") from None
 
 
-def _from_corners(image: np.ndarray, pano: Path, arg: Path) -> Boundaries:
+def _from_corners(image: np.ndarray, pano: Path, arg: Path, orientation: int) -> Boundaries:
     return read_boundaries(arg, image.shape[1], image.shape[0])
 
 
-def _auto(image: np.ndarray, pano: Path, arg: Path | None) -> Boundaries:
+def _auto(image: np.ndarray, pano: Path, arg: Path | None, orientation: int) -> Boundaries:
     try:
         return find_boundaries(image)
     except CamrangeError as exc:  # say which file, and what else to give
@@ -118,9 +114,9 @@ def _auto(image: np.ndarray, pano: Path, arg: Path | None) -> Boundaries:
 _HEIGHT_ARGS = ("camera_height_m", "room_height_m")
 
 
-#: Where the boundaries come from, by the name of the CLI flag; called with the panorama, its path
-#: and the flag's file.
-BOUNDARY_SOURCES: dict[str, Callable[[np.ndarray, Path, Path], Boundaries]] = {
+#: Where the boundaries come from, by the name of the CLI flag; called with the panorama, its path,
+#: the flag's file and the EXIF orientation the panorama was turned upright by.
+BOUNDARY_SOURCES: dict[str, Callable[[np.ndarray, Path, Path, int], Boundaries]] = {
     "mask": _from_mask,
     "corners": _from_corners,
     "auto": _auto,
@@ -170,9 +166,9 @@ def layout(
     if picture is not None:
         check_picture_path("--picture", picture)
     check_outputs_spare_inputs({"--picture": picture}, [pano, mask, corners])
-    image = _read_image(pano, "panorama", cv2.IMREAD_COLOR)  # upright by its EXIF orientation
+    image, orientation = _read_panorama(pano)  # upright by its EXIF orientation, decoded once
     if image.shape[1] != 2 * image.shape[0]:
-        orientation, (h, w) = _orientation(pano), image.shape[:2]
+        h, w = image.shape[:2]
         turned = (
             f" (turned upright by its EXIF orientation {orientation}; stored {h}x{w})"
             if orientation >= 5
@@ -182,7 +178,7 @@ def layout(
             f"panorama {pano} is {image.shape[1]}x{image.shape[0]}{turned}, not a 2:1 equirectangular image"
         )
     arg = {"mask": mask, "corners": corners, "auto": None}[source]
-    boundaries = BOUNDARY_SOURCES[source](image, pano, arg)  # type: ignore[arg-type]
+    boundaries = BOUNDARY_SOURCES[source](image, pano, arg, orientation)  # type: ignore[arg-type]
     try:
         result = estimate_layout(boundaries, camera_height_m, room_height_m=room_height_m, estimate_tilt=tilt)
     except CamrangeError as exc:  # the boundaries cannot make a room: say whose they are
