@@ -212,12 +212,15 @@ def estimate_pitch(
     used = boxes[use]
 
     turned_by_fit = fit_roll and selfcal_roll == "camera"
+    never_turned = not turned_by_fit and camera.pose.roll == 0.0  # nothing turns the objects
 
     def edges(pitch: float, roll: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Top, bottom and POI rays at *pitch*: the roll that turns the objects (distance.tilt).
 
         The starting roll, unless the fitted roll is the camera's (``selfcal_roll``).
         """
+        if never_turned:  # axis_tilt is exactly 0 at roll 0, for every lens
+            return top, bottom, rays_bottom
         upright = rotation_ground_from_camera(pitch, roll if turned_by_fit else pose.roll, pose.yaw)
         if axis_tilt(camera.model, upright) == 0.0:
             return top, bottom, rays_bottom
