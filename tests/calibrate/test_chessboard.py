@@ -65,7 +65,7 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
     missing = tmp_path / "missing.jpg"
     args = [*images[:4], blank, small, garbage, missing]
     code, out, err = cli("calibrate", "chessboard", *args, "--json")
-    assert code == 0, err
+    assert code == 1, err  # two files could not be read: the batch's failed items (exit 0 before)
     doc = json.loads(out)
     reasons = {r["image"]: r["reason"] for r in doc["rejected"]}
     assert reasons[str(blank)] == "board not found"
@@ -76,7 +76,7 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
     for path in (blank, small, garbage, missing):
         assert str(path) in err  # a warning line each on stderr
     code, out, _ = cli("calibrate", "chessboard", *args)
-    assert code == 0 and f"{blank}  rejected: board not found" in out and "4 of 8 images used" in out
+    assert code == 1 and f"{blank}  rejected: board not found" in out and "4 of 8 images used" in out
 
 
 def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, images, tmp_path):
@@ -89,7 +89,7 @@ def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, imag
     data = images[3].read_bytes()
     cut.write_bytes(data[: len(data) // 2])  # the lower half of the board lost: OpenCV's imread fills it grey
     code, out, err = cli("calibrate", "chessboard", *images[:3], fifo, cut, "--json")
-    assert code == 0, err
+    assert code == 1, err  # neither could be read: failed items (exit 0 before)
     reasons = {r["image"]: r["reason"] for r in json.loads(out)["rejected"]}
     assert reasons == {
         str(fifo): "unreadable: not a regular file (a FIFO or a device?)",
@@ -241,3 +241,48 @@ def test_a_runaway_fit_is_one_line(images, monkeypatch):
     monkeypatch.setattr(cv2, "calibrateCameraExtended", runaway)
     with pytest.raises(CamrangeError, match=r"no usable camera from these boards \(cx must be from"):
         calibrate_chessboard(images[:3])
+
+
+def test_unreadable_files_exit_1_after_the_calibration_is_written(cli, images, tmp_path):
+    """The batch rule: an unreadable file is a failed item (exit 0 before); the calibration is still made."""
+    garbage = tmp_path / "garbage.jpg"
+    garbage.write_text("not an image")
+    missing = tmp_path / "missing.jpg"
+    out = tmp_path / "cam.json"
+    args = ("calibrate", "chessboard", *images[:4], garbage, missing, "--out", out, "--height-m", "1.2")
+    code, stdout, err = cli(*args, "--json")
+    assert code == 1
+    assert json.loads(stdout)["camera_file"] == str(out) and load_camera(out).model.width == 640
+    assert err.splitlines() == [
+        f"camrange: skipped {garbage}: unreadable: not an image OpenCV can decode",
+        f"camrange: skipped {missing}: unreadable: no such file",
+        "camrange: 2 of 6 image(s) could not be read",
+    ]
+    _, alone, _ = cli("calibrate", "chessboard", *images[:4], "--json")
+    assert json.loads(stdout)["fx"] == json.loads(alone)["fx"]  # the same calibration as without them
+
+
+def test_a_photo_without_the_board_is_routine_exit_0(cli, images, tmp_path):
+    """A readable photo where the board is not found (or a repeat, another size) is reported, exit 0."""
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((480, 640), 200, np.uint8))
+    small = tmp_path / "small.png"
+    cv2.imwrite(str(small), np.zeros((100, 100), np.uint8))
+    code, out, err = cli("calibrate", "chessboard", *images[:3], images[0], blank, small)
+    assert code == 0 and "3 of 6 images used" in out, err
+    assert [line.split(":")[1] for line in err.splitlines()] == [" warning"] * 3
+    garbage = tmp_path / "garbage.jpg"
+    garbage.write_text("not an image")
+    code, out, err = cli("calibrate", "chessboard", *images[:2], blank, garbage)  # 2 boards: too few
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "found 2 of 4" in err and f"{garbage}: unreadable" in err
+
+
+def test_a_folder_given_to_the_api_is_said_to_be_a_folder(images, tmp_path):
+    """The rest of camrange says "a folder" ("a directory" here before); the CLI lists a folder's images."""
+    folder = tmp_path / "boards.jpg"
+    folder.mkdir()
+    result = calibrate_chessboard([*images[:3], folder])
+    assert [(r.image, r.reason, r.unreadable) for r in result.rejected] == [
+        (str(folder), "unreadable: a folder, not an image", True)
+    ]

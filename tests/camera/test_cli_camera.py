@@ -22,7 +22,9 @@ from camrange.camera import (
     Pose,
     camera_to_dict,
     load_camera,
+    read_kitti_calib,
 )
+from camrange.errors import CamrangeError
 from tests.conftest import data_path
 
 POSE = ["--height-m", "1.65", "--pitch-deg", "2", "--roll-deg", "-1"]
@@ -524,7 +526,13 @@ def _opencv_yaml(path):
         ("empty.yml", b"", "empty or malformed YAML/XML"),
         ("broken.yaml", b":::: not yaml [", "empty or malformed YAML/XML"),
         ("broken.xml", b"nope", "empty or malformed YAML/XML"),
-        ("digits.json", b'{"width": ' + b"9" * 5000 + b"}", "not a camera file"),  # 4300-digit limit
+        (  # beyond Python's 4300-digit limit: the field is named (it was "not a camera file (... use
+            # sys.set_int_max_str_digits() ...)")
+            "digits.json",
+            b'{"model": "equirectangular", "intrinsics": {"width": ' + b"9" * 5000 + b', "height": 512}, '
+            b'"pose": {"height_m": 1.5}}',
+            "intrinsics.width must be from 1 to 65536 px, got a number of 5000 digits",
+        ),
     ],
 )
 def test_camera_files_that_are_not_text_or_not_yaml_are_one_line(cli, tmp_path, name, content, needle):
@@ -806,3 +814,127 @@ def test_fisheye_coefficients_deriving_an_absurd_focal_length_are_named(cli):
         "camera", "new", "--model", "pinhole", "--size", "100000x100000", "--fx", "500", "--height-m", "1"
     )
     assert code == 2 and "width must be at most 65536 px" in err, err
+
+
+def test_new_says_the_roll_beside_height_and_pitch(cli, tmp_path):
+    """The "wrote" line gave height and pitch, not the roll."""
+    out = tmp_path / "cam.json"
+    code, stdout, err = cli("camera", "new", *PINHOLE_NEW, *POSE, "-o", out)
+    assert code == 0, err
+    assert stdout == (
+        f"wrote {out}: pinhole 640x480, FOV 65.24 x 51.28 deg, height 1.65 m, pitch 2 deg, roll -1 deg\n"
+    )  # hfov = 2 atan(320 / 500) = 65.24 deg, vfov = 2 atan(240 / 500) = 51.28 deg
+    calib = _kitti_calib(tmp_path / "calib.txt")
+    code, stdout, err = cli("camera", "from-kitti", calib, "--size", "1242x375", *POSE, "-o", out)
+    assert code == 0 and "height 1.65 m, pitch 2 deg, roll -1 deg" in stdout, err
+
+
+@pytest.mark.parametrize("matrix", ["P0", "P1", "P2", "P3"])
+def test_kitti_calib_giving_the_matrix_twice_is_refused_naming_the_lines(cli, tmp_path, matrix):
+    """A second P2 line was ignored: the first was used in silence."""
+    calib = _kitti_calib(tmp_path / "calib.txt")
+    other = "700 0 600 45 0 700 180 -0.3 0 0 1 0.005"
+    calib.write_text(calib.read_text() + f"{matrix}: {other}\n")  # lines 1-4 P0..P3, line 5 again
+    number = int(matrix[1]) + 1
+    args = ("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65", "--matrix", matrix)
+    code, out, err = cli(*args)
+    assert code == 2 and out == ""
+    assert err == f"camrange: error: {calib}: {matrix} is given more than once (lines {number} and 5)\n"
+    with pytest.raises(CamrangeError, match=f"{matrix} is given more than once"):
+        read_kitti_calib(calib, 1242, 375, matrix)
+
+
+def test_kitti_calib_with_another_matrix_twice_reads_the_one_asked_for(cli, tmp_path):
+    """Only the matrix read must be given once: P0 twice does not change P2's camera."""
+    calib = _kitti_calib(tmp_path / "calib.txt")
+    calib.write_text(calib.read_text() + "P0: 700 0 600 0 0 700 180 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n")
+    model, _ = read_kitti_calib(calib, 1242, 375)
+    assert model.fx == 707.0493  # _kitti_calib's P2
+    code, _, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert code == 0 and err == ""
+
+
+LONG = "1" + "0" * 5000  # beyond Python's 4300-digit int conversion limit
+WIDE = "1" + "0" * 400  # within it, beyond a float (1.8e308): an OverflowError traceback before
+
+
+@pytest.mark.parametrize(
+    ("section", "field", "digits", "needle"),
+    [
+        (
+            "intrinsics",
+            "width",
+            LONG,
+            "intrinsics.width must be from 1 to 65536 px, got a number of 5001 digits",
+        ),
+        (
+            "intrinsics",
+            "width",
+            WIDE,
+            "intrinsics.width must be from 1 to 65536 px, got a number of 401 digits",
+        ),
+        ("intrinsics", "fx", WIDE, "intrinsics.fx is out of range, got a number of 401 digits"),
+        ("intrinsics", "cx", "-" + LONG, "intrinsics.cx is out of range, got a number of 5001 digits"),
+        ("pose", "height_m", LONG, "pose.height_m is out of range, got a number of 5001 digits"),
+        ("uncertainty", "box_px", WIDE, "uncertainty.box_px is out of range, got a number of 401 digits"),
+        ("class_heights_m", "person", LONG, "class_heights_m.person is out of range, got a number of 5001"),
+    ],
+)
+def test_camera_file_numbers_of_thousands_of_digits_name_their_field(
+    cli, tmp_path, section, field, digits, needle
+):
+    """A 5000-digit number gave Python's sys.set_int_max_str_digits() advice, 400 digits a traceback."""
+    doc = camera_to_dict(Camera(GOOD_MODEL, Pose(1.5)))
+    doc.setdefault(section, {})[field] = "HUGE"
+    if section == "class_heights_m":
+        doc[section][field] = ["HUGE", 0.1]
+    path = tmp_path / "huge.json"
+    path.write_text(json.dumps(doc).replace('"HUGE"', digits))
+    for args in (("camera", "show", path), ("range", "--camera", path)):
+        code, out, err = cli(*args)
+        assert code == 2 and out == "" and f"camrange: error: {path}: {needle}" in err, (args, err)
+        assert len(err.strip().splitlines()) == 1 and "sys." not in err and "Traceback" not in err
+    assert load_camera(save(tmp_path, Camera(GOOD_MODEL, Pose(1.5)))).model == GOOD_MODEL  # ints still read
+
+
+def test_camera_documents_from_the_api_with_an_integer_beyond_a_float_name_it():
+    """camera_from_dict raised OverflowError (not a ValueError) for a Python int of 401 digits."""
+    from camrange.camera import camera_from_dict
+
+    doc = camera_to_dict(Camera(GOOD_MODEL, Pose(1.5)))
+    doc["intrinsics"]["fx"] = 10**400
+    with pytest.raises(
+        CamrangeError, match=r"^cam: intrinsics.fx is out of range, got a number of 401 digits$"
+    ):
+        camera_from_dict(doc, "cam")
+
+
+def test_measure_and_demo_warn_once_about_a_principal_point_outside_the_image(cli, tmp_path):
+    """The camera commands warned; measure and demo --camera FILE loaded the same file in silence."""
+    import cv2
+
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(folder / f"f{i}.png"), np.full((480, 640, 3), 60 * i, np.uint8))
+    far = save(tmp_path, Camera(Pinhole(500.0, 500.0, 960.0, 540.0, 640, 480), Pose(1.5)), "far.json")
+    warning = f"camrange: warning: {far}: principal point cx 960, cy 540 {OUTSIDE}"
+    code, _, err = cli("measure", folder, "--camera", far, "--detector", "synth:")
+    assert code == 0 and err.splitlines() == [warning], err  # once for the folder, not per image
+    inside = save(tmp_path, Camera(GOOD_MODEL, Pose(1.5)), "good.json")
+    code, _, err = cli("measure", folder, "--camera", inside, "--detector", "synth:")
+    assert code == 0 and err == "", err
+    from camrange.synth.generate import SYNTH_CAMERAS
+
+    paper = SYNTH_CAMERAS["paper"]  # 416x416, centred
+    path = save(
+        tmp_path, dataclasses.replace(paper, model=dataclasses.replace(paper.model, cx=500.0)), "cx500.json"
+    )
+    code, _, err = cli("demo", "--camera", path, "--out", tmp_path / "demo", "--objects", "3", "--json")
+    assert code == 0, err
+    assert err == (
+        f"camrange: warning: {path}: principal point cx 500 lies outside the 416x416 image; "
+        "the intrinsics may be for another resolution\n"
+    )
+    code, _, err = cli("demo", "--camera", "paper", "--out", tmp_path / "preset", "--objects", "3", "--json")
+    assert code == 0 and err == "", err

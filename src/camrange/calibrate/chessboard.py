@@ -70,6 +70,15 @@ class Rejected:
     image: str
     reason: str
 
+    @property
+    def unreadable(self) -> bool:
+        """Whether the file could not be read as an image (missing, a folder, undecodable): a bad item.
+
+        The other rejections are of photos that were read (no board in them, a
+        repeat, another size): the calibration's routine, not a failure.
+        """
+        return self.reason.startswith("unreadable:")
+
 
 @dataclass(frozen=True, eq=False)
 class ChessboardCalibration:
@@ -175,7 +184,7 @@ def find_board(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
 
 def _read_gray(path: Path) -> np.ndarray | str:
     if path.is_dir():
-        return "unreadable: a directory, not an image"
+        return "unreadable: a folder, not an image"
     if not path.is_file():  # a FIFO would block: not read, as measure refuses it
         return (
             "unreadable: not a regular file (a FIFO or a device?)"

@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -53,10 +54,40 @@ FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
 
 
+class _LongInteger(float):
+    """A JSON integer of more digits than a float holds: +-inf that keeps its number of ``digits``."""
+
+    digits: int
+
+
+def _json_integer(text: str) -> int | float:
+    """``parse_int`` of the camera-file reader: an integer beyond a float's range is a :class:`_LongInteger`.
+
+    Python refuses to convert more than ``sys.get_int_max_str_digits()`` digits
+    (a ``ValueError`` for the whole document, naming no field), and a float
+    holds none beyond ~1.8e308 (an ``OverflowError`` later): either way the
+    field holding it is then named, as out of range.
+    """
+    try:
+        value = int(text)
+        float(value)
+    except (ValueError, OverflowError):
+        long = _LongInteger("-inf" if text.startswith("-") else "inf")
+        long.digits = len(text.lstrip("-"))
+        return long
+    return value
+
+
 def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "a whole number" if integer else "a number"
         raise CamrangeError(f"{where} must be {kind}, got {json.dumps(value)}")
+    digits = value.digits if isinstance(value, _LongInteger) else 0
+    if isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a _LongInteger)
+        digits = len(str(abs(value)))
+    if digits:
+        bound = f"must be from 1 to {MAX_IMAGE_SIDE_PX} px" if integer else "is out of range"
+        raise CamrangeError(f"{where} {bound}, got a number of {digits} digits")
     if not math.isfinite(value):
         raise CamrangeError(f"{where} must be finite, got {value}")
     if integer:
@@ -173,7 +204,9 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
     Raises
     ------
     CamrangeError
-        Unreadable file, invalid JSON, or an invalid field (named).
+        Unreadable file, invalid JSON, or an invalid field (named): a number
+        beyond a float's range (``"width": 1000...000`` of thousands of digits)
+        is an out-of-range field, its digits counted.
     """
     path = Path(path)
     if path.suffix.lower() in OPENCV_SUFFIXES:
@@ -186,13 +219,11 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
         return Camera(model, pose)
     text = read_text(path, "camera file")
     try:
-        doc = json.loads(text)
+        doc = json.loads(text, parse_int=_json_integer)  # a field of 5000 digits is named, not the parser
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a camera file") from None
-    except ValueError as exc:  # a number of more than 4300 digits
-        raise CamrangeError(f"{path}: not a camera file ({exc})") from None
     return camera_from_dict(doc, str(path))
 
 
@@ -376,28 +407,36 @@ def read_kitti_calib(
     Raises
     ------
     CamrangeError
-        A missing or malformed line, or a left 3x3 that is no intrinsic matrix as
+        A missing, repeated or malformed line (a *matrix* given twice is refused,
+        not read from its first line), or a left 3x3 that is no intrinsic matrix as
         :func:`read_opencv_yaml` checks it (``P2[2, 2]`` must be 1, as in KITTI's
         rectified projections; a skew is dropped or refused the same way).
     """
     path = Path(path)
-    lines = read_text(path, "KITTI calib").splitlines()
-    for line in lines:
+    found: list[tuple[int, str]] = []  # (line number, values) of each "P2:" line
+    for number, line in enumerate(read_text(path, "KITTI calib").splitlines(), start=1):
         key, _, rest = line.partition(":")
         if key.strip() == matrix:
-            try:
-                values = np.array([float(v) for v in rest.split()], dtype=np.float64)
-            except ValueError as exc:
-                raise CamrangeError(f"{path}: {matrix} has a non-numeric value") from exc
-            if values.size != 12:
-                raise CamrangeError(f"{path}: {matrix} must have 12 values, got {values.size}")
-            p = values.reshape(3, 4)
-            k = p[:, :3]
-            model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
-            _drop_skew(k, model, path, matrix, warnings)
-            center = -np.linalg.solve(k, p[:, 3])  # K: upper triangular, a positive diagonal: invertible
-            return model, center
-    raise CamrangeError(f"{path}: no {matrix} line")
+            found.append((number, rest))
+    if not found:
+        raise CamrangeError(f"{path}: no {matrix} line")
+    if len(found) > 1:  # which one is meant? (the first was used in silence)
+        numbers = [str(number) for number, _ in found]
+        lines = ", ".join(numbers[:-1]) + " and " + numbers[-1]
+        raise CamrangeError(f"{path}: {matrix} is given more than once (lines {lines})")
+    rest = found[0][1]
+    try:
+        values = np.array([float(v) for v in rest.split()], dtype=np.float64)
+    except ValueError as exc:
+        raise CamrangeError(f"{path}: {matrix} has a non-numeric value") from exc
+    if values.size != 12:
+        raise CamrangeError(f"{path}: {matrix} must have 12 values, got {values.size}")
+    p = values.reshape(3, 4)
+    k = p[:, :3]
+    model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
+    _drop_skew(k, model, path, matrix, warnings)
+    center = -np.linalg.solve(k, p[:, 3])  # K: upper triangular, a positive diagonal: invertible
+    return model, center
 
 
 def model_fields(model: CameraModel) -> dict[str, Any]:

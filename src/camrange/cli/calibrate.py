@@ -4,6 +4,13 @@ Each command prints a readable summary or, with ``--json``, one JSON document,
 and with ``--out camera.json`` writes a camera file (which needs the pose:
 ``--height-m``, optionally ``--pitch-deg`` / ``--roll-deg``, and the image size
 where the calibration does not give it).
+
+``calibrate chessboard`` is a batch: a photo where the board is not found, a
+repeat or one of another size is reported (``camrange: warning: ...``) and left
+out, exit 0; a file that cannot be read as an image (missing, a folder, not
+decodable) is a failed item (``camrange: skipped ...``): the calibration of
+the rest is still printed and written, and the exit code is 1. Fewer boards
+than a calibration needs is a user's mistake: one line, exit 2.
 """
 
 from __future__ import annotations
@@ -216,7 +223,11 @@ def chessboard(
     pitch_deg: PitchOpt = 0.0,
     roll_deg: RollOpt = 0.0,
 ) -> None:
-    """Pinhole intrinsics and distortion from chessboard photos (OpenCV)."""
+    """Pinhole intrinsics and distortion from chessboard photos (OpenCV).
+
+    Exit 1 (after the results) when a file could not be read; a photo without
+    the board is reported and left out (exit 0); too few boards left is exit 2.
+    """
     from camrange.measure.sources import images_in
 
     pattern = _parse_board(board)
@@ -225,8 +236,8 @@ def chessboard(
     images = [p for path in images for p in (images_in(path) if path.is_dir() else (path,))]
     check_outputs_spare_inputs({"--out": out}, images)
     result = calibrate_chessboard(images, pattern, square_m, fix_aspect_ratio)
-    for r in result.rejected:
-        typer.echo(f"camrange: warning: {r.image}: {r.reason}", err=True)
+    for r in result.rejected:  # an unreadable file is a failed item of the batch, as measure says it
+        typer.echo(f"camrange: {'skipped' if r.unreadable else 'warning:'} {r.image}: {r.reason}", err=True)
     doc = result.to_dict()
     m = result.model
     text = [
@@ -242,6 +253,10 @@ def chessboard(
     ]
     camera = result.camera(pose) if pose is not None else None
     _finish(doc, text, camera, out, json_out)
+    failed = sum(r.unreadable for r in result.rejected)
+    if failed:  # the calibration of the rest is printed and written; the batch says it lost files
+        typer.echo(f"camrange: {failed} of {len(images)} image(s) could not be read", err=True)
+        raise typer.Exit(1)
 
 
 @app.command("spec")

@@ -121,6 +121,7 @@ def measure(
     """Detect objects and measure their distances, writing results frame by frame."""
     from camrange import __version__
     from camrange.camera import load_camera
+    from camrange.cli.camera import warn_principal_point
     from camrange.detect import make_detector
     from camrange.detect.detections import class_ids_for
     from camrange.distance import SELFCAL_CHOICES, SELFCAL_ROLLS
@@ -155,6 +156,7 @@ def measure(
         check_out_folder("--out", out)
     cam = load_camera(camera)
     source = open_source(input, stride=stride)
+    warn_principal_point(cam.model, str(camera))  # as camera show says it: once, the run goes on
     # flags that do nothing here: said once, the run goes on
     rolled = roll_warning(cam.pose.roll_deg)
     if rolled is not None:
