@@ -910,7 +910,7 @@ def test_camera_documents_from_the_api_with_an_integer_beyond_a_float_name_it():
 
 
 def test_measure_and_demo_warn_once_about_a_principal_point_outside_the_image(cli, tmp_path):
-    """The camera commands warned; measure and demo --camera FILE loaded the same file in silence."""
+    """The camera commands warned; measure, demo, range and synth loaded the same file in silence."""
     import cv2
 
     folder = tmp_path / "frames"
@@ -937,4 +937,14 @@ def test_measure_and_demo_warn_once_about_a_principal_point_outside_the_image(cl
         "the intrinsics may be for another resolution\n"
     )
     code, _, err = cli("demo", "--camera", "paper", "--out", tmp_path / "preset", "--objects", "3", "--json")
+    assert code == 0 and err == "", err
+    # range and the synth commands load camera files too (camera_from_spec: demo's loader)
+    code, _, err = cli("range", "--camera", far, "--json")
+    assert code == 0 and err.splitlines() == [warning], err
+    code, _, err = cli("synth", "street", "--camera", path, "--out", tmp_path / "street", "--objects", "2")
+    assert code == 0 and err.splitlines() == [
+        f"camrange: warning: {path}: principal point cx 500 lies outside the 416x416 image; "
+        "the intrinsics may be for another resolution"
+    ], err
+    code, _, err = cli("range", "--camera", inside, "--json")
     assert code == 0 and err == "", err

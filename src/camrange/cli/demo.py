@@ -23,7 +23,6 @@ import numpy as np
 import typer
 
 from camrange.cli._output import dump_json, echo_json
-from camrange.cli.camera import warn_principal_point
 from camrange.cli.synth import (
     MAX_PER_FRAME,
     camera_from_spec,
@@ -202,8 +201,6 @@ def demo(
     check_distance_range("--distance-range-m", distance_range_m)
     check_positive("--max-error-pct", max_error_pct, "percent")
     cam = camera_from_spec(camera, "paper")
-    if camera is not None and camera not in SYNTH_CAMERAS:  # a camera file: as camera show warns
-        warn_principal_point(cam.model, camera)
     rolled = roll_warning(cam.pose.roll_deg)
     if rolled is not None:
         typer.echo(f"camrange: warning: {rolled}", err=True)

@@ -21,6 +21,7 @@ import typer
 
 from camrange.camera import load_camera
 from camrange.cli._output import echo_json
+from camrange.cli.camera import warn_principal_point
 from camrange.distance import effective_range_m, pixel_shift_error_m
 from camrange.errors import CamrangeError
 
@@ -51,6 +52,7 @@ def range_report(camera_path: Path, max_error_pct: float, pixel_error_px: float)
         if not (math.isfinite(value) and value > 0):
             raise CamrangeError(f"{name} must be a positive number, got {value:g}")
     camera = load_camera(camera_path)
+    warn_principal_point(camera.model, str(camera_path))  # as camera show says it; the report goes on
     near, far = effective_range_m(camera, max_error_pct, pixel_error_px)
     blind = camera.blind_area_m()
     distances = sorted({*(d for d in (near, far) if math.isfinite(d)), *TABLE_DISTANCES_M})

@@ -19,6 +19,7 @@ import typer
 
 from camrange.camera import Camera, load_camera
 from camrange.cli._output import echo_json
+from camrange.cli.camera import warn_principal_point
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder
 from camrange.synth import render
@@ -103,12 +104,18 @@ def camera_from_spec(spec: str | None, default: str, height_m: float | None = No
     ------
     CamrangeError
         For an unknown preset that is not a file, or a bad height.
+
+    Notes
+    -----
+    A camera file whose principal point lies outside its image gets one warning
+    line on stderr, as ``camera show`` gives it.
     """
     name = default if spec is None else spec
     if name in SYNTH_CAMERAS:
         camera = SYNTH_CAMERAS[name]
     elif Path(name).exists():
         camera = load_camera(name)
+        warn_principal_point(camera.model, name)  # as camera show says it; the run goes on
     else:
         raise CamrangeError(
             f"--camera {name!r} is neither a preset ({', '.join(SYNTH_CAMERAS)}) nor a camera file"
