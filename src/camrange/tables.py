@@ -18,11 +18,15 @@ the line and column:
   (``path:line: expected 2 cells like the header (a, b), got 3``);
 * a cell is empty, not a number, or not finite (``path:line: column 'x' ...``);
   with ``missing=`` the listed tokens (e.g. :data:`MISSING_CELLS`) read as NaN.
+  A listed ``nan`` stands for every spelling of a NaN that numeric code writes
+  (:func:`is_nan_cell`: ``NaN``, ``-nan`` of C's printf, ``-nan(ind)`` of
+  MSVC's); where ``nan`` is not listed, each of them is refused as not finite.
 """
 
 from __future__ import annotations
 
 import csv
+import re
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,11 +35,30 @@ import numpy as np
 
 from camrange.errors import CamrangeError
 
-__all__ = ["MISSING_CELLS", "Columns", "read_columns"]
+__all__ = ["MISSING_CELLS", "Columns", "is_nan_cell", "read_columns"]
 
 #: Cells that mean "no value" in a results table (compared stripped and lower-case);
 #: the nfd paper's tables write "N" for an object the detector missed.
 MISSING_CELLS: frozenset[str] = frozenset({"", "nan", "na", "n/a", "n", "none", "null", "-"})
+
+# nan with a sign (glibc's printf writes "-nan") and C99's payload ("nan(ind)", MSVC's
+# "-nan(ind)"), or the older MSVC runtime's "1.#QNAN", "-1.#IND"
+_NAN_SPELLING = re.compile(r"[+-]?(?:nan(?:\([0-9a-z_]*\))?|1\.#(?:qnan|snan|ind))")
+
+
+def is_nan_cell(cell: str) -> bool:
+    """Whether *cell* (stripped, any case) is a NaN as numeric code writes it.
+
+    ``nan`` in any case and with a sign (numpy and Python write ``nan``, R and
+    Java ``NaN``, glibc's printf ``-nan``), with a C99 payload (MSVC's
+    ``-nan(ind)``), or the older MSVC runtime's ``1.#QNAN`` and ``-1.#IND``.
+
+    Examples
+    --------
+    >>> [is_nan_cell(c) for c in ("nan", " -NaN ", "+nan", "-nan(ind)", "1.#QNAN", "na", "nano", "inf")]
+    [True, True, True, True, True, False, False, False]
+    """
+    return _NAN_SPELLING.fullmatch(cell.strip().lower()) is not None
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,8 +97,10 @@ def _parse(
     text: str | None, where: str, column: str, missing: Collection[str], decimal_comma: bool = False
 ) -> float:
     cell = (text or "").strip()
-    if cell.lower() in missing:
+    if cell.lower() in missing or ("nan" in missing and is_nan_cell(cell)):
         return float("nan")
+    if is_nan_cell(cell):  # "nan(ind)" and "1.#QNAN" are no Python float: said as what they are
+        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a finite number")
     if not cell:
         raise CamrangeError(f"{where}: column {column!r} is empty")
     if decimal_comma and cell.count(",") == 1 and "." not in cell:
@@ -134,7 +159,8 @@ def read_columns(
     missing : collection of str, or mapping of str to collection of str
         Cell texts (lower-case) that read as NaN instead of an error, e.g.
         :data:`MISSING_CELLS`; a mapping gives each column its own (a column
-        it leaves out has none). With *ragged*, a cell beyond the end of a
+        it leaves out has none). A listed ``nan`` takes every spelling of a
+        NaN (:func:`is_nan_cell`: ``-nan``, ``NaN``, ``nan(ind)``). With *ragged*, a cell beyond the end of a
         short row counts as ``""``. None by default: every requested cell must
         hold a number.
     ragged : bool

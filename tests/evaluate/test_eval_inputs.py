@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+from pathlib import PurePath
 
 import cv2
 import numpy as np
 import pytest
 
 from camrange.errors import CamrangeError
+from camrange.evaluate.frames import folder_prefixes
 from camrange.evaluate.kitti import KittiFrame, evaluate_frame
 
 P2 = "P2: 721.5 0 609.6 44.9 0 721.5 172.9 0.2 0 0 1 0.003\n"
@@ -82,3 +84,43 @@ def test_evaluate_frame_refuses_an_object_behind_the_camera(kitti):
     frame = KittiFrame("000000", kitti / "image_2" / "000000.png", kitti / "calib" / "000000.txt", label)
     with pytest.raises(CamrangeError, match=r"object 0 \(Car\) of frame 000000: behind the camera"):
         evaluate_frame(frame)
+
+
+def test_two_kitti_folders_of_one_name_get_distinct_frame_names(cli, kitti, tmp_path):
+    """``a/object`` and ``b/object`` were both prefixed ``object/``: two frames took each name."""
+    import shutil
+
+    a, b = tmp_path / "a" / "object", tmp_path / "b" / "object"
+    for folder in (a, b):
+        shutil.copytree(kitti, folder)
+    (b / "image_2" / "000001.png").unlink()
+    code, doc, err = run_json(cli, "kitti", a, b)
+    assert code == 1 and doc["n_frames"] == 3
+    assert doc["skipped"] == [{"frame": "b/object/000001", "reason": doc["skipped"][0]["reason"]}]
+    assert "camrange: skipped b/object/000001: " in err
+    report = tmp_path / "report"
+    assert run_json(cli, "kitti", a, b, "--report", report)[0] == 1
+    frames = [line.split(",")[0] for line in (report / "objects.csv").read_text().splitlines()[1:]]
+    assert frames == ["a/object/000000", "a/object/000001", "a/object/000001", "b/object/000000"]
+
+
+@pytest.mark.parametrize(
+    ("roots", "prefixes"),
+    [
+        ([], []),
+        (["data/run"], [""]),  # one folder: the frame names as they are
+        (["data/kitti/object", "data/kitti/tracking/0001"], ["object/", "0001/"]),  # names differ: as before
+        (["a/run", "b/run"], ["a/run/", "b/run/"]),
+        (["a/run", "b/run", "other"], ["a/run/", "b/run/", "other/"]),
+        (["run", "x/run"], ["run/", "x/run/"]),  # the whole path as given at most
+        (["a/x/run", "b/x/run"], ["a/x/run/", "b/x/run/"]),
+        (["/d/a/run", "/d/b/run"], ["a/run/", "b/run/"]),
+        (["../run", "run"], ["../run/", "run/"]),
+        ([".", "x"], ["./", "x/"]),  # "." had the prefix "/"
+        (["run", "./run"], ["run/", "run/"]),  # the same path (eval says it once and evaluates it once)
+    ],
+)
+def test_folder_prefixes(roots, prefixes):
+    assert folder_prefixes(roots) == prefixes
+    if len({PurePath(r) for r in roots}) == len(roots):  # paths that differ: prefixes that differ
+        assert len(set(prefixes)) == len(prefixes)

@@ -127,3 +127,86 @@ def test_selfcal_roll_is_recorded_and_said_when_it_does_nothing(cli, frames):
     assert json.loads(out)["selfcal_roll"] == "camera"
     code, _, err = cli("eval", "synth", frames, "--selfcal-roll", "wall")
     assert code == 2 and "--selfcal-roll" in err and len(err.strip().splitlines()) == 1
+
+
+def roll_copies(frames, folder, rolls_deg):
+    """Copies of the frames whose cameras are rolled by *rolls_deg* (the eval reads only the JSON)."""
+    folder.mkdir()
+    for path, roll in zip(sorted(frames.glob("*.json")), rolls_deg, strict=True):
+        doc = json.loads(path.read_text())
+        doc["camera"]["pose"]["roll_deg"] = roll
+        (folder / path.name).write_text(json.dumps(doc))
+    return folder
+
+
+@pytest.mark.parametrize("selfcal", ["none", "pitch"])
+def test_frames_rolled_beyond_30_deg_are_said_once_for_the_run(cli, frames, tmp_path, selfcal):
+    """measure and demo warn of a camera rolled beyond MAX_TILT_DEG (30 deg); eval synth said nothing."""
+    code, out, err = cli(
+        "eval", "synth", roll_copies(frames, tmp_path / "r", [38.0, 4.0]), "--selfcal", selfcal
+    )
+    assert code == 0 and out.startswith("synth: ")  # a warning: the figures are still given
+    assert err == (
+        "camrange: warning: the camera is rolled beyond 30 deg in 1 of 2 frame(s) (up to 38 deg): there a "
+        "box no longer tells an upright object's top and bottom, so their distances are unreliable "
+        "(README: A rolled camera's boxes)\n"
+    )
+    code, out, err = cli("eval", "synth", roll_copies(frames, tmp_path / "both", [-31.0, 35.0]), "--json")
+    assert code == 0 and json.loads(out)["n_frames"] == 2
+    assert err.count("\n") == 1 and "rolled beyond 30 deg in 2 of 2 frame(s) (up to 35 deg)" in err
+
+
+def test_frames_rolled_up_to_30_deg_are_not_warned_of(cli, frames, tmp_path):
+    code, _, err = cli("eval", "synth", roll_copies(frames, tmp_path / "r", [30.0, -12.0]))
+    assert code == 0 and err == "", err
+
+
+def test_a_frame_with_a_utf8_byte_order_mark_is_read(cli, frames, tmp_path):
+    """Windows editors write a BOM; it skipped the frame ("Unexpected UTF-8 BOM")."""
+    code, plain, _ = cli("eval", "synth", frames, "--json")
+    folder = tmp_path / "bom"
+    folder.mkdir()
+    for path in frames.glob("*.json"):
+        (folder / path.name).write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    code, out, err = cli("eval", "synth", folder, "--json")
+    assert code == 0 and err == "", err
+    doc, plain = json.loads(out), json.loads(plain)
+    assert (doc["n_frames"], doc["n"], doc["abs_rel"]) == (plain["n_frames"], plain["n"], plain["abs_rel"])
+
+
+def test_a_frame_in_another_encoding_is_skipped_with_one_line(cli, frames, tmp_path):
+    paths = copy_frames(frames, tmp_path / "f")
+    paths[0].write_bytes(paths[0].read_text().encode("utf-16"))
+    code, out, err = cli("eval", "synth", tmp_path / "f", "--json")
+    assert code == 1 and json.loads(out)["n_frames"] == 1
+    assert err == (
+        f"camrange: skipped {paths[0].stem}: {paths[0]}: not a synthetic frame (not UTF-8 text; an image "
+        "or a binary file?)\n"
+    )
+
+
+def frame_names(tmp_path, cli, *folders):
+    report = tmp_path / "report"
+    code, out, err = cli("eval", "synth", *folders, "--report", report, "--json")
+    assert code == 0, err
+    with (report / "objects.csv").open(newline="", encoding="utf-8") as fh:
+        return sorted({r["frame"] for r in csv.DictReader(fh)}), json.loads(out)
+
+
+def test_two_folders_of_one_name_get_distinct_frame_names(cli, frames, tmp_path):
+    """``a/run`` and ``b/run`` both prefixed ``run/``: their frames took one name in the results."""
+    stems = sorted(p.stem for p in frames.glob("*.json"))
+    a, b = tmp_path / "a" / "run", tmp_path / "b" / "run"
+    for folder in (a, b):
+        folder.parent.mkdir()
+        copy_frames(frames, folder)
+    names, doc = frame_names(tmp_path, cli, a, b)
+    assert names == sorted([f"a/run/{s}" for s in stems] + [f"b/run/{s}" for s in stems])
+    assert doc["n_frames"] == len(names) == 4  # each frame its own name, none merged
+    # names that differ keep the folder name alone, and one folder no prefix (as before)
+    other = tmp_path / "other"
+    copy_frames(frames, other)
+    names, _ = frame_names(tmp_path / "o", cli, a, other)
+    assert names == sorted([f"run/{s}" for s in stems] + [f"other/{s}" for s in stems])
+    names, _ = frame_names(tmp_path / "one", cli, a)
+    assert names == stems

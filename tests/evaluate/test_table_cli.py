@@ -115,3 +115,37 @@ def test_through_a_subprocess(table):
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["n_detected"] == 3
+
+
+# the spellings of a NaN that numeric code writes: numpy/Python "nan", R and Java "NaN" (R writes a
+# missing value "NA"), glibc's printf "-nan", MSVC's "-nan(ind)" and, before 2015, "-1.#IND"
+NAN_SPELLINGS = ["nan", "NaN", "-nan", "-NaN", "+nan", " nan ", "NAN"]
+NAN_SPELLINGS += ["nan(ind)", "-nan(ind)", "1.#QNAN", "-1.#IND"]
+
+
+@pytest.mark.parametrize("cell", NAN_SPELLINGS)
+def test_every_spelling_of_a_nan_estimate_is_a_missed_object(cli, tmp_path, cell):
+    """``nan`` was a missed object and ``-nan`` (C's printf) a refused file."""
+    path = tmp_path / "r.csv"
+    path.write_text(f"truth,est\n2,2.2\n4,{cell}\n8,NA\n", encoding="utf-8")
+    code, out, err = cli("eval", "table", path, "--truth", "truth", "--estimate", "est", "--json")
+    assert code == 0 and err == "", err
+    doc = json.loads(out)
+    assert (doc["n_objects"], doc["n_detected"], doc["n_estimates"]) == (3, 1, 1)
+
+
+@pytest.mark.parametrize("cell", NAN_SPELLINGS)
+def test_every_spelling_of_a_nan_truth_is_refused(cli, tmp_path, cell):
+    path = tmp_path / "r.csv"
+    path.write_text(f"truth,est\n2,2.2\n{cell},4\n", encoding="utf-8")
+    code, out, err = cli("eval", "table", path, "--truth", "truth", "--estimate", "est")
+    assert code == 2 and out == ""
+    assert err == f"camrange: error: {path}:3: column 'truth': {cell.strip()!r} is not a finite number\n"
+
+
+@pytest.mark.parametrize("cell", ["nano", "-na", "nan(", "1.#INF"])
+def test_near_spellings_of_a_nan_are_not_numbers(cli, tmp_path, cell):
+    path = tmp_path / "r.csv"
+    path.write_text(f"truth,est\n2,{cell}\n", encoding="utf-8")
+    code, _, err = cli("eval", "table", path, "--truth", "truth", "--estimate", "est")
+    assert code == 2 and err == f"camrange: error: {path}:2: column 'est': {cell!r} is not a number\n"

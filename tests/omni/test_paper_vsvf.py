@@ -208,3 +208,67 @@ def test_cli_vsvf_tables_undecodable_or_non_finite(cli, tmp_path, table, edit, w
     lines = err.strip().splitlines()
     assert code == 2 and out == "" and len(lines) == 1 and table in lines[0], err
     assert all(w in lines[0] for w in words), err
+
+
+def _paper_copy(tmp_path):
+    import shutil
+
+    folder = tmp_path / "paper"
+    shutil.copytree(data_path("paper"), folder)
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("table", "lines", "bad", "message"),
+    [
+        # zone 3 is on line 6 in an editor; the data rows were counted instead, blank lines left
+        # out, and a line of spaces was a row (":4: column 'zone' is not a number: '   '")
+        (
+            "vsvf_table2_image_processing_estimates.csv",
+            lambda ls: [*ls[:3], "", "   ", *ls[3:]],
+            ("3,1,2.483378,", "3,1,abc,"),
+            ":6: column 'estimated_width_m' is not a number: 'abc'",
+        ),
+        (
+            "vsvf_table4_5_zones.csv",
+            lambda ls: [ls[0], "", ls[1], "", ls[2], *ls[3:]],
+            ("2,2.0,2.7,", "2,2.0,0,"),
+            ":5: column 'true_height_m': a size must be a positive number of metres, got 0",
+        ),
+        # a blank first line lost the header, then the missing-column message was a traceback
+        (
+            "vsvf_table2_image_processing_estimates.csv",
+            lambda ls: ["", "", *ls],
+            ("3,1,2.483378,", "3,1,inf,"),
+            ":6: column 'estimated_width_m' must be a finite number, got 'inf'",
+        ),
+    ],
+)
+def test_cli_vsvf_tables_line_numbers_count_blank_lines(cli, tmp_path, table, lines, bad, message):
+    folder = _paper_copy(tmp_path)
+    path = folder / table
+    text = path.read_text(encoding="utf-8")
+    assert bad[0] in text
+    path.write_text("\n".join(lines(text.replace(bad[0], bad[1], 1).splitlines())) + "\n", encoding="utf-8")
+    code, out, err = cli("paper", "vsvf-tables", "--data", folder)
+    assert code == 2 and out == "" and err == f"camrange: error: {path}{message}\n", err
+
+
+def test_cli_vsvf_tables_blank_lines_change_nothing(cli, tmp_path):
+    code, plain, _ = cli("paper", "vsvf-tables", "--data", data_path("paper"), "--json")
+    folder = _paper_copy(tmp_path)
+    for path in folder.glob("vsvf_*.csv"):
+        path.write_text("\n" + path.read_text(encoding="utf-8").replace("\n", "\n  \n"), encoding="utf-8")
+    code, out, err = cli("paper", "vsvf-tables", "--data", folder, "--json")
+    assert code == 0 and err == "", err
+    assert json.loads(out)["zones"] == json.loads(plain)["zones"]
+
+
+def test_cli_vsvf_tables_missing_column_beside_a_long_first_row_is_one_line(cli, tmp_path):
+    """The found columns were joined from the first row: a stray cell (key None) was a TypeError."""
+    (tmp_path / "vsvf_table2_image_processing_estimates.csv").write_text("zone,shot\n1,1,7\n")
+    code, _, err = cli("paper", "vsvf-tables", "--data", tmp_path)
+    assert code == 2 and err.endswith(
+        "vsvf_table2_image_processing_estimates.csv: missing column(s) estimated_width_m, "
+        "estimated_height_m; found zone, shot\n"
+    ), err

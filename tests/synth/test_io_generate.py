@@ -119,3 +119,47 @@ def test_class_priors_follow_the_rendered_sizes():
     priors = class_priors_m()
     assert set(priors) == set(CLASS_SIZES_M)
     assert priors["fence"] == (0.86, 0.01)  # the paper's fence height (Tables 4-5)
+
+
+@pytest.fixture
+def saved_frame(tmp_path):
+    cam = SYNTH_CAMERAS["paper"].scaled(128, 128)
+    return save_rendering(render(random_street(cam, seed=3, objects=2), cam, seed=3), tmp_path, "s")
+
+
+def test_load_accepts_a_utf8_byte_order_mark(saved_frame):
+    """A frame saved again by a Windows editor: "Unexpected UTF-8 BOM" refused it."""
+    plain = load_rendering(saved_frame)
+    saved_frame.write_bytes(b"\xef\xbb\xbf" + saved_frame.read_bytes())
+    back = load_rendering(saved_frame)
+    assert back.objects == plain.objects and back.camera == plain.camera
+
+
+def test_load_reads_utf8_whatever_the_locale(saved_frame):
+    """The frame was read in the system's encoding: a non-ASCII character failed under an ASCII locale."""
+    import os
+    import subprocess
+    import sys
+
+    doc = json.loads(saved_frame.read_text(encoding="utf-8"))
+    doc["note"] = "Straße, 1,5 m"  # keys the loader does not read are left alone
+    saved_frame.write_text(json.dumps(doc, ensure_ascii=False), encoding="utf-8")
+    env = {**os.environ, "LC_ALL": "C", "PYTHONUTF8": "0", "PYTHONCOERCECLOCALE": "0"}
+    env.pop("LANG", None)
+    code = (
+        "import locale, sys; print(locale.getpreferredencoding(False)); "
+        "from camrange.synth.io import load_rendering; print(len(load_rendering(sys.argv[1]).objects))"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code, str(saved_frame)], env=env, capture_output=True, text=True, check=False
+    )
+    encoding, *loaded = proc.stdout.split()
+    if encoding.lower().replace("-", "") == "utf8":
+        pytest.skip("LC_ALL=C gives a UTF-8 locale here")
+    assert proc.returncode == 0 and loaded == [str(len(doc["objects"]))], proc.stderr
+
+
+def test_load_of_a_file_in_another_encoding_is_one_error(saved_frame):
+    saved_frame.write_bytes(saved_frame.read_text(encoding="utf-8").encode("utf-16"))
+    with pytest.raises(CamrangeError, match=r"s\.json: not a synthetic frame \(not UTF-8 text"):
+        load_rendering(saved_frame)

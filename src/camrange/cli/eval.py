@@ -14,7 +14,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -25,6 +25,7 @@ from typer.core import TyperGroup
 from camrange.camera import PoseUncertainty
 from camrange.cli._output import echo_json
 from camrange.distance import DistanceMethod, Poi, PositionModel, SelfCalRoll
+from camrange.distance.tilt import MAX_TILT_DEG
 from camrange.errors import CamrangeError
 from camrange.evaluate.frames import FrameResult, FrameSkipped, ObjectSet, SelfCal, concat_results, summarize
 from camrange.evaluate.kitti import (
@@ -261,8 +262,9 @@ def synth(
 ) -> None:
     """Distance error on synthetic frames, with the boxes of the visible pixels as detections.
 
-    Each frame is evaluated with its own camera file. Exits with code 1
-    (after the results) when a frame was skipped.
+    Each frame is evaluated with its own camera file; frames whose camera is
+    rolled beyond 30 deg are counted in one warning. Exits with code 1 (after
+    the results) when a frame was skipped.
     """
     from camrange.evaluate.synth import SynthSetup, iter_synth_results, synth_visible_doc
 
@@ -292,6 +294,24 @@ def _warn_selfcal_roll(selfcal: str, selfcal_roll: str) -> None:
         typer.echo(
             "camrange: warning: --selfcal-roll has no effect without a roll fit (--selfcal pitch_roll or "
             "pitch_roll_height)",
+            err=True,
+        )
+
+
+def _warn_rolled(results: Sequence[FrameResult]) -> None:
+    """Frames whose camera is rolled beyond :data:`MAX_TILT_DEG`: said once for the run, the figures go on.
+
+    ``camrange measure``'s warning (:func:`camrange.distance.tilt.roll_warning`)
+    with the frames counted, on the roll that turns each frame's objects
+    (``upright_roll_deg``: its camera file's, or the fitted one with
+    ``--selfcal-roll camera``), beyond which the boxes are read as they are.
+    """
+    rolls = [abs(r.upright_roll_deg) for r in results if abs(r.upright_roll_deg) > MAX_TILT_DEG]
+    if rolls:
+        typer.echo(
+            f"camrange: warning: the camera is rolled beyond {MAX_TILT_DEG:g} deg in {len(rolls)} of "
+            f"{len(results)} frame(s) (up to {max(rolls):g} deg): there a box no longer tells an upright "
+            "object's top and bottom, so their distances are unreliable (README: A rolled camera's boxes)",
             err=True,
         )
 
@@ -329,6 +349,7 @@ def _run(
     finally:
         if handle is not None:
             handle.close()
+    _warn_rolled(results)
     objects = concat_results(results)
     doc: dict[str, Any] = {
         **head,

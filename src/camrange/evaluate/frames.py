@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path, PurePath
 
 import numpy as np
 
@@ -30,6 +31,7 @@ __all__ = [
     "SelfCal",
     "concat_results",
     "estimate_all",
+    "folder_prefixes",
     "self_calibrate",
     "summarize",
     "visible_doc",
@@ -57,7 +59,11 @@ class FrameResult:
     "clearly visible" subset of the data set. ``estimate_m`` maps each
     distance method to its estimates (NaN where the engine gave none),
     ``status`` to the engine's per-box status. ``pitch_deg`` and
-    ``camera_height_m`` are the pose used (the fitted one with self-calibration).
+    ``camera_height_m`` are the pose used (the fitted one with self-calibration);
+    ``upright_roll_deg`` is the roll that turns the objects in the image (the
+    frame camera's, or the fitted one with ``selfcal_roll="camera"``; see
+    :func:`self_calibrate`), whose boxes are read as they are beyond
+    :data:`~camrange.distance.tilt.MAX_TILT_DEG`.
     """
 
     frame: str
@@ -71,9 +77,46 @@ class FrameResult:
     box_height_px: np.ndarray
     pitch_deg: float = 0.0
     camera_height_m: float = float("nan")
+    upright_roll_deg: float = 0.0
 
     def __len__(self) -> int:
         return int(self.truth_m.shape[0])
+
+
+def folder_prefixes(roots: Sequence[str | Path]) -> list[str]:
+    """The prefix of each folder's frame names: ``""`` for one folder, else a distinct path tail and ``/``.
+
+    Each folder gets the fewest trailing parts of its path, as given, that no
+    other folder's path ends with: its name where the names differ
+    (``object/``, ``0001/``), more where they do not (``a/run/`` and ``b/run/``
+    for ``a/run`` and ``b/run``), and the whole path as given at most. Paths
+    the same as given get the same prefix (the command line evaluates such a
+    folder once).
+
+    Examples
+    --------
+    >>> folder_prefixes(["data/object"])
+    ['']
+    >>> folder_prefixes(["data/object", "data/tracking/0001"])
+    ['object/', '0001/']
+    >>> folder_prefixes(["a/run", "b/run", "run", "other"])
+    ['a/run/', 'b/run/', 'run/', 'other/']
+    """
+    if len(roots) <= 1:
+        return ["" for _ in roots]
+    parts = [PurePath(r).parts for r in roots]
+
+    def tail(p: tuple[str, ...], k: int) -> str:
+        return PurePath(*p[-k:]).as_posix()
+
+    out = []
+    for i, p in enumerate(parts):
+        others = [q for j, q in enumerate(parts) if j != i and q != p]
+        k = 1
+        while k < len(p) and any(tail(q, k) == tail(p, k) for q in others):
+            k += 1
+        out.append(tail(p, k) + "/")
+    return out
 
 
 def self_calibrate(

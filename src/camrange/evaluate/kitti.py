@@ -49,6 +49,7 @@ from camrange.evaluate.frames import (
     ObjectSet,
     SelfCal,
     estimate_all,
+    folder_prefixes,
     self_calibrate,
     summarize,
 )
@@ -460,6 +461,7 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
         box_height_px=xyxy[:, 3] - xyxy[:, 1],
         pitch_deg=camera.pose.pitch_deg,
         camera_height_m=camera.pose.height_m,
+        upright_roll_deg=upright_roll_deg,
     )
 
 
@@ -472,11 +474,12 @@ def iter_kitti_results(
     """Evaluate every frame of one or more KITTI folders, skipping (and yielding) bad frames.
 
     Frame names are prefixed with the folder name when there are several
-    folders (``object/000000``, ``0001/0001/000003``).
+    folders (``object/000000``, ``0001/0001/000003``), with more of its path
+    where two names are the same (``a/object/000000``, ``b/object/000000``;
+    :func:`~camrange.evaluate.frames.folder_prefixes`).
     """
     setup = setup or KittiSetup()
-    for root in roots:
-        prefix = f"{Path(root).name}/" if len(roots) > 1 else ""
+    for root, prefix in zip(roots, folder_prefixes(roots), strict=True):
         for frame in iter_kitti_frames(root, calib):
             if isinstance(frame, FrameSkipped):
                 yield FrameSkipped(prefix + frame.frame, frame.reason)

@@ -12,6 +12,7 @@ whose pixels touch the image border (``truncated``) are kept, and the
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Iterator, Sequence
@@ -28,10 +29,12 @@ from camrange.evaluate.frames import (
     FrameSkipped,
     ObjectSet,
     estimate_all,
+    folder_prefixes,
     self_calibrate,
     summarize,
 )
 from camrange.evaluate.kitti import EstimationSetup
+from camrange.textfiles import read_text
 
 __all__ = ["SYNTH_FORMAT", "SynthSetup", "evaluate_synth_frame", "iter_synth_results", "synth_visible_doc"]
 
@@ -115,7 +118,7 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     Parameters
     ----------
     path : str or Path
-        The frame's ``.json`` document.
+        The frame's ``.json`` document (UTF-8; a byte-order mark is accepted).
     setup : SynthSetup, optional
 
     Returns
@@ -133,9 +136,10 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     """
     setup = setup or SynthSetup()
     path = Path(path)
+    text = read_text(path, "synthetic frame")  # a UTF-8 byte-order mark is accepted
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
@@ -169,6 +173,7 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
         box_height_px=xyxy[:, 3] - xyxy[:, 1],
         pitch_deg=camera.pose.pitch_deg,
         camera_height_m=camera.pose.height_m,
+        upright_roll_deg=upright_roll_deg,
     )
 
 
@@ -177,26 +182,28 @@ def iter_synth_results(
 ) -> Iterator[FrameResult | FrameSkipped]:
     """Evaluate every ``*.json`` frame of the folders (sorted), yielding unreadable ones as skipped.
 
+    With several folders, frame names are prefixed as by
+    :func:`~camrange.evaluate.frames.folder_prefixes` (``run/street_s0000``;
+    ``a/run/street_s0000`` and ``b/run/street_s0000`` for ``a/run`` and ``b/run``).
+
     Raises
     ------
     CamrangeError
         A folder does not exist or holds no ``.json`` file.
     """
-    for root in roots:
-        root = Path(root)
+    for root, prefix in zip(map(Path, roots), folder_prefixes(roots), strict=True):
         if not root.is_dir():
             raise CamrangeError(f"{root}: no such folder")
         paths = sorted(root.glob("*.json"))
         if not paths:
             raise CamrangeError(f"{root}: no synthetic frames (*.json written by camrange synth)")
-        prefix = f"{root.name}/" if len(roots) > 1 else ""
         for path in paths:
             try:
                 result = evaluate_synth_frame(path, setup)
             except CamrangeError as exc:
                 yield FrameSkipped(prefix + path.stem, str(exc))
                 continue
-            yield FrameResult(**{**result.__dict__, "frame": prefix + result.frame})
+            yield dataclasses.replace(result, frame=prefix + result.frame)
 
 
 def synth_visible_doc(objects: ObjectSet, method: str = "fused") -> dict[str, object]:

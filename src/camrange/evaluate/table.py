@@ -3,10 +3,13 @@
 A comma-, semicolon- or tab-separated file with a header row, read by
 :func:`camrange.tables.read_columns`. A cell of :data:`~camrange.tables.MISSING_CELLS`
 (empty, ``nan``, ``na``, ``n/a``, ``n``, ``none``, ``null``, ``-``; the nfd paper
-writes "N") is a missing value: a missing estimate is a missed object, a
-missing truth an estimate with no object (a false positive). In the truth
-column ``nan`` is refused, as ``inf``, ``0`` and ``-4.5`` are: it is the text
-numeric code writes for a NaN (a truth that failed to compute), and read as
+writes "N"; any case, spaces around ignored) is a missing value: a missing
+estimate is a missed object, a missing truth an estimate with no object (a
+false positive). ``nan`` there is every spelling of a NaN
+(:func:`camrange.tables.is_nan_cell`): numpy's ``nan``, R's ``NaN`` (R writes a
+missing value ``NA``), C's ``-nan``, MSVC's ``-nan(ind)``. In the truth column
+a NaN is refused in each spelling, as ``inf``, ``0`` and ``-4.5`` are: it is
+the text numeric code writes for a truth that failed to compute, and read as
 missing it turned an object into a false positive without a word. A row with
 no object is marked there with an empty cell (or ``na``, ``-``, ...).
 """
@@ -23,7 +26,7 @@ from camrange.tables import MISSING_CELLS, read_columns
 __all__ = ["MISSING_CELLS", "TRUTH_MISSING_CELLS", "read_distance_columns"]
 
 #: The cells that mark a row without a true distance (an estimate with no object):
-#: :data:`~camrange.tables.MISSING_CELLS` but ``nan``, a number that is not a distance.
+#: :data:`~camrange.tables.MISSING_CELLS` but ``nan`` (in any spelling), a number that is not a distance.
 TRUTH_MISSING_CELLS: frozenset[str] = MISSING_CELLS - {"nan"}
 
 
@@ -42,7 +45,7 @@ def read_distance_columns(path: str | Path, truth: str, estimate: str) -> tuple[
     truth_m, estimate_m : numpy.ndarray, shape (N,), float64, metres
         One value per data row, NaN for a missing cell (of
         :data:`MISSING_CELLS` for an estimate, :data:`TRUTH_MISSING_CELLS`
-        for the truth: ``nan`` there is refused).
+        for the truth: a NaN there, ``nan``, ``-nan`` or ``NaN``, is refused).
 
     Raises
     ------

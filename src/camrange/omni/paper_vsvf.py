@@ -14,8 +14,9 @@ columns disagree with the recomputation.
 
 from __future__ import annotations
 
+import csv
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -24,7 +25,7 @@ import numpy as np
 
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
-from camrange.omni._files import read_csv_rows
+from camrange.textfiles import read_text
 
 __all__ = [
     "ED_BOUNDS",
@@ -333,13 +334,34 @@ def fit_ed_regression(
 # --------------------------------------------------------------------------- tables 2 and 5
 
 
-def _read_csv(path: Path, required: Sequence[str]) -> list[dict[str, str]]:
-    rows = read_csv_rows(path)
+def _read_csv(path: Path, required: Sequence[str]) -> list[tuple[int, dict[str, str]]]:
+    """The data rows of a CSV file with a header, each with its line number in the file.
+
+    Lines are numbered as :func:`camrange.tables.read_columns` numbers them: 1-based
+    over the whole file, blank lines (spaces only, too) skipped but counted, so
+    ``path:7`` is line 7 in an editor; the header is the first non-blank line.
+    """
+    text = read_text(path)
+    lineno = 0
+
+    def lines() -> Iterator[str]:
+        nonlocal lineno
+        for number, line in enumerate(text.splitlines(keepends=True), start=1):
+            if line.strip():
+                lineno = number
+                yield line
+
+    reader = csv.DictReader(lines())
+    try:
+        rows = [(lineno, row) for row in reader]  # lineno: the last line the row took
+    except csv.Error as exc:
+        raise CamrangeError(f"{path}:{lineno}: not a valid CSV line ({exc})") from None
     if not rows:
         raise CamrangeError(f"{path}: no data rows")
-    missing = [c for c in required if c not in rows[0]]
+    header = list(reader.fieldnames or [])
+    missing = [c for c in required if c not in header]
     if missing:
-        raise CamrangeError(f"{path}: missing column(s) {', '.join(missing)}; found {', '.join(rows[0])}")
+        raise CamrangeError(f"{path}: missing column(s) {', '.join(missing)}; found {', '.join(header)}")
     return rows
 
 
@@ -382,7 +404,7 @@ def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     path = Path(path)
     cols = ["zone", "shot", "estimated_width_m", "estimated_height_m"]
     out: dict[int, dict[str, list[float]]] = {}
-    for i, row in enumerate(_read_csv(path, cols), start=2):
+    for i, row in _read_csv(path, cols):
         zone = int(_num(path, row, "zone", i))
         z = out.setdefault(zone, {"width": [], "height": []})
         z["width"].append(_length(path, row, "estimated_width_m", i))
@@ -417,7 +439,7 @@ def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
     ]
     rows = _read_csv(path, required)
     out: dict[int, dict[str, float]] = {}
-    for i, row in enumerate(rows, start=2):
+    for i, row in rows:
         out[int(_num(path, row, "zone", i))] = {
             k: (_length if k in _TABLE5_SIZES else _num)(path, row, k, i) for k in row if k != "zone"
         }

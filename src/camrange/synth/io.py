@@ -48,6 +48,7 @@ from camrange.semantic import LABEL_IDS
 from camrange.synth.render import Rendering
 from camrange.synth.scene import Box, Corridor, Cylinder, Opening, SceneObject, Street
 from camrange.synth.truth import ObjectTruth
+from camrange.textfiles import read_text
 
 __all__ = ["FORMAT", "load_rendering", "save_rendering", "scene_from_dict", "scene_to_dict"]
 
@@ -180,7 +181,7 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
         "objects": [t.to_dict() for t in rendering.objects],
     }
     path = out / f"{stem}.json"
-    path.write_text(json.dumps(_nan_to_none(doc), indent=2, allow_nan=False) + "\n")
+    path.write_text(json.dumps(_nan_to_none(doc), indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return path
 
 
@@ -197,7 +198,8 @@ def load_rendering(json_path: str | Path) -> Rendering:
     Parameters
     ----------
     json_path : str or Path
-        The frame's ``.json`` document; the other files are looked up beside it.
+        The frame's ``.json`` document (UTF-8; a byte-order mark is accepted);
+        the other files are looked up beside it.
 
     Returns
     -------
@@ -210,9 +212,10 @@ def load_rendering(json_path: str | Path) -> Rendering:
         If the document is not ``camrange-synth/1`` or a file is missing.
     """
     path = Path(json_path)
+    text = read_text(path, "synthetic frame")  # UTF-8 whatever the system's encoding; a BOM is accepted
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
