@@ -313,7 +313,7 @@ def test_show_looking_up_has_no_blind_area(cli, tmp_path):
     # the horizon is 60 deg below the axis: row cy + fy * tan(60 deg), below the last row
     assert doc["horizon_row"] == pytest.approx(239.5 + 500 * math.tan(math.radians(60)))
     code, out, _ = cli("camera", "show", path)
-    assert "none (the bottom row sees no ground)" in out and "outside the image's 480 rows" in out
+    assert "none (no ground straight ahead in view)" in out and "outside the image's 480 rows" in out
 
 
 def test_show_camera_looking_straight_down_has_no_horizon_row(cli, tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,6 +10,7 @@ import pytest
 
 from camrange.camera import Camera, FovLinear, Pinhole, Pose
 from camrange.distance import (
+    camera_effective_range_m,
     effective_range_m,
     paper_pixel_error_m,
     pixel_shift_error_m,
@@ -247,3 +249,26 @@ def test_telephoto_camera_is_found_in_view() -> None:
     near, far = effective_range_m(cam, 5.0, 1.0)
     assert near == pytest.approx(1.5 / math.tan(math.radians(5.0) + math.atan(239.5 / 1e6)), rel=1e-9)
     assert near < far
+
+
+@pytest.mark.parametrize("name", [n for n in AGREEMENT_CAMERAS if "roll" in n])
+def test_blind_area_of_a_rolled_camera_is_the_nearest_ground_straight_ahead(name) -> None:
+    """A rolled camera's blind area is measured on the line ahead, as the near limit is.
+
+    It was the ground seen at the principal column of the last row, which a roll moves off
+    the heading: 2.24 m for the sweep's camera rolled 20 deg whose line ahead leaves the
+    image at 1.99 m (the near limit of a camera whose box edges are exact).
+    """
+    cam = AGREEMENT_CAMERAS[name]
+    exact = Camera(cam.model, cam.pose, dataclasses.replace(cam.uncertainty, box_px=0.0))
+    near, _ = camera_effective_range_m(exact, 5.0)
+    assert cam.blind_area_m() == pytest.approx(near, rel=1e-12)
+
+
+def test_blind_area_of_a_camera_rolled_90_deg_closed_form() -> None:
+    # rolled 90 deg, the line ahead leaves through a side, 320 px = f tan 30 deg from the centre:
+    # seen 3 + 30 deg below the horizon (as the near limit above)
+    assert _sweep_camera(90.0).blind_area_m() == pytest.approx(1.5 / math.tan(math.radians(33.0)), rel=1e-9)
+    # a roll too small to move the line's exit from the bottom row gives the level figure
+    level = _sweep_camera(0.0).blind_area_m()
+    assert _sweep_camera(1e-9).blind_area_m() == pytest.approx(level, rel=1e-9)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import functools
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, field
-from typing import Literal, Protocol, runtime_checkable
+from typing import Literal, Protocol, cast, runtime_checkable
 
 import numpy as np
 
+from camrange.camera._ahead import ahead_in_view, ground_distance_m
 from camrange.camera.equirect import Equirectangular
 from camrange.camera.fisheye import Fisheye
 from camrange.camera.fov_linear import FovLinear
@@ -212,18 +214,33 @@ class Camera:
         return row
 
     def blind_area_m(self) -> float:
-        """Ground distance (m) to the nearest visible ground point.
+        """Ground distance (m) to the nearest visible ground straight ahead.
 
-        The ground seen by the centre of the last pixel row at the principal
-        column (the paper's ``b``, tan(beta) = b / h); 0 when the point straight
-        below the camera is in view (a steeply pitched or fisheye camera); NaN if
-        that row sees no ground in front of the camera.
+        Along the camera's heading, as the effective range is measured: for a
+        camera that is not rolled, the ground seen by the centre of the last
+        pixel row at the principal column (the paper's ``b``, tan(beta) = b / h);
+        a rolled camera sees that line turned with the image, and its nearest
+        point in view is where the line leaves the image
+        (:func:`~camrange.camera._ahead.ahead_in_view`). 0 when the point
+        straight below the camera is in view (a steeply pitched or fisheye
+        camera); NaN if no ground straight ahead is in view.
+
+        Examples
+        --------
+        >>> cam = Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5, pitch_deg=10.0))
+        >>> round(cam.blind_area_m(), 3), round(cam.with_pose(Pose(1.5, 10.0, 20.0)).blind_area_m(), 3)
+        (2.096, 1.99)
         """
         nadir = self.model.project(self.pose.rotation.T @ np.array([0.0, 0.0, -1.0]))
         if np.all(np.isfinite(nadir)) and (
             -0.5 <= nadir[0] <= self.model.width - 0.5 and -0.5 <= nadir[1] <= self.model.height - 0.5
         ):
             return 0.0  # the camera sees the ground straight below it
+        if self.pose.roll_deg != 0.0:  # the line ahead is turned in the image
+            try:
+                return _rolled_blind_area_m(cast(Hashable, self.model), self.pose)  # per fitted pose: cached
+            except TypeError:  # an unhashable user-defined model
+                return _rolled_blind_area_m.__wrapped__(self.model, self.pose)
         cx, _ = _principal(self.model)
         lateral, forward = self.ground_point(np.array([cx, self.model.height - 1.0]))
         if not forward > 0:  # the last row sees ground behind the camera, or none
@@ -233,3 +250,11 @@ class Camera:
     def field_of_view_deg(self) -> tuple[float, float]:
         """Horizontal and vertical field of view (deg); see :func:`field_of_view_deg`."""
         return field_of_view_deg(self.model)
+
+
+@functools.lru_cache(maxsize=64)
+def _rolled_blind_area_m(model: Hashable, pose: Pose) -> float:
+    """:meth:`Camera.blind_area_m` of a rolled camera: the nearest ground straight ahead in view."""
+    camera = Camera(cast(CameraModel, model), pose)
+    view = ahead_in_view(camera, far=False)
+    return float("nan") if view is None else float(ground_distance_m(camera, view[1]))

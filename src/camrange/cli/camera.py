@@ -519,9 +519,9 @@ def format_description(doc: dict[str, Any]) -> str:
             lines.append(f"horizon row    {row:.2f} px (outside the image's {rows} rows)")
         b = doc["blind_area_m"]
         lines.append(
-            f"blind area     {b:.3f} m (nearest ground seen by the bottom row)"
+            f"blind area     {b:.3f} m (nearest ground straight ahead in view)"
             if _finite(b)
-            else "blind area     none (the bottom row sees no ground)"
+            else "blind area     none (no ground straight ahead in view)"
         )
     return "\n".join(lines)
 

@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from camrange.camera import Camera
+from camrange.camera._ahead import IN_VIEW_SLACK_PX, ahead_in_view, ahead_pixels, ground_distance_m
 
 __all__ = [
     "camera_effective_range_m",
@@ -44,41 +45,7 @@ __all__ = [
 ]
 
 _SAMPLES = 2048
-#: Depression angles (rad) scanned for the part of the ground line straight ahead in view:
-#: 32 towards the horizon (1e-8 rad is 150,000 km at 1.5 m) and 1024 down to the nadir.
-_VIEW_DEPRESSIONS = np.concatenate(
-    [np.geomspace(1e-8, 1e-2, 32, endpoint=False), np.linspace(1e-2, math.pi / 2.0, 1024)]
-)
-_IN_VIEW_SLACK_PX = 1e-6
 _TANGENT_STEP_RAD = 1e-7
-
-
-def _ahead_pixels(camera: Camera, depression: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pixels of the ground straight ahead seen *depression* rad below the horizon, and how far in view.
-
-    "Straight ahead" is the camera's heading on the ground (``yaw_deg``; the
-    principal column of a camera that is not rolled). Returns ``uv (..., 2)`` and
-    the margin (px) inside the window ``u`` in ``[-0.5, width - 0.5]``, ``v`` in
-    ``[-0.5, height - 1]`` (the last row's centre, where the blind area is
-    measured), negative outside and ``-1`` where the model cannot project the ray.
-    The columns are widened to the principal column if it lies outside the image
-    (a crop): a camera that is not rolled is measured on it, as the paper does.
-    """
-    yaw = camera.pose.yaw
-    c = np.cos(depression)
-    rays = np.stack([c * math.sin(yaw), c * math.cos(yaw), -np.sin(depression)], axis=-1)
-    uv = camera.model.project(rays @ camera.pose.rotation)  # ground -> camera frame: R^T p
-    u, v = uv[..., 0], uv[..., 1]
-    cx = float(getattr(camera.model, "cx", (camera.width - 1) / 2.0))
-    left, right = min(-0.5, cx), max(camera.width - 0.5, cx)
-    margin = np.minimum(np.minimum(u - left, right - u), np.minimum(v + 0.5, camera.height - 1.0 - v))
-    return uv, np.where(np.isfinite(margin), margin, -1.0)
-
-
-def _ground_distance(camera: Camera, depression: np.ndarray | float) -> np.ndarray:
-    dep = np.asarray(depression, dtype=np.float64)
-    with np.errstate(divide="ignore"):
-        return np.where(dep >= math.pi / 2.0, 0.0, camera.pose.height_m / np.tan(dep))
 
 
 def _shifted_distance(
@@ -89,50 +56,15 @@ def _shifted_distance(
     The shift follows the image of the ground line straight ahead (its tangent),
     which is the image row for a camera that is not rolled. Returns the distance
     (NaN where the shifted pixel sees no ground) and the margin of
-    :func:`_ahead_pixels`.
+    :func:`~camrange.camera._ahead.ahead_pixels`.
     """
-    uv, margin = _ahead_pixels(camera, depression)
-    towards, _ = _ahead_pixels(camera, depression - _TANGENT_STEP_RAD)
+    uv, margin = ahead_pixels(camera, depression)
+    towards, _ = ahead_pixels(camera, depression - _TANGENT_STEP_RAD)
     step = towards - uv
     with np.errstate(invalid="ignore", divide="ignore"):
         step = step / np.linalg.norm(step, axis=-1, keepdims=True)
     ground = camera.ground_point(uv + pixel_error_px * step)
     return np.hypot(ground[..., 0], ground[..., 1]), margin
-
-
-def _ahead_in_view(camera: Camera) -> tuple[float, float] | None:
-    """Depressions (rad) of the farthest and the nearest ground straight ahead in view, or None."""
-    # and the depressions the principal column sees: a telephoto lens's few tenths of a degree
-    # can fall between two of the fixed ones (the optical axis is on the line ahead)
-    cx = float(getattr(camera.model, "cx", (camera.width - 1) / 2.0))
-    rows = np.linspace(-0.5, camera.height - 1.0, 65)
-    seen = -camera.rays_ground(np.stack([np.full_like(rows, cx), rows], axis=-1))[..., 2]
-    with np.errstate(invalid="ignore"):
-        seen = np.arcsin(seen[(seen > 0) & (seen <= 1.0)])
-    deps = np.unique(np.concatenate([_VIEW_DEPRESSIONS, seen]))
-    inside = _ahead_pixels(camera, deps)[1] >= -_IN_VIEW_SLACK_PX
-    if not inside.any():
-        return None
-    first = int(np.argmax(inside))
-    last = len(deps) - 1 - int(np.argmax(inside[::-1]))
-
-    def edge(i_in: int, i_out: int) -> float:
-        from scipy.optimize import brentq  # lazy: scipy.optimize costs 0.3 s of CLI start-up
-
-        # the root of margin + 1e-9 px: the margin is 0 all along a line on the window's edge
-        # (a principal point on the image border), and brentq would stop anywhere on it
-        def inside_by(d: float) -> float:
-            return float(_ahead_pixels(camera, np.array(d))[1]) + 1e-9
-
-        lo, hi = sorted((deps[i_in], deps[i_out]))
-        try:
-            return float(brentq(inside_by, lo, hi, xtol=1e-15))
-        except ValueError:  # the sample inside is within the slack of the edge: it is the edge
-            return float(deps[i_in])
-
-    far = deps[first] if first == 0 else edge(first, first - 1)
-    near = deps[last] if last == len(deps) - 1 else edge(last, last + 1)
-    return float(far), float(near)
 
 
 def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: float = 1.0) -> np.ndarray:
@@ -172,7 +104,7 @@ def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: f
     with np.errstate(invalid="ignore"):
         dep = np.where(d >= 0, np.arctan2(camera.pose.height_m, d), np.nan)
     shifted, margin = _shifted_distance(camera, dep, pixel_error_px)
-    seen = np.isfinite(dep) & (margin >= -_IN_VIEW_SLACK_PX)
+    seen = np.isfinite(dep) & (margin >= -IN_VIEW_SLACK_PX)
     return np.where(seen, np.where(np.isnan(shifted), np.inf, shifted - d), np.nan)
 
 
@@ -221,17 +153,17 @@ def effective_range_m(
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a positive number, got {value}")
     tol = max_error_pct / 100.0
-    view = _ahead_in_view(camera)
+    view = ahead_in_view(camera)
     if view is None:
         return math.nan, math.nan
 
     def rel(dep: float | np.ndarray) -> np.ndarray:
         dep = np.asarray(dep, dtype=np.float64)
-        d0 = _ground_distance(camera, dep)
+        d0 = ground_distance_m(camera, dep)
         d1, margin = _shifted_distance(camera, dep, pixel_error_px)
         with np.errstate(invalid="ignore", divide="ignore"):
             r = np.abs(d1 - d0) / d0
-        return np.where(np.isfinite(r) & (margin >= -_IN_VIEW_SLACK_PX), r, np.inf) - tol
+        return np.where(np.isfinite(r) & (margin >= -IN_VIEW_SLACK_PX), r, np.inf) - tol
 
     deps = np.linspace(view[0], view[1], _SAMPLES)  # from the farthest ground in view to the nearest
     good = rel(deps) <= 0
@@ -252,7 +184,7 @@ def effective_range_m(
 
     far_dep = deps[first] if first == 0 else refine(first, first - 1)
     near_dep = deps[last] if last == len(deps) - 1 else refine(last, last + 1)
-    return float(_ground_distance(camera, near_dep)), float(_ground_distance(camera, far_dep))
+    return float(ground_distance_m(camera, near_dep)), float(ground_distance_m(camera, far_dep))
 
 
 def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tuple[float, float]:
@@ -280,8 +212,8 @@ def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tupl
 def _camera_range(model: Hashable, pose: object, max_error_pct: float, box_px: float) -> tuple[float, float]:
     camera = Camera(model, pose)  # type: ignore[arg-type]
     if box_px == 0:
-        view = _ahead_in_view(camera)
-        return (0.0 if view is None else float(_ground_distance(camera, view[1]))), math.inf
+        view = ahead_in_view(camera)
+        return (0.0 if view is None else float(ground_distance_m(camera, view[1]))), math.inf
     return effective_range_m(camera, max_error_pct, box_px)
 
 
