@@ -65,3 +65,39 @@ def test_imread_is_opencvs_for_a_whole_file_and_none_for_a_jpeg_cut_short(tmp_pa
     assert cv2.imread(str(cut), flags) is not None  # OpenCV's file read: the first rows, then grey
     assert imread(cut, flags) is None  # was that half-grey image
     assert imread(tmp_path / "missing.png", flags) is None and imread(tmp_path, flags) is None
+
+
+@pytest.mark.parametrize("suffix", [".jpg", ".png"])
+def test_opencv_before_4_12_turns_a_jpeg_and_a_png_by_its_exif_block_read_here(tmp_path, monkeypatch, suffix):
+    # OpenCV 4.9-4.11 have no cv2.imdecodeWithMetadata: imdecode_upright gave IMREAD_UNCHANGED
+    # images as stored and orientation 1 (convert wrote a phone's portrait photo on its side)
+    monkeypatch.delattr(cv2, "imdecodeWithMetadata", raising=False)
+    rgb = np.zeros((30, 50, 3), np.uint8)
+    rgb[:10, :20], rgb[20:, 30:], rgb[:5, 45:] = (255, 0, 0), (0, 255, 0), (0, 0, 255)
+    for orientation in range(1, 9):
+        path = tmp_path / f"o{orientation}{suffix}"
+        data = _save(path, rgb, orientation)
+        for flags in (cv2.IMREAD_UNCHANGED, cv2.IMREAD_COLOR):
+            got, used = imdecode_upright(data, flags)
+            assert used == orientation
+            assert np.array_equal(got, cv2.imread(str(path), cv2.IMREAD_COLOR))  # OpenCV's own colour read
+
+
+def test_opencv_4xs_imdecode_with_metadata_takes_the_flags_by_name(tmp_path, monkeypatch):
+    # OpenCV 4.12-4.14's Python signature is imdecodeWithMetadata(buf[, metadata[, flags]]) (5.x's:
+    # (buf, flags[, metadata])): flags given second were parsed as metadata, a cv2.error, and every
+    # image was None on 4.12-4.14 ("cannot read image" for every photo in convert and layout)
+    real = getattr(cv2, "imdecodeWithMetadata", None)
+    if real is None:
+        pytest.skip(f"OpenCV {cv2.__version__} has no imdecodeWithMetadata (4.12 and later)")
+
+    def four_x(buf, metadata=None, flags=cv2.IMREAD_ANYCOLOR):
+        if metadata is not None:  # 4.12.0 (an int there): "Can't parse 'metadata'. Input argument doesn't
+            # provide sequence protocol"
+            raise cv2.error("imdecodeWithMetadata: Can't parse 'metadata'")
+        return real(buf, flags=flags)
+
+    monkeypatch.setattr(cv2, "imdecodeWithMetadata", four_x)
+    path = tmp_path / "o6.jpg"
+    got, used = imdecode_upright(_save(path, np.zeros((30, 50, 3), np.uint8), 6))
+    assert used == 6 and got.shape == (50, 30, 3)

@@ -7,20 +7,30 @@ goes through these functions, so that such a file is one more
 "not a decodable image" for the caller to name, and libpng's and libjpeg's
 own lines stay off the CLI's stderr (:mod:`camrange.native_stderr`).
 
-:func:`imread` decodes a regular file from its bytes (:func:`imdecode`), as
+:func:`imread` decodes a regular file or a FIFO from its bytes (:func:`imdecode`), as
 ``camrange measure`` and ``camrange convert`` read images: ``cv2.imread``
 decodes a truncated JPEG as far as it goes (libjpeg's "Premature end of JPEG
-file" warning, the rest grey) and returns it, where ``cv2.imdecode`` refuses it.
+file" warning, the rest grey) and returns it, where ``cv2.imdecode`` refuses it
+(OpenCV 4.11 and later, hence camrange's lower bound: 4.9 and 4.10 decode it too).
 A half-downloaded photo is then one more file that is not an image, not a
 measurement of a grey half.
 
 OpenCV turns a photo upright by its EXIF Orientation tag for ``IMREAD_COLOR``
 and ``IMREAD_GRAYSCALE``, not for ``IMREAD_UNCHANGED``; :func:`imdecode_upright`
 keeps every channel and bit depth and turns the image as OpenCV's own decoder would.
+
+A file that gives no image is said one way (``svf``, ``layout``, ``convert``),
+``cannot read image PATH: REASON`` (``panorama``, ``mask``: what the file is
+for), the reason from :func:`why_unreadable`: ``no such file``, ``a folder,
+not an image``, ``an empty file (0 bytes)``, ``not a decodable image (a JPEG
+file, damaged or cut short)``, ``not a decodable image (not in a format OpenCV
+reads)``. :func:`read_image_file` reads a file once (a FIFO too, as
+``camrange layout <(curl ...)`` gives one) and raises that line.
 """
 
 from __future__ import annotations
 
+import stat
 import struct
 from pathlib import Path
 
@@ -28,19 +38,148 @@ import cv2
 import numpy as np
 
 from camrange import native_stderr
+from camrange.errors import CamrangeError
 
-__all__ = ["imdecode", "imdecode_upright", "imread", "turn_upright"]
+__all__ = ["imdecode", "imdecode_upright", "imread", "read_image_file", "turn_upright", "why_unreadable"]
+
+
+def _format_of(head: bytes) -> str | None:
+    """The format OpenCV decodes that a file's first 12 bytes begin, or None (text, HEIC, ...)."""
+    if head.startswith(b"\xff\xd8\xff"):
+        return "JPEG"
+    if head.startswith(b"\x89PNG\r\n\x1a\n"):
+        return "PNG"
+    if head[:4] in (b"II*\0", b"MM\0*"):
+        return "TIFF"
+    if head.startswith(b"RIFF") and head[8:12] == b"WEBP":
+        return "WebP"
+    if head.startswith(b"BM") and head[6:10] == b"\0\0\0\0":  # BITMAPFILEHEADER's reserved words
+        return "BMP"
+    if head[:1] == b"P" and head[1:2] in b"123456" and head[2:3].isspace():
+        return "PNM"
+    return None
+
+
+def why_unreadable(path: str | Path, data: np.ndarray | None = None, error: OSError | None = None) -> str:
+    r"""Why the file *path* gives no image: the REASON of ``cannot read image PATH: REASON``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (looked at only where *data* and *error* are None).
+    data : numpy.ndarray, shape (N,), uint8, optional
+        Its bytes, where they were read and OpenCV did not decode them.
+    error : OSError, optional
+        What reading it raised, where it did.
+
+    Returns
+    -------
+    str
+        One of ``no such file``, ``a folder, not an image``, ``not a regular
+        file (a FIFO or a device?)``, the system's reason (``Permission
+        denied``), ``an empty file (0 bytes)``, ``not a decodable image (a JPEG
+        file, damaged or cut short)`` (a file that starts as an image of a
+        format OpenCV reads), ``not a decodable image (not in a format OpenCV
+        reads)`` (text, HEIC, ...).
+
+    Examples
+    --------
+    >>> why_unreadable("missing.jpg"), why_unreadable("x.jpg", np.zeros(0, np.uint8))
+    ('no such file', 'an empty file (0 bytes)')
+    >>> why_unreadable("cut.jpg", np.frombuffer(b"\xff\xd8\xff\xe0 and no more", np.uint8))
+    'not a decodable image (a JPEG file, damaged or cut short)'
+    >>> why_unreadable("notes.jpg", np.frombuffer(b"hello", np.uint8))
+    'not a decodable image (not in a format OpenCV reads)'
+    """
+    if error is not None:
+        if isinstance(error, FileNotFoundError):
+            return "no such file"
+        if isinstance(error, IsADirectoryError):
+            return "a folder, not an image"
+        return error.strerror or str(error)
+    if data is None:
+        path = Path(path)
+        if path.is_dir():
+            return "a folder, not an image"
+        if not path.exists():
+            return "no such file"
+        return "not a regular file (a FIFO or a device?)" if not path.is_file() else "not a decodable image"
+    if data.size == 0:
+        return "an empty file (0 bytes)"
+    kind = _format_of(data[:12].tobytes())
+    if kind is None:
+        return "not a decodable image (not in a format OpenCV reads)"
+    return f"not a decodable image (a {kind} file, damaged or cut short)"
+
+
+def _file_bytes(path: Path) -> tuple[np.ndarray | None, OSError | None]:
+    """The bytes ``(N,) uint8`` of a regular file or a FIFO, read once; or None and what reading raised.
+
+    A FIFO (``<(cat photo.jpg)``, a pipe on ``/dev/stdin``) is read to its
+    end, waiting for a writer as ``cat`` would; it cannot be read twice. A
+    folder or a device is None with no error (:func:`why_unreadable` says which).
+    """
+    try:
+        mode = path.stat().st_mode
+        if not (stat.S_ISREG(mode) or stat.S_ISFIFO(mode)):
+            return None, None
+        with path.open("rb") as file:
+            return np.frombuffer(file.read(), np.uint8), None
+    except OSError as exc:  # missing, no permission, or gone since
+        return None, exc
+
+
+def read_image_file(
+    path: str | Path, what: str = "image", flags: int = cv2.IMREAD_UNCHANGED, upright: bool = True
+) -> tuple[np.ndarray, int]:
+    """The image in file *path*, read once and decoded, or the one line that says why not.
+
+    Parameters
+    ----------
+    path : str or Path
+        A regular file or a FIFO (read once, to its end).
+    what : str
+        What the file is, for the message (``image``, ``panorama``, ``mask``).
+    flags : int
+        OpenCV's ``IMREAD_*`` flags.
+    upright : bool
+        Turn the image by its EXIF orientation (:func:`imdecode_upright`); else
+        it is as :func:`imdecode` gives it.
+
+    Returns
+    -------
+    image : numpy.ndarray
+    orientation : int
+        The EXIF orientation turned (1-8; 1 = none, and always 1 without *upright*).
+
+    Raises
+    ------
+    CamrangeError
+        ``cannot read {what} {path}: {reason}`` (:func:`why_unreadable`).
+    """
+    data, error = _file_bytes(Path(path))
+    decoded: tuple[np.ndarray, int] | None = None
+    if data is not None:
+        if upright:
+            decoded = imdecode_upright(data, flags)
+        else:
+            img = imdecode(data, flags)
+            decoded = (img, 1) if img is not None and img.size else None
+    if decoded is None:
+        raise CamrangeError(f"cannot read {what} {path}: {why_unreadable(path, data, error)}")
+    return decoded
 
 
 def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
     """The image in file *path* as ``cv2.imread`` gives it, or None where OpenCV will not decode it whole.
 
-    A regular file is read and decoded from memory (:func:`imdecode`), so that
+    The file is read once and decoded from memory (:func:`imdecode`), so that
     a truncated JPEG is None rather than its first rows over grey (the
-    module doc). EXIF orientation is applied as ``cv2.imread`` applies it (for
-    ``IMREAD_COLOR`` and ``IMREAD_GRAYSCALE``). A FIFO or a device is left to
-    ``cv2.imread``, which waits for a writer as ``cat`` would and then cannot
-    seek it (None); a missing file or a folder is None.
+    module doc), and a FIFO (``<(cat photo.jpg)``) is read to its end, as
+    ``cat`` would, where ``cv2.imread`` could not seek it. EXIF orientation is
+    applied as ``cv2.imread`` applies it (for ``IMREAD_COLOR`` and
+    ``IMREAD_GRAYSCALE``). A missing file, a folder or a device is None
+    (:func:`read_image_file` says which).
 
     Parameters
     ----------
@@ -63,20 +202,8 @@ def imread(path: str | Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None
     ...     imread(Path(folder) / "cut.jpg") is None, imread(Path(folder) / "whole.jpg").shape
     (True, (64, 64, 3))
     """
-    path = Path(path)
-    if path.is_file():
-        try:
-            data = np.frombuffer(path.read_bytes(), np.uint8)
-        except OSError:  # no permission, or gone since
-            return None
-        return imdecode(data, flags)
-    if not path.exists() or path.is_dir():
-        return None
-    with native_stderr.quiet():
-        try:
-            return cv2.imread(str(path), flags)
-        except cv2.error:
-            return None
+    data, _ = _file_bytes(Path(path))
+    return None if data is None else imdecode(data, flags)
 
 
 def imdecode(data: np.ndarray, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
@@ -126,13 +253,48 @@ def _exif_orientation(exif: bytes) -> int:
     return 1
 
 
+def _exif_block(data: bytes) -> bytes:
+    """The EXIF block of a JPEG (APP1 ``Exif``) or a PNG (``eXIf`` chunk) file's bytes; b"" if none.
+
+    The two formats whose EXIF orientation OpenCV's own read applies before
+    4.12 (TIFF's decoder turns the image itself, WebP's is not applied), for
+    OpenCV without ``cv2.imdecodeWithMetadata`` (4.11).
+    """
+    if data.startswith(b"\xff\xd8"):
+        at = 2
+        while at + 4 <= len(data) and data[at] == 0xFF:
+            marker = data[at + 1]
+            if marker in (0xD8, 0x01) or 0xD0 <= marker <= 0xD7 or marker == 0xFF:  # no length
+                at += 1 if marker == 0xFF else 2
+                continue
+            if marker in (0xDA, 0xD9):  # the scan, or the end: no APP1 after them
+                return b""
+            (length,) = struct.unpack_from(">H", data, at + 2)
+            segment = data[at + 4 : at + 2 + length]
+            if marker == 0xE1 and segment.startswith(b"Exif\0\0"):
+                return segment
+            at += 2 + length
+    elif data.startswith(b"\x89PNG\r\n\x1a\n"):
+        at = 8
+        while at + 8 <= len(data):
+            length, kind = struct.unpack_from(">I4s", data, at)
+            if kind == b"eXIf":
+                return data[at + 8 : at + 8 + length]
+            if kind == b"IEND":
+                return b""
+            at += 12 + length
+    return b""
+
+
 def imdecode_upright(data: np.ndarray, flags: int = cv2.IMREAD_UNCHANGED) -> tuple[np.ndarray, int] | None:
     """A decode of a file's bytes (``IMREAD_UNCHANGED`` by default) turned upright by its EXIF orientation.
 
     Alpha, one channel and 16 bits are kept (unlike ``IMREAD_COLOR``), and the
     image is the way up ``IMREAD_COLOR`` reads it (unlike ``IMREAD_UNCHANGED``).
-    OpenCV before 4.12 (no ``cv2.imdecodeWithMetadata``) gives no EXIF: the
-    image is then as stored, orientation 1.
+    The EXIF block is OpenCV's (``cv2.imdecodeWithMetadata``, OpenCV 4.12 and
+    later: JPEG, PNG, AVIF and, from 4.13, WebP) or, before 4.12, read here from
+    a JPEG's APP1 segment or a PNG's ``eXIf`` chunk: the files OpenCV 4.11's
+    own colour read turns (a TIFF's decoder turns it itself, at every version).
 
     Parameters
     ----------
@@ -152,19 +314,20 @@ def imdecode_upright(data: np.ndarray, flags: int = cv2.IMREAD_UNCHANGED) -> tup
     if data.size == 0:
         return None
     img: np.ndarray | None
+    exif_kind = getattr(cv2, "IMAGE_METADATA_EXIF", 0)
     with native_stderr.quiet():
         try:
             # the turn is made here, once, for every flag (IMREAD_UNCHANGED, -1, never turns)
             stored = flags if flags == cv2.IMREAD_UNCHANGED else flags | cv2.IMREAD_IGNORE_ORIENTATION
-            if hasattr(cv2, "imdecodeWithMetadata"):
-                img, kinds, blocks = cv2.imdecodeWithMetadata(data, stored)
-            else:  # pragma: no cover - OpenCV < 4.12: no EXIF, so OpenCV's own turn is kept
-                img, kinds, blocks = cv2.imdecode(data, flags), (), ()
+            if hasattr(cv2, "imdecodeWithMetadata"):  # flags by name: 4.x's second argument is metadata
+                img, kinds, blocks = cv2.imdecodeWithMetadata(data, flags=stored)
+            else:  # OpenCV < 4.12
+                block = np.frombuffer(_exif_block(data.tobytes()), np.uint8)
+                img, kinds, blocks = cv2.imdecode(data, stored), (exif_kind,), (block,)
         except cv2.error:
             return None
     if img is None or img.size == 0:
         return None
-    exif_kind = getattr(cv2, "IMAGE_METADATA_EXIF", 0)
     exif = [np.asarray(b, np.uint8).tobytes() for k, b in zip(kinds, blocks, strict=False) if k == exif_kind]
     orientation = _exif_orientation(exif[0]) if exif else 1
     return turn_upright(img, orientation), orientation

@@ -342,7 +342,8 @@ def test_a_folders_skipped_photo_is_named_first_as_measure_names_it(cli, tmp_pat
     assert code == 1 and len(out.splitlines()) == 2  # the header and a.png
     # measure's form, "camrange: skipped SOURCE: reason"; was "camrange: skipped: cannot read image DIR/b.jpg"
     skipped, summary = err.splitlines()
-    assert skipped == f"camrange: skipped {folder / 'b.jpg'}: cannot read image (missing or not an image)"
+    reason = "not a decodable image (not in a format OpenCV reads)"  # imagefiles.why_unreadable
+    assert skipped == f"camrange: skipped {folder / 'b.jpg'}: cannot read image: {reason}"
     assert summary == "camrange: 1 of 2 image(s) measured, 1 failed"
 
 

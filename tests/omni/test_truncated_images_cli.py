@@ -70,7 +70,8 @@ def test_svf_folder_skips_a_truncated_jpeg_and_goes_on(cli, photos):
     rows = list(csv.DictReader(io.StringIO(out)))
     assert [Path(r["image"]).name for r in rows] == ["whole.jpg"]
     skipped, summary = err.splitlines()
-    assert skipped == f"camrange: skipped {photos / 'cut.jpg'}: cannot read image (missing or not an image)"
+    reason = "not a decodable image (a JPEG file, damaged or cut short)"  # imagefiles.why_unreadable
+    assert skipped == f"camrange: skipped {photos / 'cut.jpg'}: cannot read image: {reason}"
     assert summary == "camrange: 1 of 2 image(s) measured, 1 failed"
 
 

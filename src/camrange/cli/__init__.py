@@ -111,7 +111,11 @@ def _quiet_libraries() -> None:
         warnings.simplefilter("ignore", RuntimeWarning)
     if "OPENCV_LOG_LEVEL" not in os.environ:
         # its decoders' errors too ("readHeader IHDR chunk shall be first"): the CLI names them
-        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+        logging = getattr(cv2.utils, "logging", None)  # OpenCV 4.13 and later
+        if logging is not None:
+            logging.setLogLevel(logging.LOG_LEVEL_SILENT)
+        else:  # OpenCV 4.11-4.12: at the top level, LOG_LEVEL_SILENT = 0
+            cv2.setLogLevel(0)  # type: ignore[attr-defined]  # (gone from 4.13 on)
         native_stderr.enable()  # libpng's and libjpeg's own lines while decoding
 
 

@@ -87,14 +87,7 @@ def _read_image(path: Path) -> tuple[np.ndarray, str]:
     Every channel and bit depth is kept. The text is what a size in a message
     adds when the orientation swapped the sides (else ``""``).
     """
-    try:
-        data = np.fromfile(path, dtype=np.uint8)  # decoded from memory: OpenCV logs nothing
-    except OSError as exc:
-        raise CamrangeError(f"cannot read image {path}: {exc.strerror or exc}") from None
-    decoded = imagefiles.imdecode_upright(data)  # None for an empty file too
-    if decoded is None:
-        raise CamrangeError(f"cannot read image {path} (not an image OpenCV can decode)")
-    img, orientation = decoded
+    img, orientation = imagefiles.read_image_file(path)  # read once (a FIFO too), decoded from memory
     h, w = img.shape[:2]
     turned = (
         f" (turned upright by its EXIF orientation {orientation}; stored {h}x{w})" if orientation >= 5 else ""

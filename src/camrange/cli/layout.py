@@ -49,14 +49,11 @@ __all__ = ["BOUNDARY_SOURCES", "layout"]
 
 
 def _read_panorama(path: Path) -> tuple[np.ndarray, int]:
-    """The panorama as OpenCV's colour read gives it (upright), and the EXIF orientation that turned it."""
-    try:
-        decoded = imagefiles.imdecode_upright(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_COLOR)
-    except OSError:
-        decoded = None
-    if decoded is None:
-        raise CamrangeError(f"cannot read panorama {path} (missing or not an image)")
-    return decoded
+    """The panorama as OpenCV's colour read gives it (upright), and the EXIF orientation that turned it.
+
+    The file is read once, so that a FIFO (``<(cat pano.jpg)``) is a panorama too.
+    """
+    return imagefiles.read_image_file(path, "panorama", cv2.IMREAD_COLOR)
 
 
 #: How a panorama of EXIF orientation 2-4 is stored, as the viewer turns it.

@@ -63,9 +63,7 @@ _OPTION_ARGS = ("rings", "sectors", "ring_max_deg", "azimuth_origin_deg")
 
 def _read(path: Path, what: str) -> np.ndarray:
     """The pixels of photo *path* without alpha, 16-bit scaled to 8-bit (masks: :func:`read_mask`)."""
-    img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise CamrangeError(f"cannot read {what} {path} (missing or not an image)")
+    img, _ = imagefiles.read_image_file(path, what, cv2.IMREAD_UNCHANGED, upright=False)  # a FIFO too
     if img.dtype == np.uint16:
         img = (img / 257.0).round().astype(np.uint8)
     if img.ndim == 3 and img.shape[2] == 4:
@@ -442,10 +440,10 @@ FOLDER_COLUMNS: tuple[str, ...] = (
 def _without_path(exc: CamrangeError, path: Path) -> str:
     """The message of *exc* without *path* in it: a skipped line names the photo once, first.
 
-    ``cannot read image a/b.jpg (...)`` becomes ``cannot read image (...)``.
+    ``cannot read image a/b.jpg: no such file`` becomes ``cannot read image: no such file``.
     """
     text = str(exc)
-    for named in (f"{path}: ", f" {path}"):
+    for named in (f" {path}", f"{path}: "):  # after "image", or first
         if named in text:
             return text.replace(named, "", 1)
     return text

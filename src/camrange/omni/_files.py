@@ -135,9 +135,7 @@ def read_mask(path: Path, mask_kind: MaskKindChoice = "auto") -> tuple[np.ndarra
     """
     if mask_kind not in MASK_KINDS:
         raise ValueError(f"mask_kind must be one of {', '.join(MASK_KINDS)}, got {mask_kind!r}")
-    img = imagefiles.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise CamrangeError(f"cannot read mask {path} (missing or not an image)")
+    img, _ = imagefiles.read_image_file(path, "mask", cv2.IMREAD_UNCHANGED, upright=False)
     if img.ndim == 3:
         if not (np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2])):
             what = {"auto": "label ids or 0/255", "labels": "label ids", "binary": "0 and non-zero"}
