@@ -93,7 +93,7 @@ def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, imag
     reasons = {r["image"]: r["reason"] for r in json.loads(out)["rejected"]}
     assert reasons == {
         str(fifo): "unreadable: not a regular file (a FIFO or a device?)",
-        str(cut): "unreadable: not an image OpenCV can decode",
+        str(cut): "unreadable: not a decodable image (a JPEG file, damaged or cut short)",  # as svf says it
     }
 
 
@@ -254,7 +254,7 @@ def test_unreadable_files_exit_1_after_the_calibration_is_written(cli, images, t
     assert code == 1
     assert json.loads(stdout)["camera_file"] == str(out) and load_camera(out).model.width == 640
     assert err.splitlines() == [
-        f"camrange: skipped {garbage}: unreadable: not an image OpenCV can decode",
+        f"camrange: skipped {garbage}: unreadable: not a decodable image (not in a format OpenCV reads)",
         f"camrange: skipped {missing}: unreadable: no such file",
         "camrange: 2 of 6 image(s) could not be read",
     ]

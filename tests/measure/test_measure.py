@@ -62,7 +62,7 @@ def test_folder_with_a_corrupt_image_goes_on_and_reports_it(tmp_path):
     writer.close()
     assert summary.n_frames == 2
     assert [s for s, _ in summary.failures] == [str(paths[1])]
-    assert "truncated" in summary.failures[0][1]
+    assert "cut short" in summary.failures[0][1]  # the reason svf gives (it said "truncated")
     rows = [json.loads(line) for line in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
     assert [r["source"] for r in rows] == [str(paths[0]), str(paths[2])]
     # each model's sigma is in the rows, as the distance engine gives it
@@ -593,3 +593,30 @@ def test_an_image_that_is_a_fifo_is_named_as_one_and_not_read(tmp_path, cli):
     missing = tmp_path / "missing.png"
     code, _, err = cli("measure", missing, "--camera", cam, "--detector", "synth:")
     assert code == 2 and "input not found" in err, err
+
+
+def test_an_image_that_gives_none_is_said_as_svf_and_convert_say_it(cli, tmp_path):
+    """measure had its own reason ("truncated or wrong format") for every kind of bad file."""
+    cam = save_camera(Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5)), tmp_path / "cam.json")
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "a.png"), np.full((480, 640, 3), 90, np.uint8))
+    jpeg = cv2.imencode(".jpg", np.full((480, 640, 3), 90, np.uint8))[1].tobytes()
+    (folder / "b.jpg").write_bytes(jpeg[: len(jpeg) // 2])
+    (folder / "c.jpg").write_text("not an image")
+    (folder / "d.png").write_bytes(b"")
+    code, _, err = cli("measure", folder, "--camera", cam, "--detector", "synth:")
+    assert code == 1
+    assert [line for line in err.splitlines() if "skipped" in line] == [
+        f"camrange: skipped {folder / 'b.jpg'}: cannot read image: not a decodable image (a JPEG file, "
+        "damaged or cut short)",
+        f"camrange: skipped {folder / 'c.jpg'}: cannot read image: not a decodable image (not in a "
+        "format OpenCV reads)",
+        f"camrange: skipped {folder / 'd.png'}: cannot read image: an empty file (0 bytes)",
+    ]
+    code, _, err = cli("measure", folder / "b.jpg", "--camera", cam, "--detector", "synth:")
+    assert code == 2
+    assert err == (
+        f"camrange: error: cannot read image {folder / 'b.jpg'}: not a decodable image (a JPEG file, "
+        "damaged or cut short)\n"
+    )

@@ -183,17 +183,16 @@ def find_board(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
 
 
 def _read_gray(path: Path) -> np.ndarray | str:
-    if path.is_dir():
-        return "unreadable: a folder, not an image"
+    """The photo in grey, or ``unreadable: REASON`` (the reasons of :func:`imagefiles.why_unreadable`)."""
     if not path.is_file():  # a FIFO would block: not read, as measure refuses it
-        return (
-            "unreadable: not a regular file (a FIFO or a device?)"
-            if path.exists()
-            else "unreadable: no such file"
-        )
-    gray = imagefiles.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        return f"unreadable: {imagefiles.why_unreadable(path)}"
+    try:
+        data = np.fromfile(str(path), dtype=np.uint8)
+    except OSError as exc:  # unreadable (permissions), or gone since
+        return f"unreadable: {imagefiles.why_unreadable(path, error=exc)}"
+    gray = imagefiles.imdecode(data, cv2.IMREAD_GRAYSCALE)
     if gray is None or gray.size == 0:
-        return "unreadable: not an image OpenCV can decode"
+        return f"unreadable: {imagefiles.why_unreadable(path, data)}"
     return gray
 
 

@@ -223,7 +223,8 @@ def measure(
         typer.echo(f"camrange: warning: {warning}", err=True)
     if single and summary.failures and not summary.n_frames:  # the one input: a user's mistake
         src, err = summary.failures[0]
-        raise CamrangeError(f"{src}: {err}")
+        head, read, reason = err.partition("cannot read image: ")  # as svf and convert say it
+        raise CamrangeError(f"cannot read image {src}: {reason}" if read and not head else f"{src}: {err}")
     for src, err in summary.failures:
         typer.echo(f"camrange: skipped {src}: {err}", err=True)
     if json_output and single:

@@ -82,11 +82,14 @@ def read_image(path: str | Path) -> np.ndarray:
 def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     """The image at *path*, or None and why not (without the path: the caller names it)."""
     if not path.is_file():  # a FIFO or a device would block or never end: not read
-        return None, "not a regular file (a FIFO or a device?)" if path.exists() else "no such file"
-    data = np.fromfile(str(path), dtype=np.uint8)
+        return None, imagefiles.why_unreadable(path)
+    try:
+        data = np.fromfile(str(path), dtype=np.uint8)
+    except OSError as exc:  # unreadable (permissions), or gone since the folder was listed
+        return None, imagefiles.why_unreadable(path, error=exc)
     image = imagefiles.imdecode(data, cv2.IMREAD_COLOR)  # None for an empty file too
     if image is None:
-        return None, "not a decodable image (truncated or wrong format)"
+        return None, imagefiles.why_unreadable(path, data)
     return image, ""
 
 
@@ -112,9 +115,8 @@ class _Images(FrameSource):
     def frames(self) -> Iterator[Frame]:
         for i in range(0, len(self.paths), self.stride):  # the frame's source names the file
             image, problem = _decode(self.paths[i])
-            yield Frame(
-                i, math.nan, str(self.paths[i]), image, "" if image is not None else f"cannot read: {problem}"
-            )
+            error = "" if image is not None else f"cannot read image: {problem}"
+            yield Frame(i, math.nan, str(self.paths[i]), image, error)
 
 
 class FrameClock:
