@@ -11,7 +11,10 @@
    medians and the ratios: the issue's target is >= 25 fps end to end and
    < 10 % added to onnxruntime. The pipeline decodes ahead on the core that
    idles between inferences, so decoding is mostly off the critical path; the
-   same pipeline on frames already in memory is printed too. The drift-free
+   same pipeline on frames already in memory is printed too, and its floor: the
+   same video read ahead and detected (decode, letterbox, onnxruntime, box
+   decoding, NMS) with nothing else, so that what distances, tracking and rows
+   add between inferences is printed apart from reading and detecting. The drift-free
    figure is "between inferences": per frame, the frame's interval minus its
    own onnxruntime call, as a share of onnxruntime alone. What that leaves out,
    whether the pipeline's work slows the next inference, is measured paired too
@@ -54,7 +57,8 @@ import numpy as np
 from camrange.camera import Camera, Pinhole, Pose
 from camrange.detect import make_detector
 from camrange.errors import CamrangeError
-from camrange.measure.run import MeasureOptions, MeasureSummary, measure_source
+from camrange.measure.readahead import ReadAhead
+from camrange.measure.run import READ_AHEAD, MeasureOptions, MeasureSummary, measure_source
 from camrange.measure.sources import Frame, FrameSource, open_source
 from camrange.measure.writers import open_writer
 
@@ -264,6 +268,26 @@ def main(argv: list[str] | None = None) -> int:
             del into[n_before : n_before + 5]  # the first frames of a run open the video
             return summary
 
+        # The floor under "between inferences": the same video read ahead and detected as
+        # the pipeline does it (decode beside the serial window, letterbox, onnxruntime,
+        # box decoding and NMS) and nothing else: no distances, tracking or rows.
+        floor: list[float] = []
+
+        def detect_only(source: FrameSource) -> None:
+            n_calls, gaps = len(in_pipeline), []
+            with ReadAhead(source.frames(), depth=READ_AHEAD) as ahead:
+                t_last = time.perf_counter()
+                for frame in ahead:
+                    if frame.image is not None:
+                        detector.detect(frame.image, ahead.paused())  # type: ignore[attr-defined]
+                    now = time.perf_counter()
+                    gaps.append(now - t_last)
+                    t_last = now
+            calls = in_pipeline[n_calls:]
+            if len(calls) == len(gaps):
+                floor.extend(g - c for g, c in zip(gaps[5:], calls[5:], strict=True))
+            del in_pipeline[n_calls:]
+
         # rounds alternate onnxruntime alone / the pipeline / decoding alone, so that all
         # three see the same machine load (this VM's speed drifts by 20-30 % over minutes)
         med = statistics.median
@@ -280,6 +304,7 @@ def main(argv: list[str] | None = None) -> int:
             n_ort = len(in_pipeline)
             run(InMemory("video", "memory", len(frames), 10.0, tuple(frames)), in_memory)
             del in_pipeline[n_ort:]  # the pipeline's own calls: those of the video runs
+            detect_only(clip)
             cap = cv2.VideoCapture(str(video))
             while True:
                 t0 = time.perf_counter()
@@ -361,6 +386,13 @@ def main(argv: list[str] | None = None) -> int:
                     f"(frame interval - its own onnxruntime call): {100 * gap / ort:+.1f} % of "
                     f"onnxruntime alone; 10 % is {100 * ort:.2f} ms"
                 )
+        if floor and between["video"]:
+            gap, low = med(between["video"]), med(floor)
+            print(
+                f"of which reading + detect  median {1000 * low:6.2f} ms/frame ({100 * low / ort:+.1f} %): "
+                "the same video read ahead and detected, nothing else; distances, tracking and rows "
+                f"add {1000 * (gap - low):+.2f} ms ({100 * (gap - low) / ort:+.1f} %)"
+            )
         mean_ort = statistics.fmean(alone)
         for kind, label in (("video", "video"), ("memory", "decoded frames")):
             if between[kind]:  # the throughput view: host hiccups count, as they do in fps
