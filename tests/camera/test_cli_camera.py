@@ -827,6 +827,8 @@ def test_new_says_the_roll_beside_height_and_pitch(cli, tmp_path):
     calib = _kitti_calib(tmp_path / "calib.txt")
     code, stdout, err = cli("camera", "from-kitti", calib, "--size", "1242x375", *POSE, "-o", out)
     assert code == 0 and "height 1.65 m, pitch 2 deg, roll -1 deg" in stdout, err
+    code, stdout, err = cli("camera", "new", *PINHOLE_NEW, *POSE, "--yaw-deg", "30", "-o", out)
+    assert code == 0 and stdout.endswith("roll -1 deg, yaw 30 deg\n"), stdout  # said only when not 0
 
 
 @pytest.mark.parametrize("matrix", ["P0", "P1", "P2", "P3"])

@@ -194,7 +194,7 @@ def _one_line(camera: Camera) -> str:
     return (
         f"{model_name(camera.model)} {camera.width}x{camera.height}, FOV {hfov:.2f} x {vfov:.2f} deg, "
         f"height {camera.pose.height_m:g} m, pitch {camera.pose.pitch_deg:g} deg, "
-        f"roll {camera.pose.roll_deg:g} deg"
+        f"roll {camera.pose.roll_deg:g} deg" + (f", yaw {camera.pose.yaw_deg:g} deg" if camera.pose.yaw_deg else "")
     )
 
 
