@@ -191,10 +191,11 @@ def warn_principal_point(model: Any, where: str = "", flags: bool = False) -> No
 
 def _one_line(camera: Camera) -> str:
     hfov, vfov = camera.field_of_view_deg()
+    pose = camera.pose
     return (
         f"{model_name(camera.model)} {camera.width}x{camera.height}, FOV {hfov:.2f} x {vfov:.2f} deg, "
-        f"height {camera.pose.height_m:g} m, pitch {camera.pose.pitch_deg:g} deg, "
-        f"roll {camera.pose.roll_deg:g} deg" + (f", yaw {camera.pose.yaw_deg:g} deg" if camera.pose.yaw_deg else "")
+        f"height {pose.height_m:g} m, pitch {pose.pitch_deg:g} deg, roll {pose.roll_deg:g} deg"
+        + (f", yaw {pose.yaw_deg:g} deg" if pose.yaw_deg else "")
     )
 
 
