@@ -620,3 +620,17 @@ def test_an_image_that_gives_none_is_said_as_svf_and_convert_say_it(cli, tmp_pat
         f"camrange: error: cannot read image {folder / 'b.jpg'}: not a decodable image (a JPEG file, "
         "damaged or cut short)\n"
     )
+
+
+def test_labels_on_a_live_camera_are_refused_before_the_first_frame(tmp_path, monkeypatch, cli):
+    """A live frame has no file name, so labels:DIR found no file for any of them: all empty."""
+    _camera_on_a_file(monkeypatch, _mjpg(tmp_path / "device.avi", 6))
+    camera_file = save_camera(CAM, tmp_path / "cam.json")
+    labels = tmp_path / "labels"
+    labels.mkdir()
+    code, stdout, err = cli("measure", "camera:0", "--camera", camera_file, "--detector", f"labels:{labels}")
+    assert code == 2 and stdout == ""
+    assert err == (
+        f"camrange: error: --detector labels:{labels}: label files name images and video frames; a live "
+        "camera or stream (camera:0) has none (measure a recording of it, or use a model)\n"
+    )

@@ -175,6 +175,12 @@ def measure(
             "is measured anyway",
             err=True,
         )
+    if source.kind == "camera" and (detector or "").strip().lower().startswith("labels:"):
+        # its frames have no files, so no label file could name them: every frame would be empty
+        raise CamrangeError(
+            f"--detector {detector}: label files name images and video frames; a live camera or "
+            f"stream ({source.name}) has none (measure a recording of it, or use a model)"
+        )
     auto = input_size is not None and input_size.strip().lower() == "auto"
     det = make_detector(detector, confidence=confidence, input_size=None if auto else _input_size(input_size))
     if auto:
