@@ -97,6 +97,12 @@ def _from_mask(image: np.ndarray, pano: Path, arg: Path, orientation: int) -> Bo
 
 
 def _from_corners(image: np.ndarray, pano: Path, arg: Path, orientation: int) -> Boundaries:
+    if orientation != 1:  # annotation tools show the panorama upright: their pixels are of that frame
+        typer.echo(
+            f"camrange: warning: panorama {pano} is read upright by its EXIF orientation {orientation}: "
+            f"the corners of {arg} are taken in the pixels of the panorama as shown (upright)",
+            err=True,
+        )
     return read_boundaries(arg, image.shape[1], image.shape[0])
 
 
