@@ -3,8 +3,9 @@
 The one reader of the commands that take tables (the calibration readings of
 :mod:`camrange.calibrate`, the results tables of ``camrange eval``): columns
 are looked up by header name, extra columns are ignored, blank lines and
-lines starting with ``#`` are skipped, and the separator is a comma, a
-semicolon or a tab (whichever the header has most of). Every problem is a
+lines starting with ``#`` are skipped (not one whose first cell is a
+spreadsheet's error value such as ``#N/A``: that is a row), and the separator
+is a comma, a semicolon or a tab (whichever the header has most of). Every problem is a
 :class:`~camrange.errors.CamrangeError` naming the file, and where it applies
 the line and column:
 
@@ -38,8 +39,15 @@ from camrange.errors import CamrangeError
 __all__ = ["MISSING_CELLS", "Columns", "is_nan_cell", "read_columns"]
 
 #: Cells that mean "no value" in a results table (compared stripped and lower-case);
-#: the nfd paper's tables write "N" for an object the detector missed.
-MISSING_CELLS: frozenset[str] = frozenset({"", "nan", "na", "n/a", "n", "none", "null", "-"})
+#: the nfd paper's tables write "N" for an object the detector missed, and spreadsheets
+#: (Excel, LibreOffice, Google Sheets) "#N/A" for a value not available (``NA()``, a lookup
+#: that found nothing).
+MISSING_CELLS: frozenset[str] = frozenset({"", "nan", "na", "n/a", "#n/a", "n", "none", "null", "-"})
+
+# A spreadsheet's error value as a line's first cell ("#N/A,3.2"): data, not a "#" comment
+_SPREADSHEET_ERROR = re.compile(
+    r"\s*#(?:n/a|div/0!|value!|ref!|name\?|num!|null!|spill!|calc!)\s*(?:[,;\t]|$)", re.IGNORECASE
+)
 
 # nan with a sign (glibc's printf writes "-nan") and C99's payload ("nan(ind)", MSVC's
 # "-nan(ind)"), or the older MSVC runtime's "1.#QNAN", "-1.#IND"
@@ -201,7 +209,7 @@ def read_columns(
     numbered = [
         (i, line)
         for i, line in enumerate(text.splitlines(), start=1)
-        if line.strip() and not line.lstrip().startswith("#")
+        if line.strip() and (not line.lstrip().startswith("#") or _SPREADSHEET_ERROR.match(line))
     ]
     wanted = ", ".join(names)
     if not numbered:

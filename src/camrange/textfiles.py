@@ -6,15 +6,22 @@ image given for a camera file) or one in another encoding (UTF-16 from a
 spreadsheet) each become one :class:`~camrange.errors.CamrangeError` naming
 the file. A UTF-8 byte-order mark, which Windows editors and spreadsheets
 write, is accepted everywhere.
+
+JSON documents (:func:`loads_json`): an integer beyond a float's range (a
+field of thousands of digits) is refused naming its field, instead of
+Python's refusal of the whole document (``ValueError``, advising
+``sys.set_int_max_str_digits``) or an ``OverflowError`` where it is used.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 from camrange.errors import CamrangeError
 
-__all__ = ["read_text"]
+__all__ = ["LongInteger", "json_integer", "loads_json", "read_text"]
 
 
 def read_text(path: Path, what: str | None = None) -> str:
@@ -59,3 +66,97 @@ def read_text(path: Path, what: str | None = None) -> str:
     except OSError as exc:
         where = f"{what} {path}" if what is not None else f"{path}"
         raise CamrangeError(f"cannot read {where}: {exc.strerror or exc}") from exc
+
+
+class LongInteger(float):
+    """A JSON integer of more digits than a float holds: +-inf that keeps its number of ``digits``."""
+
+    digits: int
+
+
+def json_integer(text: str) -> int | float:
+    """``parse_int`` of camrange's JSON readers: an integer beyond a float's range is a :class:`LongInteger`.
+
+    Python refuses to convert more than ``sys.get_int_max_str_digits()`` digits
+    (a ``ValueError`` for the whole document, naming no field), and a float
+    holds none beyond ~1.8e308 (an ``OverflowError`` later): either way the
+    field holding it can then be named, as out of range.
+
+    Examples
+    --------
+    >>> json_integer("12"), json_integer("-" + "9" * 400).digits
+    (12, 400)
+    """
+    try:
+        value = int(text)
+        float(value)
+    except (ValueError, OverflowError):
+        long = LongInteger("-inf" if text.startswith("-") else "inf")
+        long.digits = len(text.lstrip("-"))
+        return long
+    return value
+
+
+def _long_integer_field(doc: Any) -> tuple[str, LongInteger] | None:
+    """The first :class:`LongInteger` of *doc* in document order, and where (``a.b[2]``); None if none."""
+    stack: list[tuple[Any, str]] = [(doc, "")]
+    while stack:  # no recursion: a document may nest nearly as deep as the parser goes
+        value, field = stack.pop()
+        if isinstance(value, LongInteger):
+            return field, value
+        if isinstance(value, dict):
+            stack.extend((v, f"{field}.{k}" if field else str(k)) for k, v in reversed(value.items()))
+        elif isinstance(value, list):
+            stack.extend((v, f"{field}[{i}]") for i, v in reversed(list(enumerate(value))))
+    return None
+
+
+def loads_json(text: str, where: str) -> Any:
+    """Parse the JSON document *text*, refusing an integer beyond a float's range with its field named.
+
+    Parameters
+    ----------
+    text : str
+        The document (:func:`read_text`).
+    where : str
+        The file, for the message.
+
+    Returns
+    -------
+    object
+        As :func:`json.loads`; every integer in it fits a float.
+
+    Raises
+    ------
+    CamrangeError
+        ``F: annotations[0].bbox[2] is out of range, got a number of 5000 digits``
+        (as the camera-file reader words it), for the first such integer.
+    json.JSONDecodeError, RecursionError
+        Not JSON, or nested deeper than Python's parser goes: left to the
+        caller, which knows what the file should be.
+
+    Examples
+    --------
+    >>> loads_json('{"a": [1, 2.5]}', "f.json")
+    {'a': [1, 2.5]}
+    >>> loads_json('{"a": [1, ' + "9" * 5000 + "]}", "f.json")
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: f.json: a[1] is out of range, got a number of 5000 digits
+    """
+    seen = False
+
+    def parse_int(digits: str) -> int | float:
+        nonlocal seen
+        value = json_integer(digits)
+        seen = seen or isinstance(value, LongInteger)
+        return value
+
+    doc = json.loads(text, parse_int=parse_int)
+    found = _long_integer_field(doc) if seen else None  # None too when a repeated key dropped it
+    if found is not None:
+        field, value = found
+        raise CamrangeError(
+            f"{where}: {field or 'the document'} is out of range, got a number of {value.digits} digits"
+        )
+    return doc

@@ -35,7 +35,7 @@ from camrange.camera.base import CAMERA_MODELS, Camera, CameraModel, model_name
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
 from camrange.errors import CamrangeError
-from camrange.textfiles import read_text
+from camrange.textfiles import LongInteger, json_integer, read_text
 
 __all__ = [
     "FORMAT",
@@ -54,36 +54,12 @@ FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
 
 
-class _LongInteger(float):
-    """A JSON integer of more digits than a float holds: +-inf that keeps its number of ``digits``."""
-
-    digits: int
-
-
-def _json_integer(text: str) -> int | float:
-    """``parse_int`` of the camera-file reader: an integer beyond a float's range is a :class:`_LongInteger`.
-
-    Python refuses to convert more than ``sys.get_int_max_str_digits()`` digits
-    (a ``ValueError`` for the whole document, naming no field), and a float
-    holds none beyond ~1.8e308 (an ``OverflowError`` later): either way the
-    field holding it is then named, as out of range.
-    """
-    try:
-        value = int(text)
-        float(value)
-    except (ValueError, OverflowError):
-        long = _LongInteger("-inf" if text.startswith("-") else "inf")
-        long.digits = len(text.lstrip("-"))
-        return long
-    return value
-
-
 def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "a whole number" if integer else "a number"
         raise CamrangeError(f"{where} must be {kind}, got {json.dumps(value)}")
-    digits = value.digits if isinstance(value, _LongInteger) else 0
-    if isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a _LongInteger)
+    digits = value.digits if isinstance(value, LongInteger) else 0
+    if isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a LongInteger)
         digits = len(str(abs(value)))
     if digits:
         bound = f"must be from 1 to {MAX_IMAGE_SIDE_PX} px" if integer else "is out of range"
@@ -219,7 +195,7 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
         return Camera(model, pose)
     text = read_text(path, "camera file")
     try:
-        doc = json.loads(text, parse_int=_json_integer)  # a field of 5000 digits is named, not the parser
+        doc = json.loads(text, parse_int=json_integer)  # a field of 5000 digits is named, not the parser
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes

@@ -34,7 +34,7 @@ from camrange.evaluate.frames import (
     summarize,
 )
 from camrange.evaluate.kitti import EstimationSetup
-from camrange.textfiles import read_text
+from camrange.textfiles import loads_json, read_text
 
 __all__ = ["SYNTH_FORMAT", "SynthSetup", "evaluate_synth_frame", "iter_synth_results", "synth_visible_doc"]
 
@@ -138,7 +138,7 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     path = Path(path)
     text = read_text(path, "synthetic frame")  # a UTF-8 byte-order mark is accepted
     try:
-        doc = json.loads(text)
+        doc = loads_json(text, str(path))  # a number of 5000 digits is named by its field
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
     except RecursionError:  # nesting deeper than Python's parser goes

@@ -2,10 +2,10 @@
 
 A comma-, semicolon- or tab-separated file with a header row, read by
 :func:`camrange.tables.read_columns`. A cell of :data:`~camrange.tables.MISSING_CELLS`
-(empty, ``nan``, ``na``, ``n/a``, ``n``, ``none``, ``null``, ``-``; the nfd paper
-writes "N"; any case, spaces around ignored) is a missing value: a missing
-estimate is a missed object, a missing truth an estimate with no object (a
-false positive). ``nan`` there is every spelling of a NaN
+(empty, ``nan``, ``na``, ``n/a``, ``#n/a``, ``n``, ``none``, ``null``, ``-``; the nfd
+paper writes "N", spreadsheets ``#N/A``; any case, spaces around ignored) is a
+missing value: a missing estimate is a missed object, a missing truth an
+estimate with no object (a false positive). ``nan`` there is every spelling of a NaN
 (:func:`camrange.tables.is_nan_cell`): numpy's ``nan``, R's ``NaN`` (R writes a
 missing value ``NA``), C's ``-nan``, MSVC's ``-nan(ind)``. In the truth column
 a NaN is refused in each spelling, as ``inf``, ``0`` and ``-4.5`` are: it is

@@ -17,7 +17,7 @@ from label ids 0 (void) and 1 (sky): ``mask_kind="binary"`` (``camrange svf
 from __future__ import annotations
 
 import csv
-import io
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Literal, get_args
 
@@ -46,20 +46,53 @@ MaskKindChoice = Literal["auto", "labels", "binary"]
 MASK_KINDS: tuple[str, ...] = get_args(MaskKindChoice)
 
 
-def read_csv_rows(path: Path) -> list[dict[str, str]]:
-    """The rows of a CSV file with a header line, as dicts (:class:`csv.DictReader`).
+def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]]]]:
+    r"""The header and the data rows of a CSV file, each row with its line number in the file.
+
+    Lines are numbered as an editor shows them, and as
+    :func:`camrange.tables.read_columns` numbers them: 1-based over the whole
+    file, blank lines (spaces only, too) skipped but counted, so ``path:7`` is
+    line 7; the header is the first non-blank line. A row whose quoted cell
+    runs over several lines has the number of its last line.
+
+    Returns
+    -------
+    header : list of str
+        The header's cells (empty for a file of blank lines only).
+    rows : list of (int, dict of str to str)
+        Each data row's line number and its cells by header name
+        (:class:`csv.DictReader`: ``None`` for a cell a short row lacks).
 
     Raises
     ------
     CamrangeError
         Unreadable or non-UTF-8 file (:func:`read_text`), or a line the ``csv``
         module refuses (named ``path:line``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = Path(d) / "t.csv"; _ = p.write_text("\n  \nu,v\n1,2\n \n3,4\n")
+    ...     read_csv_rows(p)
+    (['u', 'v'], [(4, {'u': '1', 'v': '2'}), (6, {'u': '3', 'v': '4'})])
     """
-    reader = csv.DictReader(io.StringIO(read_text(path), newline=""))
+    text = read_text(path)
+    lineno = 0
+
+    def lines() -> Iterator[str]:
+        nonlocal lineno
+        for number, line in enumerate(text.splitlines(keepends=True), start=1):
+            if line.strip():
+                lineno = number
+                yield line
+
+    reader = csv.DictReader(lines())
     try:
-        return list(reader)
+        rows = [(lineno, row) for row in reader]  # lineno: the last line the row took
     except csv.Error as exc:
-        raise CamrangeError(f"{path}:{reader.reader.line_num}: not a valid CSV line ({exc})") from None
+        raise CamrangeError(f"{path}:{lineno}: not a valid CSV line ({exc})") from None
+    return list(reader.fieldnames or []), rows
 
 
 def detect_mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:

@@ -14,7 +14,9 @@ lie on the horizontal plane through the camera; the floor corner is
 as the format defines them (LGT-Net reads it the same way).
 
 **CSV**: a header with ``u,v,kind`` (pixels, pixel centres at integers;
-``kind`` is ``floor`` or ``ceiling``); other columns are ignored.
+``kind`` is ``floor`` or ``ceiling``); other columns are ignored. Blank lines
+are skipped (the header is the first non-blank line) and errors name the
+line as an editor numbers it.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from camrange.camera import Equirectangular
 from camrange.errors import CamrangeError
 from camrange.omni._files import read_csv_rows, read_text
 from camrange.omni.layout import Boundaries
+from camrange.textfiles import loads_json
 
 __all__ = ["AnnotatedLayout", "read_boundaries", "read_boundary_csv", "read_layout_json"]
 
@@ -125,13 +128,14 @@ def read_layout_json(path: str | Path, width: int = 1024, height: int = 512) -> 
     Raises
     ------
     CamrangeError
-        Unreadable or non-UTF-8 file, missing keys, fewer than three corners,
-        or degenerate corners (not finite, at the camera's position, or
+        Unreadable or non-UTF-8 file, missing keys, an integer beyond a
+        float's range (its field named), fewer than three corners, or
+        degenerate corners (not finite, at the camera's position, or
         enclosing no area), naming the file.
     """
     path = Path(path)
     try:
-        doc = json.loads(read_text(path))
+        doc = loads_json(read_text(path), str(path))  # a number of 5000 digits is named by its field
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not JSON ({exc.msg}, line {exc.lineno})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
@@ -183,14 +187,16 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
     ------
     CamrangeError
         Unreadable or non-UTF-8 file, missing columns, a bad number or kind
-        (naming the line), or floor points none of which is below the horizon.
+        (naming the line as an editor numbers it: blank lines, spaces only
+        too, are skipped but counted, and the header is the first non-blank
+        line), or floor points none of which is below the horizon.
     """
     path = Path(path)
-    rows = read_csv_rows(path)
-    if not rows or not {"u", "v", "kind"} <= set(rows[0]):
+    header, rows = read_csv_rows(path)  # numbered as an editor shows the lines, blank lines skipped
+    if not rows or not {"u", "v", "kind"} <= set(header):
         raise CamrangeError(f"{path}: need a header with columns u,v,kind and at least one row")
     pts: dict[str, list[tuple[float, float]]] = {"floor": [], "ceiling": []}
-    for line, row in enumerate(rows, start=2):
+    for line, row in rows:
         kind = (row["kind"] or "").strip().lower()
         if kind not in pts:
             raise CamrangeError(f"{path}:{line}: kind must be floor or ceiling, got {row['kind']!r}")

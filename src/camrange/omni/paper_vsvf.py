@@ -14,9 +14,8 @@ columns disagree with the recomputation.
 
 from __future__ import annotations
 
-import csv
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -25,7 +24,7 @@ import numpy as np
 
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
-from camrange.textfiles import read_text
+from camrange.omni._files import read_csv_rows
 
 __all__ = [
     "ED_BOUNDS",
@@ -337,28 +336,14 @@ def fit_ed_regression(
 def _read_csv(path: Path, required: Sequence[str]) -> list[tuple[int, dict[str, str]]]:
     """The data rows of a CSV file with a header, each with its line number in the file.
 
-    Lines are numbered as :func:`camrange.tables.read_columns` numbers them: 1-based
-    over the whole file, blank lines (spaces only, too) skipped but counted, so
-    ``path:7`` is line 7 in an editor; the header is the first non-blank line.
+    Lines are numbered as :func:`camrange.tables.read_columns` numbers them
+    (:func:`camrange.omni._files.read_csv_rows`): 1-based over the whole file,
+    blank lines (spaces only, too) skipped but counted, so ``path:7`` is line 7
+    in an editor; the header is the first non-blank line.
     """
-    text = read_text(path)
-    lineno = 0
-
-    def lines() -> Iterator[str]:
-        nonlocal lineno
-        for number, line in enumerate(text.splitlines(keepends=True), start=1):
-            if line.strip():
-                lineno = number
-                yield line
-
-    reader = csv.DictReader(lines())
-    try:
-        rows = [(lineno, row) for row in reader]  # lineno: the last line the row took
-    except csv.Error as exc:
-        raise CamrangeError(f"{path}:{lineno}: not a valid CSV line ({exc})") from None
+    header, rows = read_csv_rows(path)
     if not rows:
         raise CamrangeError(f"{path}: no data rows")
-    header = list(reader.fieldnames or [])
     missing = [c for c in required if c not in header]
     if missing:
         raise CamrangeError(f"{path}: missing column(s) {', '.join(missing)}; found {', '.join(header)}")

@@ -48,7 +48,7 @@ from camrange.semantic import LABEL_IDS
 from camrange.synth.render import Rendering
 from camrange.synth.scene import Box, Corridor, Cylinder, Opening, SceneObject, Street
 from camrange.synth.truth import ObjectTruth
-from camrange.textfiles import read_text
+from camrange.textfiles import loads_json, read_text
 
 __all__ = ["FORMAT", "load_rendering", "save_rendering", "scene_from_dict", "scene_to_dict"]
 
@@ -192,6 +192,45 @@ def _read_image(path: Path, flags: int) -> np.ndarray:
     return img
 
 
+#: The keys of a frame document that :func:`load_rendering` reads, of its ``files`` and of each object.
+_DOC_KEYS = ("files", "camera", "position_m", "seed", "scene", "objects")
+_FILE_KEYS = ("image", "labels", "instance", "range_m")
+_OBJECT_KEYS = tuple(f.name for f in dataclasses.fields(ObjectTruth))
+
+
+def _object_truth(doc: Any) -> ObjectTruth:
+    """An :class:`ObjectTruth` from its document entry, other keys ignored (``TypeError``/``ValueError``)."""
+    o = {key: doc[key] for key in _OBJECT_KEYS}
+    o["xyxy"] = tuple(np.nan if v is None else float(v) for v in o["xyxy"])
+    for key in ("center_m", "size_m", "nearest_m"):
+        o[key] = tuple(o[key])
+    return ObjectTruth(**o)
+
+
+def _check_keys(doc: dict[str, Any], path: Path) -> None:
+    """Refuse a document that lacks a key :func:`load_rendering` reads, naming it (``files.image``)."""
+    bad = f"{path}: malformed {FORMAT} document"
+    for key in _DOC_KEYS:
+        if key not in doc:  # was a KeyError
+            raise CamrangeError(f"{bad}: no {key!r}")
+    files, objects = doc["files"], doc["objects"]
+    if not isinstance(files, dict):
+        raise CamrangeError(f"{bad}: 'files' must be an object")
+    for key in _FILE_KEYS:
+        if not isinstance(files.get(key), str):
+            raise CamrangeError(f"{bad}: no file name 'files.{key}'")
+    if not isinstance(doc["scene"], dict):
+        raise CamrangeError(f"{bad}: 'scene' must be an object")
+    if not isinstance(objects, list):
+        raise CamrangeError(f"{bad}: 'objects' must be a list")
+    for k, o in enumerate(objects):
+        if not isinstance(o, dict):
+            raise CamrangeError(f"{bad}: 'objects[{k}]' must be an object")
+        for key in _OBJECT_KEYS:
+            if key not in o:
+                raise CamrangeError(f"{bad}: no 'objects[{k}].{key}'")
+
+
 def load_rendering(json_path: str | Path) -> Rendering:
     """Load a frame written by :func:`save_rendering`.
 
@@ -209,42 +248,61 @@ def load_rendering(json_path: str | Path) -> Rendering:
     Raises
     ------
     CamrangeError
-        If the document is not ``camrange-synth/1`` or a file is missing.
+        If the document is not ``camrange-synth/1``, lacks a key (named:
+        ``no 'files.image'``, ``no 'objects[2].size_m'``) or has a malformed
+        value, or a file is missing; each names the document.
     """
     path = Path(json_path)
     text = read_text(path, "synthetic frame")  # UTF-8 whatever the system's encoding; a BOM is accepted
     try:
-        doc = json.loads(text)
+        doc = loads_json(text, str(path))  # a number of 5000 digits is named by its field
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise CamrangeError(f"{path} is not a {FORMAT} document")
+    _check_keys(doc, path)
+    bad = f"{path}: malformed {FORMAT} document"
+    objects = []
+    for k, o in enumerate(doc["objects"]):
+        try:
+            objects.append(_object_truth(o))
+        except (TypeError, ValueError) as exc:
+            raise CamrangeError(f"{bad}: objects[{k}]: {exc}") from exc
+    try:
+        position_m = (float(doc["position_m"][0]), float(doc["position_m"][1]))
+    except (TypeError, ValueError, IndexError, KeyError) as exc:
+        raise CamrangeError(f"{bad}: 'position_m' must be [x, y] in metres") from exc
+    try:
+        seed = int(doc["seed"])
+    except (TypeError, ValueError) as exc:
+        raise CamrangeError(f"{bad}: 'seed' must be a whole number") from exc
+    camera = camera_from_dict(doc["camera"], str(path))
+    try:
+        scene = scene_from_dict(doc["scene"])
+    except CamrangeError as exc:  # its message names no file
+        raise CamrangeError(f"{path}: {exc}") from exc
     folder = path.parent
     files = doc["files"]
     image = _read_image(folder / files["image"], cv2.IMREAD_COLOR)
     labels = _read_image(folder / files["labels"], cv2.IMREAD_UNCHANGED)
     instance = _read_image(folder / files["instance"], cv2.IMREAD_UNCHANGED).astype(np.int32)
+    range_file = folder / files["range_m"]
     try:
-        range_m = np.load(folder / files["range_m"]).astype(np.float64)
+        range_m = np.load(range_file).astype(np.float64)
     except OSError as exc:
-        raise CamrangeError(f"cannot read {folder / files['range_m']}: {exc}") from exc
-    objects = []
-    for o in doc["objects"]:
-        o = dict(o)
-        o["xyxy"] = tuple(np.nan if v is None else float(v) for v in o["xyxy"])
-        for key in ("center_m", "size_m", "nearest_m"):
-            o[key] = tuple(o[key])
-        objects.append(ObjectTruth(**o))
+        raise CamrangeError(f"cannot read {range_file}: {exc}") from exc
+    except (ValueError, EOFError):  # another kind of file (numpy takes it for a pickle), empty, not numbers
+        raise CamrangeError(f"cannot read {range_file}: not a NumPy .npy array of ranges") from None
     return Rendering(
         image=image,
         labels=labels,
         instance=instance,
         range_m=range_m,
         objects=objects,
-        camera=camera_from_dict(doc["camera"], str(path)),
-        position_m=(float(doc["position_m"][0]), float(doc["position_m"][1])),
-        scene=scene_from_dict(doc["scene"]),
-        seed=int(doc["seed"]),
+        camera=camera,
+        position_m=position_m,
+        scene=scene,
+        seed=seed,
     )

@@ -18,7 +18,7 @@ import numpy as np
 
 from camrange.detect.detections import Detections
 from camrange.errors import CamrangeError
-from camrange.textfiles import read_text
+from camrange.textfiles import loads_json, read_text
 
 __all__ = ["COCO_CLASSES", "read_coco_json"]
 
@@ -124,8 +124,9 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     Raises
     ------
     CamrangeError
-        Naming the file and the line (invalid JSON) or the annotation index
-        (missing key, bad box, unknown image or category).
+        Naming the file and the line (invalid JSON), the field (an integer
+        beyond a float's range, ``annotations[0].bbox[2]``) or the annotation
+        index (missing key, bad box, unknown image or category).
 
     Examples
     --------
@@ -141,7 +142,7 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     path = Path(path)
     text = read_text(path, "COCO JSON file")  # a UTF-8 byte-order mark dropped
     try:
-        doc = json.loads(text)
+        doc = loads_json(text, str(path))  # a number of 5000 digits is named by its field
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
