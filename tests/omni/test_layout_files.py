@@ -87,6 +87,16 @@ def test_the_line_of_a_row_after_blank_lines_in_the_api(tmp_path):
         read_boundary_csv(path, 1024, 512)
 
 
+def test_a_header_written_with_spaces_is_read(tmp_path):
+    """``u, v, kind`` was "need a header with columns u,v,kind"; eval table's reader strips names."""
+    spaced, plain = tmp_path / "spaced.csv", tmp_path / "plain.csv"
+    spaced.write_text("u, v , kind\n10, 400, floor\n20,100, ceiling\n")
+    plain.write_text("u,v,kind\n10,400,floor\n20,100,ceiling\n")
+    a, b = read_boundary_csv(spaced, 1024, 512), read_boundary_csv(plain, 1024, 512)
+    assert a.floor_uv.tolist() == b.floor_uv.tolist() == [[10.0, 400.0]]
+    assert a.ceiling_uv.tolist() == b.ceiling_uv.tolist() == [[20.0, 100.0]]
+
+
 def _layout_json(path: Path, height: str, index: str = "0") -> Path:
     """A square room annotation (LayoutMP3D keys) with cameraHeight and one pointsIdx as given text."""
     points = [{"xyz": p} for p in ([-1, 0, -1], [1, 0, -1], [1, 0, 1], [-1, 0, 1])]

@@ -52,7 +52,8 @@ def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]
     Lines are numbered as an editor shows them, and as
     :func:`camrange.tables.read_columns` numbers them: 1-based over the whole
     file, blank lines (spaces only, too) skipped but counted, so ``path:7`` is
-    line 7; the header is the first non-blank line. A row whose quoted cell
+    line 7; the header is the first non-blank line, its names stripped of
+    spaces (``u, v, kind``), as :func:`camrange.tables.read_columns` strips them. A row whose quoted cell
     runs over several lines has the number of its last line.
 
     Returns
@@ -89,6 +90,8 @@ def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]
 
     reader = csv.DictReader(lines())
     try:
+        if reader.fieldnames:  # "u, v, kind" as spreadsheets and people write it: names without spaces
+            reader.fieldnames = [name.strip() for name in reader.fieldnames]
         rows = [(lineno, row) for row in reader]  # lineno: the last line the row took
     except csv.Error as exc:
         raise CamrangeError(f"{path}:{lineno}: not a valid CSV line ({exc})") from None
