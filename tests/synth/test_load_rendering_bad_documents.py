@@ -119,3 +119,16 @@ def test_a_number_of_thousands_of_digits_names_its_field(frame, digits, count):
     with pytest.raises(CamrangeError) as info:  # 5000 digits: Python's set_int_max_str_digits advice
         load_rendering(path)
     assert str(info.value) == f"{path}: seed is out of range, got a number of {count} digits"
+
+
+def test_an_image_file_that_gives_none_says_why_as_svf_does(frame):
+    """It was ``cannot read image F``, without the reason the other readers give."""
+    path, doc = frame
+    labels = path.parent / doc["files"]["labels"]
+    labels.write_bytes(labels.read_bytes()[:40])  # a PNG cut short
+    cut = r"cannot read image .*s\.labels\.png: not a decodable image \(a PNG"
+    with pytest.raises(CamrangeError, match=cut):
+        load_rendering(path)
+    labels.unlink()
+    with pytest.raises(CamrangeError, match=r"cannot read image .*s\.labels\.png: no such file$"):
+        load_rendering(path)

@@ -186,10 +186,8 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
 
 
 def _read_image(path: Path, flags: int) -> np.ndarray:
-    img = imagefiles.imread(str(path), flags)
-    if img is None:
-        raise CamrangeError(f"cannot read image {path}")
-    return img
+    """The image file *path* as OpenCV decodes it; ``cannot read image F: REASON`` as svf says it."""
+    return imagefiles.read_image_file(path, "image", flags, upright=False)[0]
 
 
 #: The keys of a frame document that :func:`load_rendering` reads, of its ``files`` and of each object.
