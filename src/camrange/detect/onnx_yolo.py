@@ -37,6 +37,7 @@ from camrange.detect.labels.coco import COCO_CLASSES
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat, Letterbox, letterbox
 from camrange.detect.nms import nms
 from camrange.errors import CamrangeError
+from camrange.textfiles import loads_json
 
 __all__ = ["DEFAULT_INPUT_SIZE", "LAYOUTS", "Layout", "OnnxYoloDetector", "detect_layout"]
 
@@ -115,16 +116,24 @@ def detect_layout(
 
 
 def parse_names(text: str) -> tuple[str, ...] | None:
-    """Class names from a metadata value: JSON list/object or a Python dict literal."""
+    """Class names from a metadata value: JSON list/object or a Python dict literal; None if neither.
+
+    A dict's keys are class ids (``{0: 'person', 1: 'bicycle'}``, as
+    Ultralytics exports write it); keys that are not whole numbers, or of more
+    digits than Python converts, make it None too.
+    """
     for parse in (json.loads, ast.literal_eval):
         try:
             value = parse(text)
-        except (ValueError, SyntaxError):
+        except (ValueError, SyntaxError, MemoryError, RecursionError):
             continue
         if isinstance(value, list):
             return tuple(str(v) for v in value)
         if isinstance(value, dict):
-            items = sorted((int(k), str(v)) for k, v in value.items())
+            try:
+                items = sorted((int(k), str(v)) for k, v in value.items())
+            except (TypeError, ValueError):  # {'a': 'x'}, or a key of 5000 digits
+                return None
             return tuple(v for _, v in items)
     return None
 
@@ -242,6 +251,11 @@ class OnnxYoloDetector:
 
         outputs = self.session.get_outputs()
         names = parse_names(meta["names"]) if "names" in meta else None
+        if "names" in meta and names is None:  # ignored, the classes would be numbered in silence
+            raise CamrangeError(
+                f"{path}: metadata 'names' is neither a list of class names nor a dict of class ids to "
+                f"names: {meta['names'][:60]!r}"
+            )
         if names is None and class_names is not None:
             names = tuple(class_names)
         shapes = [tuple(o.shape) for o in outputs]
@@ -410,6 +424,8 @@ def _json_meta(meta: dict[str, str], key: str, path: Path) -> Any:
     if key not in meta:
         return None
     try:
-        return json.loads(meta[key])
-    except ValueError as exc:
-        raise CamrangeError(f"{path}: metadata {key!r} is not JSON ({exc})") from exc
+        return loads_json(meta[key], f"{path}: metadata {key!r}")  # 5000 digits: named, not Python's advice
+    except json.JSONDecodeError as exc:
+        raise CamrangeError(f"{path}: metadata {key!r} is not JSON ({exc.msg})") from exc
+    except RecursionError:
+        raise CamrangeError(f"{path}: metadata {key!r} is nested too deeply") from None
