@@ -67,7 +67,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 def base_frame() -> np.ndarray:
     root = Path(os.environ.get("CAMRANGE_DATA", REPO.parent / "shared" / "data"))
-    image = cv2.imread(str(root / "kitti" / "object" / "image_2" / "000003.png"))
+    path = root / "kitti" / "object" / "image_2" / "000003.png"
+    image = cv2.imread(str(path)) if path.is_file() else None  # no OpenCV warning when absent
     if image is None:  # no shared data: a synthetic street-like frame
         image = np.random.default_rng(0).integers(0, 255, (375, 1242, 3), dtype=np.uint8)
     return image
@@ -181,14 +182,33 @@ def paired_overhead(
     return float(stat(diff) / stat(alone_s)), low, high
 
 
+def at_least(low: int) -> Callable[[str], int]:
+    """An argparse ``type``: a whole number of at least *low* (the run's first frames are dropped)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
+        return value
+
+    return parse
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=200)
-    parser.add_argument("--memory-frames", type=int, default=1000)
-    parser.add_argument("--rounds", type=int, default=3, help="alternations of the three timings")
+    parser.add_argument("--frames", type=at_least(20), default=200, help="frames per round (>= 20)")
+    parser.add_argument(
+        "--memory-frames", type=at_least(20), default=1000, help="frames of the memory check (>= 20)"
+    )
+    parser.add_argument(
+        "--rounds", type=at_least(1), default=3, help="alternations of the three timings (>= 1)"
+    )
     parser.add_argument(
         "--paired-frames",
-        type=int,
+        type=at_least(1),
         default=400,
         help="frames in the paired end-to-end run (passes over the video)",
     )
@@ -216,8 +236,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"measure_pipeline: {exc}", file=sys.stderr)
             return 2
         frames = [f.image for f in clip.frames() if f.image is not None]
-        if not frames:
-            print(f"measure_pipeline: no frame decoded from {video}", file=sys.stderr)
+        if len(frames) < 20:  # its first frames open the video and are left out of every figure
+            print(
+                f"measure_pipeline: {len(frames)} frame(s) decoded from {video}; the timing needs 20 or more",
+                file=sys.stderr,
+            )
             return 2
         h, w = frames[0].shape[:2]  # the 640x480 camera, scaled to the video's width
         camera = Camera(Pinhole(520.0 * w / 640, 520.0 * w / 640, (w - 1) / 2, (h - 1) / 2, w, h), Pose(1.5))
