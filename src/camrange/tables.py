@@ -21,7 +21,8 @@ the line and column:
   with ``missing=`` the listed tokens (e.g. :data:`MISSING_CELLS`) read as NaN.
   A listed ``nan`` stands for every spelling of a NaN that numeric code writes
   (:func:`is_nan_cell`: ``NaN``, ``-nan`` of C's printf, ``-nan(ind)`` of
-  MSVC's); where ``nan`` is not listed, each of them is refused as not finite.
+  MSVC's); where ``nan`` is not listed, each of them is refused as not finite,
+  as are ``inf`` and the older MSVC runtime's ``1.#INF`` and ``-1.#INF``.
 """
 
 from __future__ import annotations
@@ -52,6 +53,9 @@ _SPREADSHEET_ERROR = re.compile(
 # nan with a sign (glibc's printf writes "-nan") and C99's payload ("nan(ind)", MSVC's
 # "-nan(ind)"), or the older MSVC runtime's "1.#QNAN", "-1.#IND"
 _NAN_SPELLING = re.compile(r"[+-]?(?:nan(?:\([0-9a-z_]*\))?|1\.#(?:qnan|snan|ind))")
+# the older MSVC runtime's infinities, "1.#INF", "-1.#INF" ("1.#INF00" with printf's %f):
+# no Python float, refused as not finite like "inf"
+_MSVC_INF_SPELLING = re.compile(r"[+-]?1\.#inf[0-9]*")
 
 
 def is_nan_cell(cell: str) -> bool:
@@ -107,7 +111,8 @@ def _parse(
     cell = (text or "").strip()
     if cell.lower() in missing or ("nan" in missing and is_nan_cell(cell)):
         return float("nan")
-    if is_nan_cell(cell):  # "nan(ind)" and "1.#QNAN" are no Python float: said as what they are
+    if is_nan_cell(cell) or _MSVC_INF_SPELLING.fullmatch(cell.lower()):
+        # "nan(ind)", "1.#QNAN" and "1.#INF" are no Python float: said as what they are
         raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a finite number")
     if not cell:
         raise CamrangeError(f"{where}: column {column!r} is empty")

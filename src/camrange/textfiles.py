@@ -38,7 +38,9 @@ def read_text(path: Path, what: str | None = None) -> str:
     Raises
     ------
     CamrangeError
-        ``cannot read camera file F: No such file or directory``, or
+        ``cannot read camera file F: no such file``, ``... F: a folder, not a
+        file`` (the reasons :func:`camrange.imagefiles.why_unreadable` gives an
+        image), ``... F: Permission denied`` (the system's reason otherwise), or
         ``F: not a camera file (not UTF-8 text; an image or a binary file?)``.
 
     Examples
@@ -65,7 +67,13 @@ def read_text(path: Path, what: str | None = None) -> str:
         raise CamrangeError(message) from None
     except OSError as exc:
         where = f"{what} {path}" if what is not None else f"{path}"
-        raise CamrangeError(f"cannot read {where}: {exc.strerror or exc}") from exc
+        if isinstance(exc, FileNotFoundError):
+            reason = "no such file"
+        elif isinstance(exc, IsADirectoryError):
+            reason = "a folder, not a file"
+        else:
+            reason = exc.strerror or str(exc)
+        raise CamrangeError(f"cannot read {where}: {reason}") from exc
 
 
 class LongInteger(float):

@@ -185,7 +185,7 @@ def test_a_utf8_byte_order_mark_is_accepted_by_every_reader(tmp_path):
     ],
 )
 def test_missing_or_binary_label_files_are_one_line_naming_the_file(tmp_path, read, what):
-    with pytest.raises(CamrangeError, match=rf"^cannot read {what} .*nope\.txt: No such file"):
+    with pytest.raises(CamrangeError, match=rf"^cannot read {what} .*nope\.txt: no such file$"):
         read(tmp_path / "nope.txt")
     utf16 = tmp_path / "utf16.txt"
     utf16.write_text("0 0.5 0.5 0.1 0.1\n", encoding="utf-16")

@@ -115,8 +115,7 @@ def test_two_kitti_folders_of_one_name_get_distinct_frame_names(cli, kitti, tmp_
         (["run", "x/run"], ["run/", "x/run/"]),  # the whole path as given at most
         (["a/x/run", "b/x/run"], ["a/x/run/", "b/x/run/"]),
         (["/d/a/run", "/d/b/run"], ["a/run/", "b/run/"]),
-        (["../run", "run"], ["../run/", "run/"]),
-        ([".", "x"], ["./", "x/"]),  # "." had the prefix "/"
+        # "." and paths with "..": read resolved (test_eval_folder_checks.py)
         (["run", "./run"], ["run/", "run/"]),  # the same path (eval says it once and evaluates it once)
     ],
 )

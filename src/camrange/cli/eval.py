@@ -32,6 +32,7 @@ from camrange.evaluate.kitti import (
     KittiSetup,
     KittiTarget,
     check_kitti_calib,
+    check_kitti_folder,
     iter_kitti_results,
     kitti_visible_doc,
 )
@@ -219,9 +220,8 @@ def kitti(
         poi=poi,
     )
     _warn_selfcal_roll(selfcal, selfcal_roll)
-    for d in dirs:
-        if not d.is_dir():
-            raise CamrangeError(f"{d}: no such folder")
+    for d in dirs:  # every folder before the first frame: a bad one leaves no partial report
+        check_kitti_folder(d)
     dirs = unique_folders(dirs)
     if calib is not None:
         try:
@@ -285,7 +285,11 @@ def synth(
         "selfcal": selfcal,
         "selfcal_roll": selfcal_roll,
     }
-    _run(iter_synth_results(dirs, setup), head, synth_visible_doc, report, json_)
+    repeats: list[str] = []
+    items = iter_synth_results(dirs, setup, repeats)  # checks every folder before the first frame
+    for line in repeats:
+        typer.echo(f"camrange: warning: {line}", err=True)
+    _run(items, head, synth_visible_doc, report, json_)
 
 
 def _warn_selfcal_roll(selfcal: str, selfcal_roll: str) -> None:

@@ -91,7 +91,8 @@ def folder_prefixes(roots: Sequence[str | Path]) -> list[str]:
     (``object/``, ``0001/``), more where they do not (``a/run/`` and ``b/run/``
     for ``a/run`` and ``b/run``), and the whole path as given at most. Paths
     the same as given get the same prefix (the command line evaluates such a
-    folder once).
+    folder once). A path that is ``.`` or holds ``..`` is read resolved, so
+    that ``.`` run in ``a/run`` is ``run/``, not ``./``.
 
     Examples
     --------
@@ -104,7 +105,7 @@ def folder_prefixes(roots: Sequence[str | Path]) -> list[str]:
     """
     if len(roots) <= 1:
         return ["" for _ in roots]
-    parts = [PurePath(r).parts for r in roots]
+    parts = [_readable_parts(r) for r in roots]
 
     def tail(p: tuple[str, ...], k: int) -> str:
         return PurePath(*p[-k:]).as_posix()
@@ -117,6 +118,14 @@ def folder_prefixes(roots: Sequence[str | Path]) -> list[str]:
             k += 1
         out.append(tail(p, k) + "/")
     return out
+
+
+def _readable_parts(root: str | Path) -> tuple[str, ...]:
+    """The parts of *root* as given, or of its resolved path where they are empty or hold ``..``."""
+    parts = PurePath(root).parts
+    if not parts or ".." in parts:
+        return Path(root).resolve().parts
+    return parts
 
 
 def self_calibrate(

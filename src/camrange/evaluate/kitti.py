@@ -62,6 +62,7 @@ __all__ = [
     "KittiSetup",
     "KittiTarget",
     "check_kitti_calib",
+    "check_kitti_folder",
     "evaluate_frame",
     "footprint_distance_m",
     "image_size",
@@ -255,7 +256,9 @@ def iter_kitti_frames(
     ------
     KittiFrame or FrameSkipped
         A frame whose label file cannot be read, or that lacks its image or
-        calib file, is yielded as :class:`FrameSkipped` with the reason.
+        calib file, is yielded as :class:`FrameSkipped` with the reason; a
+        tracking sequence whose label file or calib file is bad, once for the
+        whole sequence (``0001/*``).
 
     Raises
     ------
@@ -264,10 +267,8 @@ def iter_kitti_frames(
         readable calib file with a valid P2.
     """
     root = Path(root)
+    check_kitti_folder(root)
     label_dir, image_dir, calib_dir = root / "label_2", root / "image_2", root / "calib"
-    for d in (label_dir, image_dir):
-        if not d.is_dir():
-            raise CamrangeError(f"{root}: not a KITTI object or tracking folder (no {d.name}/)")
     fixed_calib = check_kitti_calib(calib) if calib is not None else None
     sequences = sorted(p for p in image_dir.iterdir() if p.is_dir())
     if not sequences:  # object layout
@@ -290,18 +291,44 @@ def iter_kitti_frames(
         except CamrangeError as exc:
             yield FrameSkipped(f"{seq}/*", str(exc))
             continue
+        seq_calib = calib_dir / f"{seq}.txt"
+        if fixed_calib is None and seq_calib.is_file():
+            try:  # a bad calib is said once for its sequence, as a bad label file is
+                check_kitti_calib(seq_calib)
+            except CamrangeError as exc:
+                yield FrameSkipped(f"{seq}/*", str(exc))
+                continue
         images = {int(p.stem): p for p in seq_dir.glob("*.png") if p.stem.isdigit()}
         for number in sorted(set(images) | set(per_frame)):
             name = f"{seq}/{number:06d}"
             frame = KittiFrame(
                 name,
                 images.get(number, seq_dir / f"{number:06d}.png"),
-                fixed_calib or calib_dir / f"{seq}.txt",
+                fixed_calib or seq_calib,
                 label_path,
                 per_frame.get(number, _empty_labels()),
             )
             problem = _missing(frame, fixed_calib is None)
             yield FrameSkipped(name, problem) if problem else frame
+
+
+def check_kitti_folder(root: str | Path) -> Path:
+    """*root* if it is a folder with ``label_2/`` and ``image_2/`` (a KITTI object or tracking folder).
+
+    Raises
+    ------
+    CamrangeError
+        ``R: no such folder``, ``R: not a folder (give a KITTI object or
+        tracking folder)``, or ``R: not a KITTI object or tracking folder (no label_2/)``.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        what = "not a folder (give a KITTI object or tracking folder)" if root.exists() else "no such folder"
+        raise CamrangeError(f"{root}: {what}")
+    for name in ("label_2", "image_2"):
+        if not (root / name).is_dir():
+            raise CamrangeError(f"{root}: not a KITTI object or tracking folder (no {name}/)")
+    return root
 
 
 def _missing(frame: KittiFrame, per_frame_calib: bool) -> str:
@@ -476,9 +503,25 @@ def iter_kitti_results(
     Frame names are prefixed with the folder name when there are several
     folders (``object/000000``, ``0001/0001/000003``), with more of its path
     where two names are the same (``a/object/000000``, ``b/object/000000``;
-    :func:`~camrange.evaluate.frames.folder_prefixes`).
+    :func:`~camrange.evaluate.frames.folder_prefixes`). Every folder is
+    checked when this is called, before any frame is evaluated
+    (:func:`check_kitti_folder`): a bad folder given after good ones is
+    refused before any result is written.
+
+    Raises
+    ------
+    CamrangeError
+        A folder is not a KITTI object or tracking folder.
     """
     setup = setup or KittiSetup()
+    for root in roots:
+        check_kitti_folder(root)
+    return _evaluate_kitti_frames(roots, setup, calib)
+
+
+def _evaluate_kitti_frames(
+    roots: Sequence[str | Path], setup: KittiSetup, calib: str | Path | None
+) -> Iterator[FrameResult | FrameSkipped]:
     for root, prefix in zip(roots, folder_prefixes(roots), strict=True):
         for frame in iter_kitti_frames(root, calib):
             if isinstance(frame, FrameSkipped):

@@ -130,17 +130,24 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
     Raises
     ------
     CamrangeError
-        The file is not a readable ``camrange-synth/1`` document, or an object
+        Naming the file first (``F: no such file``, ``F: a folder, not a synthetic
+        frame``, ``F: not a camrange-synth/1 document``): the file is not a
+        readable ``camrange-synth/1`` document, or an object
         in view has a malformed field (named: ``objects[3].xyxy``), such as a
         true distance that is not a positive number.
     """
     setup = setup or SynthSetup()
     path = Path(path)
+    if path.is_dir():
+        raise CamrangeError(f"{path}: a folder, not a synthetic frame")
+    if not path.exists():
+        link = " (a link to a missing file)" if path.is_symlink() else ""
+        raise CamrangeError(f"{path}: no such file{link}")
     text = read_text(path, "synthetic frame")  # a UTF-8 byte-order mark is accepted
     try:
         doc = loads_json(text, str(path))  # a number of 5000 digits is named by its field
     except json.JSONDecodeError as exc:
-        raise CamrangeError(f"cannot read synthetic frame {path}: {exc}") from exc
+        raise CamrangeError(f"{path}: not a synthetic frame (not JSON: {exc})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a synthetic frame") from None
     if not isinstance(doc, dict) or doc.get("format") != SYNTH_FORMAT:
@@ -178,32 +185,61 @@ def evaluate_synth_frame(path: str | Path, setup: SynthSetup | None = None) -> F
 
 
 def iter_synth_results(
-    roots: Sequence[str | Path], setup: SynthSetup | None = None
+    roots: Sequence[str | Path], setup: SynthSetup | None = None, warnings: list[str] | None = None
 ) -> Iterator[FrameResult | FrameSkipped]:
     """Evaluate every ``*.json`` frame of the folders (sorted), yielding unreadable ones as skipped.
 
-    With several folders, frame names are prefixed as by
-    :func:`~camrange.evaluate.frames.folder_prefixes` (``run/street_s0000``;
-    ``a/run/street_s0000`` and ``b/run/street_s0000`` for ``a/run`` and ``b/run``).
+    Every folder is checked, and its frames listed, when this is called,
+    before any frame is evaluated: a bad folder given after good ones is
+    refused before any result is written. With several folders, frame names
+    are prefixed as by :func:`~camrange.evaluate.frames.folder_prefixes`
+    (``run/street_s0000``; ``a/run/street_s0000`` and ``b/run/street_s0000``
+    for ``a/run`` and ``b/run``). A frame that is the same file as an earlier
+    one (a link to it, in another folder or the same) is evaluated once.
+
+    Parameters
+    ----------
+    roots : sequence of str or Path
+        Folders of frames written by ``camrange synth``.
+    setup : SynthSetup, optional
+    warnings : list of str, optional
+        Receives one line per frame left out as a repeat
+        (``c/street_s0000.json is the same file as a/street_s0000.json; evaluated once``).
 
     Raises
     ------
     CamrangeError
-        A folder does not exist or holds no ``.json`` file.
+        A folder does not exist, is a file, or holds no ``.json`` file.
     """
+    frames: list[tuple[Path, str]] = []
+    seen: dict[Path, Path] = {}
     for root, prefix in zip(map(Path, roots), folder_prefixes(roots), strict=True):
         if not root.is_dir():
-            raise CamrangeError(f"{root}: no such folder")
+            what = "not a folder (give the folder of frames)" if root.exists() else "no such folder"
+            raise CamrangeError(f"{root}: {what}")
         paths = sorted(root.glob("*.json"))
         if not paths:
             raise CamrangeError(f"{root}: no synthetic frames (*.json written by camrange synth)")
         for path in paths:
-            try:
-                result = evaluate_synth_frame(path, setup)
-            except CamrangeError as exc:
-                yield FrameSkipped(prefix + path.stem, str(exc))
+            first = seen.setdefault(path.resolve(), path)
+            if first is not path:
+                if warnings is not None:
+                    warnings.append(f"{path} is the same file as {first}; evaluated once")
                 continue
-            yield dataclasses.replace(result, frame=prefix + result.frame)
+            frames.append((path, prefix))
+    return _evaluate_synth_frames(frames, setup)
+
+
+def _evaluate_synth_frames(
+    frames: Sequence[tuple[Path, str]], setup: SynthSetup | None
+) -> Iterator[FrameResult | FrameSkipped]:
+    for path, prefix in frames:
+        try:
+            result = evaluate_synth_frame(path, setup)
+        except CamrangeError as exc:
+            yield FrameSkipped(prefix + path.stem, str(exc))
+            continue
+        yield dataclasses.replace(result, frame=prefix + result.frame)
 
 
 def synth_visible_doc(objects: ObjectSet, method: str = "fused") -> dict[str, object]:
