@@ -56,6 +56,24 @@ _NAN_SPELLING = re.compile(r"[+-]?(?:nan(?:\([0-9a-z_]*\))?|1\.#(?:qnan|snan|ind
 # the older MSVC runtime's infinities, "1.#INF", "-1.#INF" ("1.#INF00" with printf's %f):
 # no Python float, refused as not finite like "inf"
 _MSVC_INF_SPELLING = re.compile(r"[+-]?1\.#inf[0-9]*")
+#: A number as a CSV or label file writes one: ASCII digits, a point, an exponent, or an infinity
+#: or NaN (refused later as not finite). Python's float() also takes "1_0" (10) and other scripts'
+#: digits ("١٢", 12), which no table writer means as numbers.
+_PLAIN_NUMBER = re.compile(
+    r"[+-]?(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)",
+    re.ASCII | re.IGNORECASE,
+)
+
+
+def is_plain_number(text: str) -> bool:
+    """Whether *text* (stripped) is a number in ASCII, as tables and label files write them (``inf`` too).
+
+    Examples
+    --------
+    >>> [is_plain_number(t) for t in ("1.5", "-2e-3", ".5", "inf", "1_0", "١٢", "0x10", "")]
+    [True, True, True, True, False, False, False, False]
+    """
+    return _PLAIN_NUMBER.fullmatch(text.strip()) is not None
 
 
 def is_nan_cell(cell: str) -> bool:
@@ -118,10 +136,9 @@ def _parse(
         raise CamrangeError(f"{where}: column {column!r} is empty")
     if decimal_comma and cell.count(",") == 1 and "." not in cell:
         cell = cell.replace(",", ".")  # "1,5" in a semicolon file: European spreadsheets
-    try:
-        value = float(cell)
-    except ValueError:
-        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a number") from None
+    if not is_plain_number(cell):  # float() would read "1_0" as 10
+        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a number")
+    value = float(cell)
     if not np.isfinite(value):
         raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a finite number")
     return value

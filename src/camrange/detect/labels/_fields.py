@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
+from camrange.tables import is_plain_number
 
 __all__ = ["parse_fields"]
 
@@ -45,10 +46,9 @@ def parse_fields(path: Path, number: int, fields: Sequence[str], names: Sequence
     """
     values = []
     for text, name in zip(fields, names, strict=False):
-        try:
-            value = float(text)
-        except ValueError:
-            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a number") from None
+        if not is_plain_number(text):  # float() would read "1_0" as 10, "١٢" as 12
+            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a number")
+        value = float(text)
         if not math.isfinite(value):
             raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a finite number")
         values.append(value)
