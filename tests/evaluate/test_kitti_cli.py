@@ -132,7 +132,8 @@ def test_tracking_without_calib_needs_the_calib_option(cli, tmp_path):
     root = tmp_path / "0001"
     copy_kitti(src, root, drop={"calib"})
     code, doc, _ = run_json(cli, root)
-    assert code == 1 and doc["n_frames"] == 0 and len(doc["skipped"]) == 31
+    # said once for the sequence, as a bad label file or calib is (it was 31 times, a line per frame)
+    assert code == 1 and doc["n_frames"] == 0 and [s["frame"] for s in doc["skipped"]] == ["0001/*"]
     assert "--calib" in doc["skipped"][0]["reason"]
     code, doc, err = run_json(cli, root, "--calib", src / "calib" / "0001.txt")
     assert code == 0, err

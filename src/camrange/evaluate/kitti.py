@@ -292,7 +292,12 @@ def iter_kitti_frames(
             yield FrameSkipped(f"{seq}/*", str(exc))
             continue
         seq_calib = calib_dir / f"{seq}.txt"
-        if fixed_calib is None and seq_calib.is_file():
+        if fixed_calib is None and not seq_calib.is_file():  # said once, as a bad label file is
+            yield FrameSkipped(
+                f"{seq}/*", f"no calib file {seq_calib} (pass --calib FILE to use one P2 for all frames)"
+            )
+            continue
+        if fixed_calib is None:
             try:  # a bad calib is said once for its sequence, as a bad label file is
                 check_kitti_calib(seq_calib)
             except CamrangeError as exc:
