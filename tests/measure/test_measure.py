@@ -111,7 +111,12 @@ def test_mismatched_frame_is_a_failed_item_not_a_crash(tmp_path):
 
 @pytest.mark.parametrize(
     ("spec", "match"),
-    [("missing.png", "input not found"), ("camera:97", "cannot open camera"), ("notes.txt", "unknown input")],
+    [
+        ("missing.png", "cannot read image missing.png: no such file"),  # as svf says it
+        ("missing", "input not found"),  # neither an image nor a video
+        ("camera:97", "cannot open camera"),
+        ("notes.txt", "unknown input"),
+    ],
 )
 def test_bad_sources(tmp_path, monkeypatch, spec, match):
     monkeypatch.chdir(tmp_path)
@@ -592,7 +597,7 @@ def test_an_image_that_is_a_fifo_is_named_as_one_and_not_read(tmp_path, cli):
     assert len(err.strip().splitlines()) == 1
     missing = tmp_path / "missing.png"
     code, _, err = cli("measure", missing, "--camera", cam, "--detector", "synth:")
-    assert code == 2 and "input not found" in err, err
+    assert code == 2 and f"cannot read image {missing}: no such file" in err, err  # as svf says it
 
 
 def test_an_image_that_gives_none_is_said_as_svf_and_convert_say_it(cli, tmp_path):

@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -54,23 +55,96 @@ FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
 
 
+def written_number(text: str) -> str:
+    """A number as the user wrote it, for a message: up to 20 characters as is, else its digits counted.
+
+    One wording for a number too large (``got 1e999``, ``got a number of 400
+    digits``): never the ``inf`` a float makes of it, never thousands of digits.
+
+    Examples
+    --------
+    >>> written_number("1e999"), written_number("9" * 400 + ".0")
+    ('1e999', 'a number of 401 digits')
+    """
+    text = text.strip()
+    if len(text) <= 20:
+        return text
+    return f"a number of {sum(c.isdigit() for c in text)} digits"
+
+
+class _LongFloat(float):
+    """A JSON number with a fraction or exponent beyond a float's range: +-inf that keeps its text."""
+
+    text: str
+
+
+def _json_float(text: str) -> float:
+    """``parse_float`` of the camera file: ``1e999`` is a :class:`_LongFloat`, to be named as written."""
+    value = float(text)
+    if math.isfinite(value):
+        return value
+    long = _LongFloat(value)
+    long.text = text
+    return long
+
+
+class _Object(dict[str, Any]):
+    """A JSON object of the camera file; ``repeated``: its first key given twice (json keeps the last)."""
+
+    repeated: str | None = None
+
+
+def _object(pairs: list[tuple[str, Any]]) -> _Object:
+    """``object_pairs_hook`` of the camera file: the object, a key given twice noted."""
+    doc = _Object()
+    for key, value in pairs:
+        if key in doc and doc.repeated is None:
+            doc.repeated = key
+        doc[key] = value
+    return doc
+
+
+def _refuse_repeats(doc: Any, where: str) -> None:
+    """Refuse the first key given twice in *doc*, named by its field (``intrinsics.fx``): which is meant."""
+    stack: list[tuple[Any, str]] = [(doc, "")]
+    while stack:
+        value, field = stack.pop()
+        if isinstance(value, _Object):
+            if value.repeated is not None:
+                name = f"{field}.{value.repeated}" if field else value.repeated
+                raise CamrangeError(f"{where}: {name} is given more than once")
+            stack.extend((v, f"{field}.{k}" if field else k) for k, v in reversed(value.items()))
+        elif isinstance(value, list):
+            stack.extend((v, f"{field}[{i}]") for i, v in reversed(list(enumerate(value))))
+
+
+def _shown_json(value: Any) -> str:
+    """*value* as JSON for a message, shortened past 24 characters."""
+    text = json.dumps(value)
+    return text if len(text) <= 24 else f"{text[:20]}... ({len(text)} characters)"
+
+
 def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "a whole number" if integer else "a number"
-        raise CamrangeError(f"{where} must be {kind}, got {json.dumps(value)}")
-    digits = value.digits if isinstance(value, LongInteger) else 0
-    if isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a LongInteger)
-        digits = len(str(abs(value)))
-    if digits:
-        bound = f"must be from 1 to {MAX_IMAGE_SIDE_PX} px" if integer else "is out of range"
-        raise CamrangeError(f"{where} {bound}, got a number of {digits} digits")
+        raise CamrangeError(f"{where} must be {kind}, got {_shown_json(value)}")
+    bound = f"must be from 1 to {MAX_IMAGE_SIDE_PX} px" if integer else "is out of range"
+    shown = ""
+    if isinstance(value, LongInteger):
+        shown = f"a number of {value.digits} digits"
+    elif isinstance(value, _LongFloat):
+        shown = written_number(value.text)
+    elif isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a LongInteger)
+        shown = f"a number of {len(str(abs(value)))} digits"
+    if shown:
+        raise CamrangeError(f"{where} {bound}, got {shown}")
     if not math.isfinite(value):
         raise CamrangeError(f"{where} must be finite, got {value}")
     if integer:
         if int(value) != value:
             raise CamrangeError(f"{where} must be a whole number, got {value}")
         if not 0 < value <= MAX_IMAGE_SIDE_PX:  # 2^40 asked numpy for 8 TiB
-            raise CamrangeError(f"{where} must be from 1 to {MAX_IMAGE_SIDE_PX} px, got {int(value)}")
+            raise CamrangeError(f"{where} {bound}, got {written_number(str(int(value)))}")
         return int(value)
     return float(value)
 
@@ -195,11 +269,13 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
         return Camera(model, pose)
     text = read_text(path, "camera file")
     try:
-        doc = json.loads(text, parse_int=json_integer)  # a field of 5000 digits is named, not the parser
+        # a field of 5000 digits (or 1e999) is named, not the parser's error or inf; a key given twice too
+        doc = json.loads(text, parse_int=json_integer, parse_float=_json_float, object_pairs_hook=_object)
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes
         raise CamrangeError(f"{path}: JSON nested too deeply to be a camera file") from None
+    _refuse_repeats(doc, str(path))
     return camera_from_dict(doc, str(path))
 
 
@@ -279,6 +355,10 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
     try:
         if not fs.isOpened():
             raise CamrangeError(f"{path}: not an OpenCV FileStorage file")
+        keys = list(fs.root().keys())  # FileStorage reads the first of a key given twice: which is meant?
+        repeated = next((key for i, key in enumerate(keys) if key in keys[:i]), None)
+        if repeated is not None:
+            raise CamrangeError(f"{path}: {repeated} is given more than once")
         k = _yaml_matrix(fs, "camera_matrix", path)
         if k is None or k.shape != (3, 3):
             raise CamrangeError(f"{path}: camera_matrix is missing or not 3x3")
@@ -296,6 +376,9 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
     if not width or not height:
         raise CamrangeError(f"{path}: image_width / image_height are missing")
     for name, value in (("image_width", width), ("image_height", height)):
+        if not 0 < value <= MAX_IMAGE_SIDE_PX:  # inf for 1e999, 2^63 for 5000 digits: say what was written
+            shown = _yaml_written(text, name, value)
+            raise CamrangeError(f"{path}: {name} must be from 1 to {MAX_IMAGE_SIDE_PX} px, got {shown}")
         if not float(value).is_integer():
             raise CamrangeError(f"{path}: {name} must be a whole number of pixels, got {value:g}")
     model = _pinhole_of_matrix(
@@ -303,6 +386,14 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
     )
     _drop_skew(np.asarray(k, dtype=np.float64), model, path, "camera_matrix", warnings)
     return model
+
+
+def _yaml_written(text: str, name: str, value: float) -> str:
+    """The text of scalar *name* as written in an OpenCV YAML or XML file (:func:`written_number`)."""
+    found = re.search(rf"^\s*{name}\s*:\s*([^\s#]+)", text, re.MULTILINE) or re.search(
+        rf"<{name}>\s*([^<\s]+)", text
+    )
+    return written_number(found.group(1)) if found else f"{value:g}"
 
 
 def _pinhole_of_matrix(
@@ -400,14 +491,20 @@ def read_kitti_calib(
         numbers = [str(number) for number, _ in found]
         lines = ", ".join(numbers[:-1]) + " and " + numbers[-1]
         raise CamrangeError(f"{path}: {matrix} is given more than once (lines {lines})")
-    rest = found[0][1]
+    tokens = found[0][1].split()
     try:
-        values = np.array([float(v) for v in rest.split()], dtype=np.float64)
+        values = np.array([float(v) for v in tokens], dtype=np.float64)
     except ValueError as exc:
         raise CamrangeError(f"{path}: {matrix} has a non-numeric value") from exc
     if values.size != 12:
         raise CamrangeError(f"{path}: {matrix} must have 12 values, got {values.size}")
     p = values.reshape(3, 4)
+    for (i, j), value in np.ndenumerate(p):  # the 4th column too: a nan there made a nan camera centre
+        token = tokens[4 * i + j]
+        if math.isnan(value) or token.lstrip("+-").lower() in ("inf", "infinity"):
+            raise CamrangeError(f"{path}: {matrix}[{i}, {j}] must be finite, got {token}")
+        if math.isinf(value):  # 1e999: too large for a float, not the inf the user never wrote
+            raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is out of range, got {written_number(token)}")
     k = p[:, :3]
     model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
     _drop_skew(k, model, path, matrix, warnings)

@@ -7,8 +7,9 @@ where the calibration does not give it).
 
 ``calibrate chessboard`` is a batch: a photo where the board is not found, a
 repeat or one of another size is reported (``camrange: warning: ...``) and left
-out, exit 0; a file that cannot be read as an image (missing, a folder, not
-decodable) is a failed item (``camrange: skipped ...``): the calibration of
+out, exit 0; a file that cannot be read as an image (missing, a dangling
+link, a folder, a FIFO, no read permission, not decodable), named or found in
+a folder, is a failed item (``camrange: skipped ...``): the calibration of
 the rest is still printed and written, and the exit code is 1. Fewer boards
 than a calibration needs is a user's mistake: one line, exit 2.
 """
@@ -106,11 +107,15 @@ def _table(rows: list[dict[str, Any]], keys: Sequence[str], digits: int = 3) -> 
 def markers(
     vertical: Annotated[
         Path | None,
-        typer.Option("--vertical", help="CSV: camera_height_m,blind_area_m (one row per reading)."),
+        typer.Option(
+            "--vertical", help="CSV: camera_height_m,blind_area_m (one row per reading).", readable=False
+        ),
     ] = None,
     horizontal: Annotated[
         Path | None,
-        typer.Option("--horizontal", help="CSV: camera_height_m,ground_distance_m,marker_span_m."),
+        typer.Option(
+            "--horizontal", help="CSV: camera_height_m,ground_distance_m,marker_span_m.", readable=False
+        ),
     ] = None,
     readings_pitch_deg: Annotated[
         float,
@@ -170,7 +175,9 @@ def markers(
 
 @app.command("focal")
 def focal(
-    readings: Annotated[Path, typer.Argument(help="CSV: distance_m,object_height_px (one row per photo).")],
+    readings: Annotated[
+        Path, typer.Argument(help="CSV: distance_m,object_height_px (one row per photo).", readable=False)
+    ],
     object_height_m: Annotated[
         float, typer.Option("--object-height-m", help="Real height of the object (m).")
     ],
@@ -210,7 +217,11 @@ def _parse_board(text: str) -> tuple[int, int]:
 @app.command("chessboard")
 def chessboard(
     images: Annotated[
-        list[Path], typer.Argument(help="Photos of the chessboard (all the same size), or folders of them.")
+        list[Path],
+        typer.Argument(
+            help="Photos of the chessboard (all the same size), or folders of them.",
+            readable=False,  # an unreadable photo is a failed item of the batch, not Typer's abort
+        ),
     ],
     board: Annotated[str, typer.Option("--board", help="Inner corners per row x per column.")] = "9x6",
     square_m: Annotated[float, typer.Option("--square-m", help="Side of a square (m).")] = 0.025,

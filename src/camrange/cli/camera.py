@@ -36,9 +36,9 @@ from camrange.camera import (
     read_opencv_yaml,
     save_camera,
 )
-from camrange.camera._math import FOCAL_RANGE_PX, principal_point_outside
+from camrange.camera._math import FOCAL_RANGE_PX, MAX_IMAGE_SIDE_PX, principal_point_outside
 from camrange.camera.fisheye import radius_of_angle
-from camrange.camera.io import FORMAT, OPENCV_SUFFIXES
+from camrange.camera.io import FORMAT, OPENCV_SUFFIXES, written_number
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.outputs import check_outputs_spare_inputs
@@ -97,12 +97,18 @@ def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
     (1242, 375)
     """
     w, sep, h = text.strip().lower().partition("x")
+    for name, side in (("width", w), ("height", h)):
+        if sep and side.strip().isdigit() and len(side.strip()) > 20:  # not echoed: 5000 digits, 5078 chars
+            raise CamrangeError(
+                f"{option}: {name} must be at most {MAX_IMAGE_SIDE_PX} px, got {written_number(side)}"
+            )
     try:
         width, height = int(w), int(h)
     except ValueError:
         width = height = 0
     if not sep or width <= 0 or height <= 0:
-        raise CamrangeError(f"{option} must be WxH in whole pixels, e.g. 640x480, got {text!r}")
+        shown = repr(text) if len(text) <= 40 else f"{text[:30]!r}... ({len(text)} characters)"
+        raise CamrangeError(f"{option} must be WxH in whole pixels, e.g. 640x480, got {shown}")
     return width, height
 
 
@@ -388,7 +394,7 @@ def new(
 
 @app.command("from-kitti")
 def from_kitti(
-    calib: Annotated[Path, typer.Argument(help="KITTI calib .txt file (P0..P3 lines).")],
+    calib: Annotated[Path, typer.Argument(help="KITTI calib .txt file (P0..P3 lines).", readable=False)],
     size: Annotated[
         str, typer.Option("--size", help="Image size WxH (px); KITTI frames are about 1242x375.")
     ],
@@ -424,7 +430,10 @@ def from_kitti(
 @app.command("from-opencv")
 def from_opencv(
     calibration: Annotated[
-        Path, typer.Argument(help="OpenCV calibration file (.yml, .yaml, .xml: camera_matrix, ...).")
+        Path,
+        typer.Argument(
+            help="OpenCV calibration file (.yml, .yaml, .xml: camera_matrix, ...).", readable=False
+        ),
     ],
     height_m: Annotated[float, typer.Option("--height-m", help="Camera height above the ground (m).")],
     pitch_deg: Annotated[float, typer.Option("--pitch-deg", help="Downward tilt (deg).")] = 0.0,
@@ -529,7 +538,9 @@ def format_description(doc: dict[str, Any]) -> str:
 
 @app.command("show")
 def show(
-    path: Annotated[Path, typer.Argument(help="Camera file (camrange JSON) or OpenCV calibration YAML.")],
+    path: Annotated[
+        Path, typer.Argument(help="Camera file (camrange JSON) or OpenCV calibration YAML.", readable=False)
+    ],
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON document.")] = False,
     height_m: Annotated[
         float | None, typer.Option("--height-m", help="Override the height (m); needed for YAML.")

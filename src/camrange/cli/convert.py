@@ -307,7 +307,7 @@ def _write(path: Path, img: np.ndarray) -> None:
 
 
 def convert(
-    image: Annotated[Path, typer.Argument(help="Input image (or label mask with --mask).")],
+    image: Annotated[Path, typer.Argument(help="Input image (or label mask with --mask).", readable=False)],
     output: Annotated[Path, typer.Option("--output", "-o", help="Output image file.")],
     from_: Annotated[ImageFormat, typer.Option("--from", help="What the input is.")] = "equirect",
     to: Annotated[ImageFormat, typer.Option("--to", help="What to make.")] = "fisheye",
@@ -325,7 +325,10 @@ def convert(
         float | None, typer.Option(help="Input field of view (deg): fisheye 180, perspective 90, cube 90.")
     ] = None,
     from_camera: Annotated[
-        Path | None, typer.Option(help="Camera file with the input's intrinsics (fisheye or perspective).")
+        Path | None,
+        typer.Option(
+            help="Camera file with the input's intrinsics (fisheye or perspective).", readable=False
+        ),
     ] = None,
     yaw_deg: Annotated[float, typer.Option(help="Yaw (deg), + right.")] = 0.0,
     pitch_deg: Annotated[float, typer.Option(help="Pitch (deg), + down (-90 looks at the zenith).")] = 0.0,

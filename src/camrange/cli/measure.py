@@ -46,7 +46,9 @@ def measure(
             "(rtsp://, http://, ...)."
         ),
     ],
-    camera: Annotated[Path, typer.Option("--camera", help="Camera file (JSON, or OpenCV YAML).")],
+    camera: Annotated[
+        Path, typer.Option("--camera", help="Camera file (JSON, or OpenCV YAML).", readable=False)
+    ],
     detector: Annotated[
         str | None,
         typer.Option(

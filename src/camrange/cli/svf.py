@@ -298,10 +298,16 @@ def svf_report(
 def svf(
     image: Annotated[
         Path | None,
-        typer.Argument(help="Hemispherical photo (classified unless --mask is given), or a folder of them."),
+        typer.Argument(
+            help="Hemispherical photo (classified unless --mask is given), or a folder of them.",
+            readable=False,  # camrange's reader says "cannot read image F: Permission denied"
+        ),
     ] = None,
     mask: Annotated[
-        Path | None, typer.Option("--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255.")
+        Path | None,
+        typer.Option(
+            "--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255.", readable=False
+        ),
     ] = None,
     mask_kind: Annotated[
         MaskKindChoice,
@@ -478,6 +484,8 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     failed = 0
     for path in paths:
         try:
+            if not path.is_file():  # a dangling link, a FIFO (never opened: it could hang the batch)
+                raise CamrangeError(f"cannot read image {path}: {imagefiles.why_unreadable(path)}")
             doc, result, _, _ = svf_report(path, None, **options, geometry_of=geometry_of)
         except CamrangeError as exc:
             failed += 1

@@ -339,12 +339,19 @@ class _Video(FrameSource):
 
 
 def images_in(folder: Path) -> tuple[Path, ...]:
-    """The image files of *folder* (by suffix, :data:`IMAGE_SUFFIXES`), sorted by name.
+    """The entries of *folder* named like images (by suffix, :data:`IMAGE_SUFFIXES`), sorted by name.
+
+    Every entry but a sub-folder is one: a dangling link, a FIFO or a device
+    named like an image is an item of the batch that its reader reports
+    (``no such file``, ``not a regular file (a FIFO or a device?)``), not
+    left out in silence. The readers do not open what is not a regular file,
+    so that a FIFO in a folder cannot hang the batch.
 
     Parameters
     ----------
     folder : pathlib.Path
-        An existing folder; its sub-folders are not searched.
+        An existing folder; its sub-folders (and links to folders) are not
+        images, whatever their names end in, and are not searched.
 
     Returns
     -------
@@ -354,9 +361,14 @@ def images_in(folder: Path) -> tuple[Path, ...]:
     Raises
     ------
     CamrangeError
-        When it holds none, naming the suffixes looked for.
+        When it holds none, naming the suffixes looked for, or cannot be
+        listed (``cannot read folder F: Permission denied``).
     """
-    paths = tuple(sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file()))
+    try:
+        entries = list(folder.iterdir())
+    except OSError as exc:  # no permission to list it
+        raise CamrangeError(f"cannot read folder {folder}: {exc.strerror or exc}") from exc
+    paths = tuple(sorted(p for p in entries if p.suffix.lower() in IMAGE_SUFFIXES and not p.is_dir()))
     if not paths:
         looked = ", ".join(sorted(IMAGE_SUFFIXES))
         raise CamrangeError(f"no images in folder {folder} (looked for {looked})")
@@ -397,8 +409,9 @@ def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
     Raises
     ------
     CamrangeError
-        The input does not exist, has an unknown type, is an empty folder, or
-        a video/camera/stream that cannot be opened; a *stride* below 1, or
+        The input does not exist (``cannot read image F: no such file`` for an
+        image's name), is not a regular file (``/dev/null``), has an unknown
+        type, is an empty folder, or a video/camera/stream that cannot be opened; a *stride* below 1, or
         above 1 for a live camera (its newest frame is measured anyway).
     """
     if stride < 1:
@@ -432,12 +445,16 @@ def _open(spec: str | Path) -> FrameSource:
         fps = cap.get(cv2.CAP_PROP_FPS)
         return _Video("camera", text, None, fps or 30.0, int(match.group(1)), opened=_Opened(cap))
     path = Path(text)
-    if not path.exists():
+    suffix = path.suffix.lower()
+    if not path.exists():  # an image or a video is named as svf and convert name it; else what it is not
+        if suffix in IMAGE_SUFFIXES:
+            raise CamrangeError(f"cannot read image {path}: no such file")
+        if suffix in VIDEO_SUFFIXES:
+            raise CamrangeError(f"cannot open video {path}: no such file")
         raise CamrangeError(f"input not found: {path}")
     if path.is_dir():
         paths = images_in(path)
         return _Images("folder", str(path), len(paths), math.nan, paths)
-    suffix = path.suffix.lower()
     if suffix in IMAGE_SUFFIXES:
         return _Images("image", str(path), 1, math.nan, (path,))
     if suffix in VIDEO_SUFFIXES:
@@ -447,6 +464,11 @@ def _open(spec: str | Path) -> FrameSource:
         n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         fps = float(cap.get(cv2.CAP_PROP_FPS))
         return _Video("video", str(path), n if n > 0 else None, fps or 30.0, str(path), opened=_Opened(cap))
+    if not path.is_file():  # /dev/null, /dev/video0, a FIFO: not read
+        raise CamrangeError(
+            f"cannot read input {path}: {imagefiles.why_unreadable(path)}; "
+            "give an image, a folder, a video or camera:N"
+        )
     raise CamrangeError(
         f"unknown input type {path.suffix!r} for {path}: give an image, a folder, a video or camera:N"
     )

@@ -17,9 +17,9 @@ from label ids 0 (void) and 1 (sky): ``mask_kind="binary"`` (``camrange svf
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterator
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 import cv2
 import numpy as np
@@ -46,7 +46,9 @@ MaskKindChoice = Literal["auto", "labels", "binary"]
 MASK_KINDS: tuple[str, ...] = get_args(MaskKindChoice)
 
 
-def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]]]]:
+def read_csv_rows(
+    path: Path, *, required: Sequence[str] = (), strict: bool = False
+) -> tuple[list[str], list[tuple[int, dict[str, str]]]]:
     r"""The header and the data rows of a CSV file, each row with its line number in the file.
 
     Lines are numbered as an editor shows them, and as
@@ -56,19 +58,37 @@ def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]
     spaces (``u, v, kind``), as :func:`camrange.tables.read_columns` strips them. A row whose quoted cell
     runs over several lines has the number of its last line.
 
+    Parameters
+    ----------
+    path : Path
+        The file.
+    required : sequence of str
+        Columns the header must hold: a missing one is refused (the columns
+        found listed) before any row is looked at.
+    strict : bool
+        Read each row as :func:`camrange.tables.read_columns` does: one row per
+        line (a quote that opens a cell and does not close on its line is
+        refused, named by the line it opens on, not left to swallow the rest of
+        the file) and as many cells as the header (a stray cell is more likely
+        a shifted row than a note to ignore). By default (False) rows are read
+        as :class:`csv.DictReader` reads them.
+
     Returns
     -------
     header : list of str
         The header's cells (empty for a file of blank lines only).
     rows : list of (int, dict of str to str)
         Each data row's line number and its cells by header name
-        (:class:`csv.DictReader`: ``None`` for a cell a short row lacks).
+        (as :class:`csv.DictReader`: ``None`` for a cell a short row lacks,
+        the cells beyond the header's under the key ``None``).
 
     Raises
     ------
     CamrangeError
         Unreadable or non-UTF-8 file (:func:`read_text`), or a line the ``csv``
-        module refuses (named ``path:line``).
+        module refuses (named ``path:line``); a *required* column missing; with *strict*, a row over several
+        lines or of another number of cells than the header (in the words of
+        :func:`camrange.tables.read_columns`).
 
     Examples
     --------
@@ -79,23 +99,49 @@ def read_csv_rows(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]
     (['u', 'v'], [(4, {'u': '1', 'v': '2'}), (6, {'u': '3', 'v': '4'})])
     """
     text = read_text(path)
-    lineno = 0
-
-    def lines() -> Iterator[str]:
-        nonlocal lineno
-        for number, line in enumerate(text.splitlines(keepends=True), start=1):
-            if line.strip():
-                lineno = number
-                yield line
-
-    reader = csv.DictReader(lines())
+    numbered = [(n, line) for n, line in enumerate(text.splitlines(keepends=True), start=1) if line.strip()]
+    reader = csv.reader(line for _, line in numbered)
+    header: list[str] | None = None
+    rows: list[tuple[int, dict[str, str]]] = []
+    start = 0  # how many lines the rows before this one took
     try:
-        if reader.fieldnames:  # "u, v, kind" as spreadsheets and people write it: names without spaces
-            reader.fieldnames = [name.strip() for name in reader.fieldnames]
-        rows = [(lineno, row) for row in reader]  # lineno: the last line the row took
+        for cells in reader:
+            first, last = numbered[start][0], numbered[reader.line_num - 1][0]
+            # more than one line, or the last line with a quote left open (an odd number of them)
+            if strict and (reader.line_num - start > 1 or numbered[start][1].count('"') % 2):
+                raise CamrangeError(f'{path}:{first}: a quote (") opens a cell that does not end on its line')
+            start = reader.line_num
+            if header is None:  # "u, v, kind" as spreadsheets and people write it: names without spaces
+                header = [name.strip() for name in cells]
+                missing = [c for c in required if c not in header]
+                if missing:
+                    found = ", ".join(_names(header))
+                    raise CamrangeError(f"{path}: missing column(s) {', '.join(missing)}; found {found}")
+                continue
+            if strict and len(cells) != len(header):
+                names = ", ".join(_names(header, 6))
+                raise CamrangeError(
+                    f"{path}:{last}: expected {len(header)} cells like the header ({names}), got {len(cells)}"
+                )
+            row: dict[Any, Any] = dict(zip(header, cells, strict=False))
+            if len(cells) > len(header):
+                row[None] = cells[len(header) :]
+            for name in header[len(cells) :]:
+                row[name] = None
+            rows.append((last, row))
     except csv.Error as exc:
+        lineno = numbered[max(reader.line_num, 1) - 1][0]
         raise CamrangeError(f"{path}:{lineno}: not a valid CSV line ({exc})") from None
-    return list(reader.fieldnames or []), rows
+    return header or [], rows
+
+
+def _names(header: list[str], most: int = 0) -> list[str]:
+    """The header's names for a message, each shortened past 24 characters.
+
+    More than *most* of them (if given) are the first three, ``...`` and the last.
+    """
+    names = [name if len(name) <= 24 else name[:20] + "..." for name in header]
+    return names if not most or len(names) <= most else [*names[:3], "...", names[-1]]
 
 
 def detect_mask_kind(path: Path, values: np.ndarray, binary: bool = True) -> MaskKind:

@@ -18,7 +18,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -339,26 +339,49 @@ def _read_csv(path: Path, required: Sequence[str]) -> list[tuple[int, dict[str, 
     Lines are numbered as :func:`camrange.tables.read_columns` numbers them
     (:func:`camrange.omni._files.read_csv_rows`): 1-based over the whole file,
     blank lines (spaces only, too) skipped but counted, so ``path:7`` is line 7
-    in an editor; the header is the first non-blank line.
+    in an editor; the header is the first non-blank line. Rows are read as
+    ``read_columns`` reads them: one per line, with as many cells as the header.
     """
-    header, rows = read_csv_rows(path)
+    _, rows = read_csv_rows(path, required=required, strict=True)
     if not rows:
         raise CamrangeError(f"{path}: no data rows")
-    missing = [c for c in required if c not in header]
-    if missing:
-        raise CamrangeError(f"{path}: missing column(s) {', '.join(missing)}; found {', '.join(header)}")
     return rows
+
+
+def _shown(cell: str) -> str:
+    """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``)."""
+    if len(cell) <= 20:
+        return repr(cell)
+    return f"{cell[:16]!r}... ({len(cell)} characters)"
 
 
 def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
     """The finite number in column *key* of *row* (line *line* of *path*), or one line naming the cell."""
+    cell = row[key]
+    if not cell.strip():
+        raise CamrangeError(f"{path}:{line}: column {key!r} is empty")
     try:
-        value = float(row[key])
-    except (TypeError, ValueError) as exc:
-        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {row[key]!r}") from exc
+        value = float(cell)
+    except ValueError:
+        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {_shown(cell)}") from None
     if not math.isfinite(value):
-        raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {row[key]!r}")
+        raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {_shown(cell)}")
     return value
+
+
+def _whole(path: Path, row: Mapping[str, str], key: str, line: int) -> int:
+    """:func:`_num` of a zone or shot number, which must be a whole number (``1.5`` is no zone)."""
+    value = _num(path, row, key, line)
+    if not value.is_integer():
+        raise CamrangeError(f"{path}:{line}: column {key!r} must be a whole number, got {_shown(row[key])}")
+    return int(value)
+
+
+def _once(path: Path, seen: dict[Any, int], key: Any, what: str, line: int) -> None:
+    """Refuse *key* (a zone, a zone's shot) met again on line *line*: which of the rows is meant."""
+    if key in seen:
+        raise CamrangeError(f"{path}:{line}: {what} is given more than once (lines {seen[key]} and {line})")
+    seen[key] = line
 
 
 def _length(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
@@ -382,15 +405,21 @@ def read_table2(path: str | Path) -> dict[int, dict[str, np.ndarray]]:
     Raises
     ------
     CamrangeError
-        Unreadable or non-UTF-8 file, a missing column, a cell that is not
-        a finite number, or a size (width, height, mean) that is not positive
-        (named ``path:line`` and column).
+        Unreadable or non-UTF-8 file, a missing column, a row over several
+        lines (an unclosed quote) or of another number of cells than the
+        header, a cell that is empty or not a finite number, a zone or shot
+        that is not a whole number, a zone's shot given twice (both lines
+        named), or a size (width, height, mean) that is not positive (named
+        ``path:line`` and column).
     """
     path = Path(path)
     cols = ["zone", "shot", "estimated_width_m", "estimated_height_m"]
     out: dict[int, dict[str, list[float]]] = {}
+    seen: dict[Any, int] = {}
     for i, row in _read_csv(path, cols):
-        zone = int(_num(path, row, "zone", i))
+        zone = _whole(path, row, "zone", i)
+        shot = _whole(path, row, "shot", i)
+        _once(path, seen, (zone, shot), f"zone {zone} shot {shot}", i)
         z = out.setdefault(zone, {"width": [], "height": []})
         z["width"].append(_length(path, row, "estimated_width_m", i))
         z["height"].append(_length(path, row, "estimated_height_m", i))
@@ -416,7 +445,7 @@ def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
     Raises
     ------
     CamrangeError
-        As :func:`read_table2`.
+        As :func:`read_table2`; a zone given twice is refused with both lines.
     """
     path = Path(path)
     required = ["zone", "true_width_m", "true_height_m"] + [
@@ -424,8 +453,11 @@ def read_table5(path: str | Path) -> dict[int, dict[str, float]]:
     ]
     rows = _read_csv(path, required)
     out: dict[int, dict[str, float]] = {}
+    seen: dict[Any, int] = {}
     for i, row in rows:
-        out[int(_num(path, row, "zone", i))] = {
+        zone = _whole(path, row, "zone", i)
+        _once(path, seen, zone, f"zone {zone}", i)
+        out[zone] = {
             k: (_length if k in _TABLE5_SIZES else _num)(path, row, k, i) for k in row if k != "zone"
         }
     return out
