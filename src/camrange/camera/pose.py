@@ -18,7 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GROUND_SLOPE_DEG", "Pose", "PoseUncertainty"]
+__all__ = ["GROUND_SLOPE_DEG", "MAX_HEIGHT_M", "Pose", "PoseUncertainty"]
+
+#: The highest camera a pose holds (m): a mast, a roof, a drone, an aerial survey. Beyond,
+#: ground distances are hundreds of km (10 km at 1 deg below the horizon is 573 km away)
+#: and a value such as 1e300 is a typo: ``camrange range`` printed limits of 300 digits.
+MAX_HEIGHT_M = 10_000.0
 
 # camera axes expressed in the ground frame for a level camera
 _LEVEL = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
@@ -31,7 +36,7 @@ class Pose:
     Parameters
     ----------
     height_m : float
-        Camera centre above the ground (m), > 0.
+        Camera centre above the ground (m), > 0 and at most :data:`MAX_HEIGHT_M`.
     pitch_deg : float
         Downward tilt of the optical axis (deg), in [-90, 90].
     roll_deg : float
@@ -53,6 +58,8 @@ class Pose:
     def __post_init__(self) -> None:
         if not np.isfinite(self.height_m) or self.height_m <= 0:
             raise ValueError(f"height_m must be a positive height in metres, got {self.height_m}")
+        if self.height_m > MAX_HEIGHT_M:
+            raise ValueError(f"height_m must be at most {MAX_HEIGHT_M:g} m, got {self.height_m:g}")
         for name in ("pitch_deg", "roll_deg"):
             value = getattr(self, name)
             if not np.isfinite(value) or abs(value) > 90.0:

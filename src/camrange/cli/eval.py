@@ -23,6 +23,7 @@ import typer
 from typer.core import TyperGroup
 
 from camrange.camera import PoseUncertainty
+from camrange.camera.pose import MAX_HEIGHT_M
 from camrange.cli._output import echo_json
 from camrange.distance import DistanceMethod, Poi, PositionModel, SelfCalRoll
 from camrange.distance.tilt import MAX_TILT_DEG
@@ -196,8 +197,11 @@ def kitti(
 
     Exits with code 1 (after the results) when a frame was skipped.
     """
-    if not (math.isfinite(camera_height_m) and camera_height_m > 0):
-        raise CamrangeError(f"--camera-height-m must be a positive height in metres, got {camera_height_m:g}")
+    if not (math.isfinite(camera_height_m) and 0 < camera_height_m <= MAX_HEIGHT_M):
+        raise CamrangeError(
+            f"--camera-height-m must be a positive height in metres, at most {MAX_HEIGHT_M:g}, "
+            f"got {camera_height_m:g}"
+        )
     if not (math.isfinite(pitch_deg) and abs(pitch_deg) <= 90):
         raise CamrangeError(f"--pitch-deg must be within +-90 degrees, got {pitch_deg:g}")
     try:

@@ -35,6 +35,7 @@ import numpy as np
 import typer
 
 from camrange import imagefiles
+from camrange.camera.pose import MAX_HEIGHT_M
 from camrange.cli._flags import as_flags
 from camrange.cli._output import echo_json
 from camrange.errors import CamrangeError
@@ -167,8 +168,10 @@ def layout(
     if camera_height_m is not None and room_height_m is not None:
         raise CamrangeError("give --camera-height-m or --room-height-m, not both")
     for flag, value in (("--camera-height-m", camera_height_m), ("--room-height-m", room_height_m)):
-        if value is not None and not (math.isfinite(value) and value > 0):  # before any image work
-            raise CamrangeError(f"{flag} must be a positive number of metres, got {value}")
+        if value is not None and not (math.isfinite(value) and 0 < value <= MAX_HEIGHT_M):  # before the image
+            raise CamrangeError(
+                f"{flag} must be a positive number of metres, at most {MAX_HEIGHT_M:g}, got {value:g}"
+            )
     if picture is not None:
         check_picture_path("--picture", picture)
     check_outputs_spare_inputs({"--picture": picture}, [pano, mask, corners])
