@@ -70,8 +70,8 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
     reasons = {r["image"]: r["reason"] for r in doc["rejected"]}
     assert reasons[str(blank)] == "board not found"
     assert reasons[str(small)].startswith("size 100x100 differs")
-    assert reasons[str(garbage)].startswith("unreadable")
-    assert reasons[str(missing)] == "unreadable: no such file"
+    assert reasons[str(garbage)].startswith("cannot read image: ")
+    assert reasons[str(missing)] == "cannot read image: no such file"
     assert len(doc["per_image_rms_px"]) == 4
     for path in (blank, small, garbage, missing):
         assert str(path) in err  # a warning line each on stderr
@@ -80,7 +80,7 @@ def test_rejected_images_are_reported_not_fatal(cli, images, tmp_path):
 
 
 def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, images, tmp_path):
-    """A FIFO was "unreadable: no such file"; a JPEG cut in half was searched ("board not found")."""
+    """A FIFO was "cannot read image: no such file"; a JPEG cut in half was searched ("board not found")."""
     import os
 
     fifo = tmp_path / "fifo.png"
@@ -92,8 +92,8 @@ def test_a_fifo_and_a_truncated_jpeg_are_rejected_saying_what_they_are(cli, imag
     assert code == 1, err  # neither could be read: failed items (exit 0 before)
     reasons = {r["image"]: r["reason"] for r in json.loads(out)["rejected"]}
     assert reasons == {
-        str(fifo): "unreadable: not a regular file (a FIFO or a device?)",
-        str(cut): "unreadable: not a decodable image (a JPEG file, damaged or cut short)",  # as svf says it
+        str(fifo): "cannot read image: not a regular file (a FIFO or a device?)",
+        str(cut): "cannot read image: not a decodable image (a JPEG file, damaged or cut short)",
     }
 
 
@@ -120,7 +120,7 @@ def test_too_few_boards_exit_2_naming_the_problem(cli, images, tmp_path):
     garbage.write_text("not an image")
     code, _, err = cli("calibrate", "chessboard", *images[:2], garbage)
     assert code == 2
-    assert "at least 3 images" in err and "found 2 of 3" in err and "garbage.jpg: unreadable" in err
+    assert "at least 3 images" in err and "found 2 of 3" in err and "garbage.jpg: cannot read image" in err
     assert "Traceback" not in err
 
 
@@ -254,8 +254,9 @@ def test_unreadable_files_exit_1_after_the_calibration_is_written(cli, images, t
     assert code == 1
     assert json.loads(stdout)["camera_file"] == str(out) and load_camera(out).model.width == 640
     assert err.splitlines() == [
-        f"camrange: skipped {garbage}: unreadable: not a decodable image (not in a format OpenCV reads)",
-        f"camrange: skipped {missing}: unreadable: no such file",
+        f"camrange: skipped {garbage}: cannot read image: not a decodable image (not in a format "
+        "OpenCV reads)",
+        f"camrange: skipped {missing}: cannot read image: no such file",
         "camrange: 2 of 6 image(s) could not be read",
     ]
     _, alone, _ = cli("calibrate", "chessboard", *images[:4], "--json")
@@ -275,7 +276,7 @@ def test_a_photo_without_the_board_is_routine_exit_0(cli, images, tmp_path):
     garbage.write_text("not an image")
     code, out, err = cli("calibrate", "chessboard", *images[:2], blank, garbage)  # 2 boards: too few
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert "found 2 of 4" in err and f"{garbage}: unreadable" in err
+    assert "found 2 of 4" in err and f"{garbage}: cannot read image" in err
 
 
 def test_a_folder_given_to_the_api_is_said_to_be_a_folder(images, tmp_path):
@@ -284,5 +285,5 @@ def test_a_folder_given_to_the_api_is_said_to_be_a_folder(images, tmp_path):
     folder.mkdir()
     result = calibrate_chessboard([*images[:3], folder])
     assert [(r.image, r.reason, r.unreadable) for r in result.rejected] == [
-        (str(folder), "unreadable: a folder, not an image", True)
+        (str(folder), "cannot read image: a folder, not an image", True)
     ]

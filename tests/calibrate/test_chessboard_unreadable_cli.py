@@ -5,7 +5,7 @@ out in silence (``4 of 4 images used``, exit 0: the folder listing kept only
 regular files), and a named photo without read permission aborted the whole
 run with Typer's ``Invalid value for 'images': path 'v4.png' is not
 readable.`` (exit 2), where the same file in a folder was ``skipped v4.png:
-unreadable: Permission denied`` and exit 1.
+cannot read image: Permission denied`` and exit 1.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ def test_a_dangling_link_and_a_fifo_in_a_folder_are_failed_items(cli, images, tm
     code, out, err = cli("calibrate", "chessboard", folder, "--json")
     assert code == 1, err
     assert err.splitlines() == [
-        f"camrange: skipped {folder / 'v5.jpg'}: unreadable: no such file",
-        f"camrange: skipped {folder / 'v6.jpg'}: unreadable: not a regular file (a FIFO or a device?)",
+        f"camrange: skipped {folder / 'v5.jpg'}: cannot read image: no such file",
+        f"camrange: skipped {folder / 'v6.jpg'}: cannot read image: not a regular file (a FIFO or a device?)",
         "camrange: 2 of 6 image(s) could not be read",
     ]
     doc = json.loads(out)  # the calibration of the other four is still given
@@ -58,7 +58,7 @@ def test_a_named_photo_that_cannot_be_read_is_a_failed_item(cli, images, tmp_pat
     code, out, err = cli("calibrate", "chessboard", *photos, "--out", out_file, "--height-m", "1.2")
     assert code == 1, err  # it was exit 2, Typer's "path '...' is not readable", and nothing written
     assert err.splitlines() == [
-        f"camrange: skipped {photos[3]}: unreadable: Permission denied",
+        f"camrange: skipped {photos[3]}: cannot read image: Permission denied",
         "camrange: 1 of 4 image(s) could not be read",
     ]
     assert "3 of 4 images used" in out and out_file.is_file()

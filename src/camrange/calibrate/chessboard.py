@@ -62,7 +62,7 @@ class Rejected:
     image : str
         The path as given.
     reason : str
-        ``"unreadable: ..."``, ``"repeats IMAGE (the same file)"``, ``"repeats
+        ``"cannot read image: ..."``, ``"repeats IMAGE (the same file)"``, ``"repeats
         IMAGE (a copy: the same pixels)"``, ``"size WxH differs from the most
         common size ..."`` or ``"board not found"``.
     """
@@ -77,7 +77,7 @@ class Rejected:
         The other rejections are of photos that were read (no board in them, a
         repeat, another size): the calibration's routine, not a failure.
         """
-        return self.reason.startswith("unreadable:")
+        return self.reason.startswith("cannot read image:")
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,16 +183,16 @@ def find_board(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
 
 
 def _read_gray(path: Path) -> np.ndarray | str:
-    """The photo in grey, or ``unreadable: REASON`` (the reasons of :func:`imagefiles.why_unreadable`)."""
+    """The photo in grey, or ``cannot read image: REASON`` (:func:`imagefiles.why_unreadable`)."""
     if not path.is_file():  # a FIFO would block: not read, as measure refuses it
-        return f"unreadable: {imagefiles.why_unreadable(path)}"
+        return f"cannot read image: {imagefiles.why_unreadable(path)}"
     try:
         data = np.fromfile(str(path), dtype=np.uint8)
     except OSError as exc:  # unreadable (permissions), or gone since
-        return f"unreadable: {imagefiles.why_unreadable(path, error=exc)}"
+        return f"cannot read image: {imagefiles.why_unreadable(path, error=exc)}"
     gray = imagefiles.imdecode(data, cv2.IMREAD_GRAYSCALE)
     if gray is None or gray.size == 0:
-        return f"unreadable: {imagefiles.why_unreadable(path, data)}"
+        return f"cannot read image: {imagefiles.why_unreadable(path, data)}"
     return gray
 
 
