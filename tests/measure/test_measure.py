@@ -115,6 +115,9 @@ def test_mismatched_frame_is_a_failed_item_not_a_crash(tmp_path):
         ("missing.png", "cannot read image missing.png: no such file"),  # as svf says it
         ("missing", "input not found"),  # neither an image nor a video
         ("camera:97", "cannot open camera"),
+        # OpenCV's index is an int32: 2**31 was cv2.error (a traceback), more digits "int too large"
+        ("camera:2147483648", "cannot open camera 2147483648: a camera index is 0 to 9999"),
+        ("camera:" + "9" * 400, "cannot open camera 999999999999: a camera index is 0 to 9999"),
         ("notes.txt", "unknown input"),
     ],
 )

@@ -437,8 +437,10 @@ def _open(spec: str | Path) -> FrameSource:
     scheme = text.partition("://")[0].lower() if "://" in text else ""
     if scheme in STREAM_SCHEMES:
         return _open_stream(text)
-    match = re.fullmatch(r"camera:(\d+)", text)
+    match = re.fullmatch(r"camera:(\d+)", text, re.ASCII)
     if match:
+        if len(match.group(1)) > 4:  # OpenCV takes an int32 index; /dev/video numbers are small
+            raise CamrangeError(f"cannot open camera {match.group(1)[:12]}: a camera index is 0 to 9999")
         cap = cv2.VideoCapture(int(match.group(1)))
         if not cap.isOpened():
             raise CamrangeError(f"cannot open camera {match.group(1)} (no such device here?)")
