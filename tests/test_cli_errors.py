@@ -279,3 +279,23 @@ def test_an_output_onto_an_input_is_refused_before_it_is_destroyed(cli, tmp_path
         assert "destroy" in err or "is also" in err, err
         assert len(err.strip().splitlines()) == 1, err
     assert {p: p.read_bytes() for p in before} == before  # nothing was touched
+
+
+@pytest.mark.parametrize(
+    ("args", "where"),
+    [
+        (("svf", ""), "after svf"),  # Path("") is ".": the working folder was measured as a batch
+        (("measure", "", "--camera", "cam.json"), "after measure"),
+        (("calibrate", "chessboard", "", "--board", "9x6", "--square-m", "0.02"), "after chessboard"),
+        (("range", "--camera", ""), "after --camera"),
+        (("camera", "show", "--json", "--camera="), "--camera"),
+    ],
+)
+def test_an_empty_argument_is_one_line_before_anything_runs(cli, tmp_path, monkeypatch, args, where):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.jpg").write_bytes(b"")  # what a batch over the working folder would have read
+    code, out, err = cli(*args)
+    assert code == 2 and out == ""
+    assert err == (
+        f"camrange: error: an empty argument ({where}); an unset shell variable? every value must be given\n"
+    )

@@ -119,6 +119,19 @@ def _quiet_libraries() -> None:
         native_stderr.enable()  # libpng's and libjpeg's own lines while decoding
 
 
+def _empty_argument(args: Sequence[str]) -> str:
+    """What is wrong with the first empty argument (``''`` or ``--opt=``), or "" when there is none.
+
+    No value of camrange's is empty, and an empty path reads as the working
+    folder: an unset shell variable would run a batch over it.
+    """
+    for i, arg in enumerate(args):
+        if arg == "" or (arg.startswith("--") and arg.endswith("=")):
+            where = f"{arg[:-1]}" if arg else (f"after {args[i - 1]}" if i else "first")
+            return f"an empty argument ({where}); an unset shell variable? every value must be given"
+    return ""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (``camrange`` console script).
 
@@ -134,6 +147,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         (or a file the system refuses), 130 on Ctrl-C.
     """
     args = list(sys.argv[1:] if argv is None else argv)
+    empty = _empty_argument(args)
+    if empty:  # Path("") is ".": `svf "$DIR"` with DIR unset measured the working folder
+        typer.echo(f"camrange: error: {empty}", err=True)
+        return EXIT_USER_ERROR
     _quiet_libraries()
     try:
         result = app(args=args, prog_name="camrange", standalone_mode=False)
