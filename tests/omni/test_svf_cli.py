@@ -321,9 +321,9 @@ def test_sixteen_bit_masks_and_an_empty_sky(cli, tmp_path):
     cv2.imwrite(str(labels), np.full((41, 41), LABEL_IDS["sky"], np.uint16))  # was scaled to 0: no sky
     code, out, err = cli("svf", "--mask", labels, "--json", "--method", "pixel")
     assert code == 0 and json.loads(out)["svf"] == 1.0, err
-    for sky in ("", ","):  # was SVF 0, silently
-        code, out, err = cli("svf", "--mask", labels, "--sky", sky)
-        assert code == 2 and out == "" and one_line_error(err, "--sky", "one or more label classes"), err
+    for sky, words in (("", "an empty argument (after --sky)"), (",", "one or more label classes")):
+        code, out, err = cli("svf", "--mask", labels, "--sky", sky)  # was SVF 0, silently
+        assert code == 2 and out == "" and one_line_error(err, "--sky", words), err
 
 
 def test_an_all_void_mask_names_its_file(cli, tmp_path):
