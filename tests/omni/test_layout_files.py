@@ -134,3 +134,12 @@ def test_the_square_room_annotation_of_those_tests_is_read(cli, zone2, tmp_path)
     )
     assert code == 0, err
     assert json.loads(out)["width_m"] == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("cell", ["1_0", "\u0661\u0660", "\uff11\uff10"])
+def test_a_pixel_that_is_no_ascii_number_is_refused(tmp_path, cell):
+    """float() read "1_0" as 10 and Arabic-Indic or full-width digits as numbers (sweep 12)."""
+    path = tmp_path / "c.csv"
+    path.write_text(f"u,v,kind\n{cell},400,floor\n", encoding="utf-8")
+    with pytest.raises(CamrangeError, match=r"c\.csv:2: u and v must be numbers"):
+        read_boundary_csv(path, 1024, 512)

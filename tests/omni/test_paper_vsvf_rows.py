@@ -53,6 +53,9 @@ def _lines(text: str, edit: Callable[[list[str]], list[str]]) -> str:
         ),
         # zone 1 shot 1 twice in Table 2: it was a 28th shot
         (TABLE2, lambda ls: [*ls, ls[1]], "zone 1 shot 1 is given more than once (lines 2 and "),
+        # float() read "1_0" as zone 10 and Arabic-Indic digits as numbers (sweep 12, finding 5)
+        (TABLE2, lambda ls: [*ls[:11], "1_0" + ls[11][1:], *ls[12:]], ":12: column 'zone' is not a number"),
+        (TABLE2, lambda ls: [*ls[:11], "\u0664" + ls[11][1:], *ls[12:]], ":12: column 'zone' is not a"),
     ],
 )
 def test_rows_read_as_wrong_numbers_are_refused(cli, tmp_path: Path, table, edit, message):

@@ -25,6 +25,7 @@ import numpy as np
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
 from camrange.omni._files import read_csv_rows
+from camrange.tables import is_plain_number
 
 __all__ = [
     "ED_BOUNDS",
@@ -360,10 +361,9 @@ def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
     cell = row[key]
     if not cell.strip():
         raise CamrangeError(f"{path}:{line}: column {key!r} is empty")
-    try:
-        value = float(cell)
-    except ValueError:
-        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {_shown(cell)}") from None
+    if not is_plain_number(cell):  # float() reads "1_0" as 10, "٠.74" as 0.74
+        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {_shown(cell)}")
+    value = float(cell)
     if not math.isfinite(value):
         raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {_shown(cell)}")
     return value
