@@ -40,6 +40,7 @@ from camrange.textfiles import LongInteger, json_integer, read_text
 
 __all__ = [
     "FORMAT",
+    "MAX_CAMERA_OFFSET_M",
     "MAX_SKEW_SHIFT_PX",
     "OPENCV_SUFFIXES",
     "camera_from_dict",
@@ -447,6 +448,11 @@ def _drop_skew(k: np.ndarray, model: Pinhole, path: Path, name: str, warnings: l
         )
 
 
+#: The farthest (m) a KITTI calib's camera centre may be from camera 0 (KITTI's P2: 0.06 m,
+#: P3: 0.54 m; a camera of the same rig). Beyond, the file is refused (a corrupt translation).
+MAX_CAMERA_OFFSET_M = 1000.0
+
+
 def read_kitti_calib(
     path: str | Path, width: int, height: int, matrix: str = "P2", warnings: list[str] | None = None
 ) -> tuple[Pinhole, np.ndarray]:
@@ -477,7 +483,8 @@ def read_kitti_calib(
         A missing, repeated or malformed line (a *matrix* given twice is refused,
         not read from its first line), or a left 3x3 that is no intrinsic matrix as
         :func:`read_opencv_yaml` checks it (``P2[2, 2]`` must be 1, as in KITTI's
-        rectified projections; a skew is dropped or refused the same way).
+        rectified projections; a skew is dropped or refused the same way), or
+        a camera centre more than :data:`MAX_CAMERA_OFFSET_M` from camera 0.
     """
     path = Path(path)
     found: list[tuple[int, str]] = []  # (line number, values) of each "P2:" line
@@ -509,6 +516,12 @@ def read_kitti_calib(
     model = _pinhole_of_matrix(k, np.zeros(5), width, height, path, matrix)
     _drop_skew(k, model, path, matrix, warnings)
     center = -np.linalg.solve(k, p[:, 3])  # K: upper triangular, a positive diagonal: invertible
+    offset_m = float(np.linalg.norm(center))
+    if not offset_m <= MAX_CAMERA_OFFSET_M:  # 1e40 in P2[0, 3]: a centre 1e37 m away
+        raise CamrangeError(
+            f"{path}: {matrix} puts the camera centre {offset_m:.3g} m from camera 0 "
+            f"(at most {MAX_CAMERA_OFFSET_M:g} m; KITTI's cameras are within 0.6 m): check its 4th column"
+        )
     return model, center
 
 

@@ -247,7 +247,11 @@ def kitti(
         "selfcal": selfcal,
         "selfcal_roll": selfcal_roll,
     }
-    _run(iter_kitti_results(dirs, setup, calib=calib), head, kitti_visible_doc, report, json_)
+    repeats: list[str] = []
+    items = iter_kitti_results(dirs, setup, calib=calib, warnings=repeats)  # lists every frame first
+    for line in repeats:
+        typer.echo(f"camrange: warning: {line}", err=True)
+    _run(items, head, kitti_visible_doc, report, json_)
 
 
 @app.command("synth")

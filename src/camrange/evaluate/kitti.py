@@ -303,7 +303,7 @@ def iter_kitti_frames(
             except CamrangeError as exc:
                 yield FrameSkipped(f"{seq}/*", str(exc))
                 continue
-        images = {int(p.stem): p for p in seq_dir.glob("*.png") if p.stem.isdigit()}
+        images = {int(p.stem): p for p in seq_dir.glob("*.png") if p.stem.isascii() and p.stem.isdigit()}
         for number in sorted(set(images) | set(per_frame)):
             name = f"{seq}/{number:06d}"
             frame = KittiFrame(
@@ -502,6 +502,7 @@ def iter_kitti_results(
     setup: KittiSetup | None = None,
     *,
     calib: str | Path | None = None,
+    warnings: list[str] | None = None,
 ) -> Iterator[FrameResult | FrameSkipped]:
     """Evaluate every frame of one or more KITTI folders, skipping (and yielding) bad frames.
 
@@ -509,9 +510,25 @@ def iter_kitti_results(
     folders (``object/000000``, ``0001/0001/000003``), with more of its path
     where two names are the same (``a/object/000000``, ``b/object/000000``;
     :func:`~camrange.evaluate.frames.folder_prefixes`). Every folder is
-    checked when this is called, before any frame is evaluated
-    (:func:`check_kitti_folder`): a bad folder given after good ones is
-    refused before any result is written.
+    checked, and its frames listed, when this is called, before any frame is
+    evaluated (:func:`check_kitti_folder`): a bad folder given after good ones
+    is refused before any result is written. A frame that is the same as an
+    earlier one (its label file and image are the same files, e.g. links to
+    them in another folder or the same; in a tracking sequence, the same frame
+    number too) is evaluated once.
+
+    Parameters
+    ----------
+    roots : sequence of str or Path
+        KITTI object or tracking folders.
+    setup : KittiSetup, optional
+    calib : str or Path, optional
+        One calib file for every frame (see :func:`iter_kitti_frames`).
+    warnings : list of str, optional
+        Receives one line per frame left out as a repeat (``obj2/000001 is the
+        same frame as obj/000001 (the same label file and image); evaluated once``),
+        one per tracking sequence for several frames of it (``31 frames of
+        trk2/0001 (000000 to 000030) are the same frames as in trk/0001 ...``).
 
     Raises
     ------
@@ -521,23 +538,59 @@ def iter_kitti_results(
     setup = setup or KittiSetup()
     for root in roots:
         check_kitti_folder(root)
-    return _evaluate_kitti_frames(roots, setup, calib)
+    items: list[tuple[str, KittiFrame | FrameSkipped]] = []  # (prefix, frame)
+    seen: dict[tuple[Path, Path, str], str] = {}
+    repeats: dict[tuple[str, str], list[tuple[str, str]]] = {}  # (where, where first) -> (frame, first)
+    for root, prefix in zip(roots, folder_prefixes(roots), strict=True):
+        for frame in iter_kitti_frames(root, calib):
+            if isinstance(frame, KittiFrame):
+                name = prefix + frame.frame
+                first = seen.setdefault(_frame_key(frame), name)
+                if first != name:  # a tracking sequence's repeats are said in one line
+                    group = (name, first) if frame.labels is None else (_seq(name), _seq(first))
+                    repeats.setdefault(group, []).append((name, first))
+                    continue
+            items.append((prefix, frame))
+    if warnings is not None:
+        warnings.extend(_repeat_line(where, first, pairs) for (where, first), pairs in repeats.items())
+    return _evaluate_kitti_frames(items, setup)
+
+
+def _seq(name: str) -> str:
+    return name.rpartition("/")[0]
+
+
+def _repeat_line(where: str, first: str, pairs: list[tuple[str, str]]) -> str:
+    """The warning for frames left out as repeats (frame, first): one frame, or a tracking sequence's."""
+    if len(pairs) == 1:
+        name, first_name = pairs[0]
+        return f"{name} is the same frame as {first_name} (the same label file and image); evaluated once"
+    numbers = [name.rpartition("/")[2] for name, _ in pairs]
+    return (
+        f"{len(pairs)} frames of {where} ({numbers[0]} to {numbers[-1]}) are the same frames as in {first} "
+        "(the same label file and images); evaluated once"
+    )
+
+
+def _frame_key(frame: KittiFrame) -> tuple[Path, Path, str]:
+    """What makes two frames one: the resolved label file and image (and a tracking frame's number)."""
+    number = frame.frame.rpartition("/")[2] if frame.labels is not None else ""
+    return frame.label_path.resolve(), frame.image_path.resolve(), number
 
 
 def _evaluate_kitti_frames(
-    roots: Sequence[str | Path], setup: KittiSetup, calib: str | Path | None
+    items: Sequence[tuple[str, KittiFrame | FrameSkipped]], setup: KittiSetup
 ) -> Iterator[FrameResult | FrameSkipped]:
-    for root, prefix in zip(roots, folder_prefixes(roots), strict=True):
-        for frame in iter_kitti_frames(root, calib):
-            if isinstance(frame, FrameSkipped):
-                yield FrameSkipped(prefix + frame.frame, frame.reason)
-                continue
-            try:
-                result = evaluate_frame(frame, setup)
-            except CamrangeError as exc:
-                yield FrameSkipped(prefix + frame.frame, str(exc))
-                continue
-            yield dataclasses.replace(result, frame=prefix + result.frame)
+    for prefix, frame in items:
+        if isinstance(frame, FrameSkipped):
+            yield FrameSkipped(prefix + frame.frame, frame.reason)
+            continue
+        try:
+            result = evaluate_frame(frame, setup)
+        except CamrangeError as exc:
+            yield FrameSkipped(prefix + frame.frame, str(exc))
+            continue
+        yield dataclasses.replace(result, frame=prefix + result.frame)
 
 
 def kitti_visible_doc(objects: ObjectSet, method: str = "fused") -> dict[str, object]:

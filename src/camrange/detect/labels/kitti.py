@@ -203,10 +203,14 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
                 f"{path}:{number}: expected 17 fields (18 with a score) in a KITTI tracking label, "
                 f"got {len(fields)}"
             )
+        if not (fields[0].isascii() and fields[0].isdigit()):  # int() takes '1_0' and '١'
+            raise CamrangeError(f"{path}:{number}: frame {fields[0]!r} is not a whole number")
         try:
             frame = int(fields[0])
-        except ValueError:
-            raise CamrangeError(f"{path}:{number}: frame {fields[0]!r} is not a whole number") from None
+        except ValueError:  # more digits than Python converts
+            raise CamrangeError(
+                f"{path}:{number}: frame is out of range, got a number of {len(fields[0])} digits"
+            ) from None
         parsed = _object_row(path, number, fields[2:], include_dontcare)
         if parsed is not None:
             ids, rows = frames.setdefault(frame, ([], []))

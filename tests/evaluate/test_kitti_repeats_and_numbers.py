@@ -1,0 +1,179 @@
+"""``eval kitti`` bad input: frames reached twice, tracking frame numbers, absurd P2 translations.
+
+Small KITTI folders written here (no shared data needed): the label line is
+KITTI's format (``type truncated occluded alpha x0 y0 x1 y1 h w l x y z ry``),
+the P2 line KITTI's calib/000000.txt rounded.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import cv2
+import numpy as np
+import pytest
+
+from camrange.camera import read_kitti_calib
+from camrange.errors import CamrangeError
+
+P2 = "P2: 721.5 0 609.6 44.9 0 721.5 172.9 0.2 0 0 1 0.003\n"
+CAR = "Car 0.00 0 -1.57 599.4 156.4 629.8 189.3 1.5 1.6 3.9 1.5 1.6 30.0 -1.56\n"
+
+
+def _image(path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), np.zeros((375, 1242, 3), np.uint8))
+
+
+def _object_folder(root, names=("000000", "000001")):
+    for sub in ("label_2", "image_2", "calib"):
+        (root / sub).mkdir(parents=True)
+    for name in names:
+        (root / "label_2" / f"{name}.txt").write_text(CAR)
+        (root / "calib" / f"{name}.txt").write_text(P2)
+        _image(root / "image_2" / f"{name}.png")
+    return root
+
+
+def _tracking_folder(root, frames=(0, 1), first_field=None):
+    """Sequence 0001, one car per frame; *first_field* replaces the last line's frame number."""
+    for sub in ("label_2", "calib"):
+        (root / sub).mkdir(parents=True)
+    lines = [f"{n} 0 {CAR}" for n in frames]
+    if first_field is not None:
+        lines[-1] = f"{first_field} 0 {CAR}"
+    (root / "label_2" / "0001.txt").write_text("".join(lines))
+    (root / "calib" / "0001.txt").write_text(P2)
+    for n in frames:
+        _image(root / "image_2" / "0001" / f"{n:06d}.png")
+    return root
+
+
+def _link_frame(src, dst, name):
+    for sub, ext in (("label_2", "txt"), ("calib", "txt"), ("image_2", "png")):
+        (dst / sub).mkdir(parents=True, exist_ok=True)
+        os.symlink(src / sub / f"{name}.{ext}", dst / sub / f"{name}.{ext}")
+
+
+# --- a frame reached twice (sweep 12, finding 1) ---------------------------------------
+
+
+def test_an_object_frame_linked_from_another_folder_is_evaluated_once(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj")
+    _link_frame(obj, tmp_path / "obj2", "000001")
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "obj2", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert (doc["n"], doc["n_frames"]) == (2, 2)  # was 3 objects in 3 frames, in silence
+    assert err == (
+        "camrange: warning: obj2/000001 is the same frame as obj/000001 (the same label file and image); "
+        "evaluated once\n"
+    )
+
+
+def test_a_frame_linked_in_the_same_folder_is_evaluated_once(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    for sub, ext in (("label_2", "txt"), ("calib", "txt"), ("image_2", "png")):
+        os.symlink(f"000000.{ext}", obj / sub / f"000007.{ext}")
+    code, out, err = cli("eval", "kitti", obj, "--json")
+    assert code == 0, err
+    assert json.loads(out)["n_frames"] == 1
+    assert "000007 is the same frame as 000000" in err
+
+
+def test_the_same_label_file_with_another_image_is_another_frame(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    os.symlink("000000.txt", obj / "label_2" / "000001.txt")
+    os.symlink("000000.txt", obj / "calib" / "000001.txt")
+    _image(obj / "image_2" / "000001.png")
+    code, out, err = cli("eval", "kitti", obj, "--json")
+    assert code == 0 and err == ""
+    assert json.loads(out)["n_frames"] == 2
+
+
+def test_a_linked_tracking_sequence_is_said_in_one_line(cli, tmp_path):
+    trk = _tracking_folder(tmp_path / "trk", frames=(0, 1, 2))
+    trk2 = tmp_path / "trk2"
+    for sub in ("label_2", "calib"):
+        (trk2 / sub).mkdir(parents=True)
+        os.symlink(trk / sub / "0001.txt", trk2 / sub / "0001.txt")
+    (trk2 / "image_2").mkdir()
+    os.symlink(trk / "image_2" / "0001", trk2 / "image_2" / "0001")
+    code, out, err = cli("eval", "kitti", trk, trk2, "--json")
+    assert code == 0, err
+    assert json.loads(out)["n_frames"] == 3
+    assert err == (
+        "camrange: warning: 3 frames of trk2/0001 (000000 to 000002) are the same frames as in trk/0001 "
+        "(the same label file and images); evaluated once\n"
+    )
+
+
+def test_tracking_frames_of_one_label_file_are_told_apart_by_number(cli, tmp_path):
+    """Sequence 0002 links 0001's label file; its one image is 0001's frame 1: only frame 1 repeats."""
+    trk = _tracking_folder(tmp_path / "trk", frames=(0, 1))
+    os.symlink("0001.txt", trk / "label_2" / "0002.txt")
+    os.symlink("0001.txt", trk / "calib" / "0002.txt")
+    (trk / "image_2" / "0002").mkdir()
+    os.symlink("../0001/000001.png", trk / "image_2" / "0002" / "000001.png")
+    code, out, err = cli("eval", "kitti", trk, "--json")
+    assert code == 1  # 0002/000000 has no image
+    doc = json.loads(out)
+    assert doc["n_frames"] == 2 and [s["frame"] for s in doc["skipped"]] == ["0002/000000"]
+    assert "camrange: warning: 0002/000001 is the same frame as 0001/000001 " in err
+
+
+# --- tracking frame numbers: ASCII digits only (sweep 12, finding 4) --------------------
+
+
+@pytest.mark.parametrize("frame", ["1_0", "\u0661", "-1", "+1", "1.0"])
+def test_a_tracking_frame_number_must_be_ascii_digits(cli, tmp_path, frame):
+    trk = _tracking_folder(tmp_path / "trk", first_field=frame)
+    code, out, err = cli("eval", "kitti", trk, "--json")
+    assert code == 1  # the sequence is skipped, said once
+    (skipped,) = json.loads(out)["skipped"]
+    label = trk / "label_2" / "0001.txt"
+    assert skipped == {"frame": "0001/*", "reason": f"{label}:2: frame {frame!r} is not a whole number"}
+    assert err == f"camrange: skipped 0001/*: {label}:2: frame {frame!r} is not a whole number\n"
+
+
+def test_a_tracking_frame_number_of_5000_digits_is_one_line(cli, tmp_path):
+    trk = _tracking_folder(tmp_path / "trk", first_field="9" * 5000)
+    code, _, err = cli("eval", "kitti", trk)
+    assert code == 1
+    label = trk / "label_2" / "0001.txt"
+    assert err == f"camrange: skipped 0001/*: {label}:2: frame is out of range, got a number of 5000 digits\n"
+
+
+@pytest.mark.parametrize("stem", ["\u0661", "\u00b2"])  # Arabic-Indic 1, superscript 2 (int() fails)
+def test_a_tracking_image_named_by_non_ascii_digits_is_no_frame(cli, tmp_path, stem):
+    trk = _tracking_folder(tmp_path / "trk", frames=(0,))
+    _image(trk / "image_2" / "0001" / f"{stem}.png")
+    code, out, err = cli("eval", "kitti", trk, "--json")
+    assert code == 0, err  # was frame 1's image, or a traceback
+    assert json.loads(out)["n_frames"] == 1
+
+
+# --- an absurd P2 translation (sweep 12, finding 13) -----------------------------------
+
+
+def test_a_camera_centre_far_from_camera_0_is_refused(tmp_path):
+    calib = tmp_path / "calib.txt"
+    calib.write_text(P2.replace(" 44.9 ", " 1e40 "))  # centre x = -1e40 / 721.5 = -1.39e37 m
+    with pytest.raises(CamrangeError, match=r"P2 puts the camera centre 1\.39e\+37 m from camera 0"):
+        read_kitti_calib(calib, 1242, 375)
+    calib.write_text(P2.replace(" 44.9 ", " -721000 "))  # 999.3 m: kept
+    _, center = read_kitti_calib(calib, 1242, 375)
+    assert 999 < np.linalg.norm(center) < 1000
+
+
+def test_eval_kitti_refuses_an_absurd_calib_in_one_line(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    calib = tmp_path / "calib.txt"
+    calib.write_text(P2.replace(" 44.9 ", " 1e40 "))
+    code, out, err = cli("eval", "kitti", obj, "--calib", calib)
+    assert code == 2 and out == ""
+    assert err == (
+        f"camrange: error: --calib {calib}: P2 puts the camera centre 1.39e+37 m from camera 0 "
+        "(at most 1000 m; KITTI's cameras are within 0.6 m): check its 4th column\n"
+    )
