@@ -90,7 +90,7 @@ def test_table_output(cli, tmp_path):
         (["corridor", "--position-m", "5", "0"], "outside the corridor"),
         (["corridor", "--camera-height-m", "4"], "outside the corridor"),
         # empty class lists (were a ZeroDivisionError)
-        (["street", "--classes", ""], "--classes: give at least one class"),
+        (["street", "--classes", ""], "an empty argument (after --classes)"),  # refused before synth runs
         (["street", "--classes", " , "], "--classes: give at least one class"),
         # every float option finite, the message naming the flag and the value given
         (["corridor", "--length-m", "inf"], "--length-m must be a positive, finite number of metres"),
