@@ -550,7 +550,8 @@ def test_summary_fps_leaves_out_the_first_frames_warm_up(tmp_path):
     assert summary.first_frame_s >= 0.4
     # 5 frames of 20 ms after the first: about 50 fps (the whole run's 6 / 0.5 s would be 12)
     assert 5 / summary.fps == pytest.approx(summary.last_frame_s - summary.first_frame_s)
-    assert summary.fps > 25 > summary.n_frames / summary.elapsed_s
+    # faster than the whole run's rate however slow the host (it was "> 25 fps": 21.6 on a busy CI)
+    assert summary.fps > summary.n_frames / summary.elapsed_s
     doc = summary.as_dict()
     assert doc["first_frame_s"] == summary.first_frame_s and doc["fps"] == summary.fps
     one = measure_source(open_source(_images(tmp_path / "one", 1)[0]), CAM, FixedBoxes())
