@@ -19,6 +19,13 @@ ROWS = np.array([[[32, 32, 20, 10, 0.9, 0.8, 0.1]]], np.float32)  # one YOLOv5 r
         # was read as no names: the classes numbered in silence, or a confusing layout error
         ({"names": "{" + "9" * 5000 + ": 'x', 1: 'y'}"}, "metadata 'names' is neither"),
         ({"names": "person, car"}, "metadata 'names' is neither"),
+        # ids used only to sort: classes renumbered in silence (a class's name gives its height)
+        ({"names": "{0: 'a', 5: 'b'}"}, "a dict of class ids 0 to N-1 to names"),
+        ({"names": "{1: 'a', 2: 'b'}"}, "metadata 'names' is neither"),
+        ({"names": '{"0": "a", "00": "b"}'}, "metadata 'names' is neither"),
+        ({"names": "{0: 'a', 1: None}"}, "metadata 'names' is neither"),
+        ({"names": "{0: 'a', True: 'b'}"}, "metadata 'names' is neither"),
+        ({"names": "[1, 2]"}, "metadata 'names' is neither"),
         # was Python's "use sys.set_int_max_str_digits() to increase the limit"
         (
             {"names": '["a", "b"]', "anchors": "[[" + "9" * 5000 + ", 2]]"},

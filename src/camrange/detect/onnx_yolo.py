@@ -118,9 +118,11 @@ def detect_layout(
 def parse_names(text: str) -> tuple[str, ...] | None:
     """Class names from a metadata value: JSON list/object or a Python dict literal; None if neither.
 
-    A dict's keys are class ids (``{0: 'person', 1: 'bicycle'}``, as
-    Ultralytics exports write it); keys that are not whole numbers, or of more
-    digits than Python converts, make it None too.
+    A dict's keys are the class ids 0 to N-1, each once (``{0: 'person', 1:
+    'bicycle'}`` as Ultralytics exports write it, or JSON's ``{"0": ...}``);
+    other keys (``{0: 'a', 5: 'b'}``, 1-based ids, ``'a'``, ``0.5``, ``"0"`` and
+    ``"00"`` together) make it None, as do names that are not text: the ids
+    would be renumbered in silence, and a class's name gives its height prior.
     """
     for parse in (json.loads, ast.literal_eval):
         try:
@@ -128,13 +130,25 @@ def parse_names(text: str) -> tuple[str, ...] | None:
         except (ValueError, SyntaxError, MemoryError, RecursionError):
             continue
         if isinstance(value, list):
-            return tuple(str(v) for v in value)
+            return tuple(value) if all(isinstance(v, str) for v in value) else None
         if isinstance(value, dict):
-            try:
-                items = sorted((int(k), str(v)) for k, v in value.items())
-            except (TypeError, ValueError):  # {'a': 'x'}, or a key of 5000 digits
+            ids = [_class_id(k) for k in value]
+            if sorted(i for i in ids if i is not None) != list(range(len(ids))):
                 return None
-            return tuple(v for _, v in items)
+            if not all(isinstance(v, str) for v in value.values()):
+                return None
+            return tuple(name for _, name in sorted(zip(ids, value.values(), strict=True)))
+    return None
+
+
+def _class_id(key: object) -> int | None:
+    """A class id of a names dict: an int, or a string of ASCII digits (JSON's keys); else None."""
+    if isinstance(key, bool):
+        return None
+    if isinstance(key, int):
+        return key
+    if isinstance(key, str) and key.isascii() and key.isdigit() and len(key) < 10:
+        return int(key)
     return None
 
 
@@ -253,8 +267,8 @@ class OnnxYoloDetector:
         names = parse_names(meta["names"]) if "names" in meta else None
         if "names" in meta and names is None:  # ignored, the classes would be numbered in silence
             raise CamrangeError(
-                f"{path}: metadata 'names' is neither a list of class names nor a dict of class ids to "
-                f"names: {meta['names'][:60]!r}"
+                f"{path}: metadata 'names' is neither a list of class names nor a dict of class ids "
+                f"0 to N-1 to names: {meta['names'][:60]!r}"
             )
         if names is None and class_names is not None:
             names = tuple(class_names)
