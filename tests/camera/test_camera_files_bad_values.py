@@ -150,3 +150,13 @@ def test_opencv_key_given_twice_is_refused(cli, tmp_path, more, key):
     path.write_text(text)
     code, out, err = cli("camera", "show", path, "--height-m", "1.5")
     assert code == 0 and "640x480" in out, err
+
+
+@pytest.mark.parametrize("token", ["4.4_85", "\u0664.485", "0x10"])
+def test_kitti_values_are_ascii_numbers(cli, tmp_path, token):
+    """float() read "4.4_85" as 4.485 and Arabic-Indic digits as numbers (sweep 12)."""
+    calib = tmp_path / "calib.txt"
+    calib.write_text(f"P2: 721.5 0 609.6 {token} 0 721.5 172.9 0.2 0 0 1 0.003\n", encoding="utf-8")
+    code, out, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert code == 2 and out == ""
+    assert err == f"camrange: error: {calib}: P2 has a non-numeric value ({token!r})\n"

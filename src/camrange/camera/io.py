@@ -36,6 +36,7 @@ from camrange.camera.base import CAMERA_MODELS, Camera, CameraModel, model_name
 from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
 from camrange.errors import CamrangeError
+from camrange.tables import is_plain_number
 from camrange.textfiles import LongInteger, json_integer, read_text
 
 __all__ = [
@@ -499,10 +500,10 @@ def read_kitti_calib(
         lines = ", ".join(numbers[:-1]) + " and " + numbers[-1]
         raise CamrangeError(f"{path}: {matrix} is given more than once (lines {lines})")
     tokens = found[0][1].split()
-    try:
-        values = np.array([float(v) for v in tokens], dtype=np.float64)
-    except ValueError as exc:
-        raise CamrangeError(f"{path}: {matrix} has a non-numeric value") from exc
+    bad = next((t for t in tokens if not is_plain_number(t)), None)  # float() reads "4.4_85" as 4.485
+    if bad is not None:
+        raise CamrangeError(f"{path}: {matrix} has a non-numeric value ({bad[:20]!r})")
+    values = np.array([float(v) for v in tokens], dtype=np.float64)
     if values.size != 12:
         raise CamrangeError(f"{path}: {matrix} must have 12 values, got {values.size}")
     p = values.reshape(3, 4)
