@@ -65,6 +65,19 @@ _PLAIN_NUMBER = re.compile(
 )
 
 
+def shown_cell(cell: str) -> str:
+    """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``).
+
+    Examples
+    --------
+    >>> shown_cell("abc"), shown_cell("9" * 400)
+    ("'abc'", "'9999999999999999'... (400 characters)")
+    """
+    if len(cell) <= 20:
+        return repr(cell)
+    return f"{cell[:16]!r}... ({len(cell)} characters)"
+
+
 def is_plain_number(text: str) -> bool:
     """Whether *text* (stripped) is a number in ASCII, as tables and label files write them (``inf`` too).
 
@@ -131,16 +144,16 @@ def _parse(
         return float("nan")
     if is_nan_cell(cell) or _MSVC_INF_SPELLING.fullmatch(cell.lower()):
         # "nan(ind)", "1.#QNAN" and "1.#INF" are no Python float: said as what they are
-        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a finite number")
+        raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a finite number")
     if not cell:
         raise CamrangeError(f"{where}: column {column!r} is empty")
     if decimal_comma and cell.count(",") == 1 and "." not in cell:
         cell = cell.replace(",", ".")  # "1,5" in a semicolon file: European spreadsheets
     if not is_plain_number(cell):  # float() would read "1_0" as 10
-        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a number")
+        raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a number")
     value = float(cell)
     if not np.isfinite(value):
-        raise CamrangeError(f"{where}: column {column!r}: {cell!r} is not a finite number")
+        raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a finite number")
     return value
 
 

@@ -38,3 +38,20 @@ def test_a_yolo_label_field_that_is_no_ascii_number_is_refused(tmp_path):
     path.write_text("0 0.5 0.5 0_1 0.1\n", encoding="utf-8")  # float() read 0_1 as 1
     with pytest.raises(CamrangeError, match=r"a\.txt:1: w '0_1' is not a number"):
         read_yolo_txt(path, (640, 480))
+
+
+def test_a_long_cell_is_shown_shortened(cli, tmp_path):
+    """A 400-digit cell was echoed whole on the one line (sweep 12)."""
+    path = tmp_path / "r.csv"
+    path.write_text(f"truth,est\n2,{'9' * 400}x\n", encoding="utf-8")
+    code, _, err = cli("eval", "table", path, "--truth", "truth", "--estimate", "est")
+    shown = "'9999999999999999'... (401 characters)"
+    assert code == 2 and err == f"camrange: error: {path}:2: column 'est': {shown} is not a number\n"
+
+
+def test_a_long_label_field_is_shown_shortened(tmp_path):
+    path = tmp_path / "a.txt"
+    path.write_text(f"0 0.5 0.5 {'1' * 500}x 0.1\n", encoding="utf-8")
+    shown = r"'1111111111111111'\.\.\. \(501 characters\)"
+    with pytest.raises(CamrangeError, match=rf"a\.txt:1: w {shown} is not a number$"):
+        read_yolo_txt(path, (640, 480))

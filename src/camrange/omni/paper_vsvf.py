@@ -25,7 +25,7 @@ import numpy as np
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
 from camrange.omni._files import read_csv_rows
-from camrange.tables import is_plain_number
+from camrange.tables import is_plain_number, shown_cell
 
 __all__ = [
     "ED_BOUNDS",
@@ -349,23 +349,16 @@ def _read_csv(path: Path, required: Sequence[str]) -> list[tuple[int, dict[str, 
     return rows
 
 
-def _shown(cell: str) -> str:
-    """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``)."""
-    if len(cell) <= 20:
-        return repr(cell)
-    return f"{cell[:16]!r}... ({len(cell)} characters)"
-
-
 def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
     """The finite number in column *key* of *row* (line *line* of *path*), or one line naming the cell."""
     cell = row[key]
     if not cell.strip():
         raise CamrangeError(f"{path}:{line}: column {key!r} is empty")
     if not is_plain_number(cell):  # float() reads "1_0" as 10, "٠.74" as 0.74
-        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {_shown(cell)}")
+        raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {shown_cell(cell)}")
     value = float(cell)
     if not math.isfinite(value):
-        raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {_shown(cell)}")
+        raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {shown_cell(cell)}")
     return value
 
 
@@ -373,7 +366,8 @@ def _whole(path: Path, row: Mapping[str, str], key: str, line: int) -> int:
     """:func:`_num` of a zone or shot number, which must be a whole number (``1.5`` is no zone)."""
     value = _num(path, row, key, line)
     if not value.is_integer():
-        raise CamrangeError(f"{path}:{line}: column {key!r} must be a whole number, got {_shown(row[key])}")
+        shown = shown_cell(row[key])
+        raise CamrangeError(f"{path}:{line}: column {key!r} must be a whole number, got {shown}")
     return int(value)
 
 

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
-from camrange.tables import is_plain_number
+from camrange.tables import is_plain_number, shown_cell
 
 __all__ = ["parse_fields"]
 
@@ -47,9 +47,9 @@ def parse_fields(path: Path, number: int, fields: Sequence[str], names: Sequence
     values = []
     for text, name in zip(fields, names, strict=False):
         if not is_plain_number(text):  # float() would read "1_0" as 10, "١٢" as 12
-            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a number")
+            raise CamrangeError(f"{path}:{number}: {name} {shown_cell(text)} is not a number")
         value = float(text)
         if not math.isfinite(value):
-            raise CamrangeError(f"{path}:{number}: {name} {text!r} is not a finite number")
+            raise CamrangeError(f"{path}:{number}: {name} {shown_cell(text)} is not a finite number")
         values.append(value)
     return values
