@@ -237,8 +237,11 @@ def read_columns(
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise CamrangeError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    except OSError as exc:  # in the words of camrange.textfiles.read_text (no such file, a folder)
+        reason = {FileNotFoundError: "no such file", IsADirectoryError: "a folder, not a file"}.get(
+            type(exc), exc.strerror or str(exc)
+        )
+        raise CamrangeError(f"cannot read {path}: {reason}") from exc
     except UnicodeDecodeError:
         raise CamrangeError(f"{path}: not a text (UTF-8) CSV file") from None
     numbered = [

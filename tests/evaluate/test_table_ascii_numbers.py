@@ -55,3 +55,19 @@ def test_a_long_label_field_is_shown_shortened(tmp_path):
     shown = r"'1111111111111111'\.\.\. \(501 characters\)"
     with pytest.raises(CamrangeError, match=rf"a\.txt:1: w {shown} is not a number$"):
         read_yolo_txt(path, (640, 480))
+
+
+@pytest.mark.parametrize(
+    ("args", "name", "reason"),
+    [
+        (("eval", "table", "{p}", "--truth", "a", "--estimate", "b"), "nope.csv", "no such file"),
+        (("calibrate", "focal", "{p}", "--object-height-m", "1"), "nope.csv", "no such file"),
+        (("calibrate", "focal", "{p}", "--object-height-m", "1"), "", "a folder, not a file"),
+        (("calibrate", "markers", "--vertical", "{p}"), "nope.csv", "no such file"),
+    ],
+)
+def test_a_missing_table_is_said_in_camranges_words(cli, tmp_path, args, name, reason):
+    """It was the system's "No such file or directory" / "Is a directory" (sweep 12)."""
+    path = tmp_path / name if name else tmp_path
+    code, _, err = cli(*(a.format(p=path) for a in args))
+    assert code == 2 and err == f"camrange: error: cannot read {path}: {reason}\n"
