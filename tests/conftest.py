@@ -6,6 +6,12 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# No per-example deadline: property tests check results, not speed (speed is measured in
+# benchmarks/), and hypothesis's 200 ms deadline failed on a busy 2-core host (311 ms).
+settings.register_profile("camrange", deadline=None)
+settings.load_profile("camrange")
 
 REPO = Path(__file__).resolve().parents[1]
 #: The repository's own small test files (tests/data/make_vfr.py writes the videos).
