@@ -119,6 +119,11 @@ def _long_integer_field(doc: Any) -> tuple[str, LongInteger] | None:
     return None
 
 
+def shown_key(key: str) -> str:
+    """A JSON key quoted for a message, shortened past 40 characters."""
+    return repr(key) if len(key) <= 40 else f"{key[:32]!r}... ({len(key)} characters)"
+
+
 def loads_json(text: str, where: str) -> Any:
     """Parse the JSON document *text*, refusing an integer beyond a float's range with its field named.
 
@@ -138,7 +143,9 @@ def loads_json(text: str, where: str) -> Any:
     ------
     CamrangeError
         ``F: annotations[0].bbox[2] is out of range, got a number of 5000 digits``
-        (as the camera-file reader words it), for the first such integer.
+        (as the camera-file reader words it), for the first such integer; or
+        ``F: 'bbox' is given more than once in one object`` for a repeated key
+        (the camera-file reader refuses them too, naming the field).
     json.JSONDecodeError, RecursionError
         Not JSON, or nested deeper than Python's parser goes: left to the
         caller, which knows what the file should be.
@@ -160,7 +167,15 @@ def loads_json(text: str, where: str) -> Any:
         seen = seen or isinstance(value, LongInteger)
         return value
 
-    doc = json.loads(text, parse_int=parse_int)
+    def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in obj:  # json keeps the last in silence: which one is meant?
+                raise CamrangeError(f"{where}: {shown_key(key)} is given more than once in one object")
+            obj[key] = value
+        return obj
+
+    doc = json.loads(text, parse_int=parse_int, object_pairs_hook=unique_keys)
     found = _long_integer_field(doc) if seen else None  # None too when a repeated key dropped it
     if found is not None:
         field, value = found
