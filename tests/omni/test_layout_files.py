@@ -143,3 +143,18 @@ def test_a_pixel_that_is_no_ascii_number_is_refused(tmp_path, cell):
     path.write_text(f"u,v,kind\n{cell},400,floor\n", encoding="utf-8")
     with pytest.raises(CamrangeError, match=r"c\.csv:2: u and v must be numbers"):
         read_boundary_csv(path, 1024, 512)
+
+
+@pytest.mark.parametrize(
+    ("row", "words"),
+    [
+        ("10,400,floor,x", r"c\.csv:2: expected 3 cells like the header \(u, v, kind\), got 4"),  # was ignored
+        ("10,400", r"c\.csv:2: expected 3 cells like the header \(u, v, kind\), got 2"),
+        ('10,"400', r"c\.csv:2: a quote \(\"\) opens a cell that does not end on its line"),  # took the rest
+    ],
+)
+def test_a_row_of_another_length_is_refused_as_vsvf_tables_refuse_it(tmp_path, row, words):
+    path = tmp_path / "c.csv"
+    path.write_text(f"u,v,kind\n{row}\n20,300,floor\n", encoding="utf-8")
+    with pytest.raises(CamrangeError, match=words):
+        read_boundary_csv(path, 1024, 512)

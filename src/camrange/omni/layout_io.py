@@ -193,7 +193,7 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
         line), or floor points none of which is below the horizon.
     """
     path = Path(path)
-    header, rows = read_csv_rows(path)  # numbered as an editor shows the lines, blank lines skipped
+    header, rows = read_csv_rows(path, strict=True)  # lines as an editor numbers them; a row per line
     if not rows or not {"u", "v", "kind"} <= set(header):
         raise CamrangeError(f"{path}: need a header with columns u,v,kind and at least one row")
     pts: dict[str, list[tuple[float, float]]] = {"floor": [], "ceiling": []}
