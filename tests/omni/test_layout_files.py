@@ -148,9 +148,10 @@ def test_a_pixel_that_is_no_ascii_number_is_refused(tmp_path, cell):
 @pytest.mark.parametrize(
     ("row", "words"),
     [
-        ("10,400,floor,x", r"c\.csv:2: expected 3 cells like the header \(u, v, kind\), got 4"),  # was ignored
+        # an extra cell was ignored; an open quote took the rest of the file
+        ("10,400,floor,x", r"c\.csv:2: expected 3 cells like the header \(u, v, kind\), got 4"),
         ("10,400", r"c\.csv:2: expected 3 cells like the header \(u, v, kind\), got 2"),
-        ('10,"400', r"c\.csv:2: a quote \(\"\) opens a cell that does not end on its line"),  # took the rest
+        ('10,"400', r"c\.csv:2: a quote \(\"\) opens a cell that does not end on its line"),
     ],
 )
 def test_a_row_of_another_length_is_refused_as_vsvf_tables_refuse_it(tmp_path, row, words):
