@@ -40,7 +40,15 @@ import numpy as np
 from camrange import native_stderr
 from camrange.errors import CamrangeError
 
-__all__ = ["imdecode", "imdecode_upright", "imread", "read_image_file", "turn_upright", "why_unreadable"]
+__all__ = [
+    "decode_regular_file",
+    "imdecode",
+    "imdecode_upright",
+    "imread",
+    "read_image_file",
+    "turn_upright",
+    "why_unreadable",
+]
 
 
 def _format_of(head: bytes) -> str | None:
@@ -127,6 +135,26 @@ def _file_bytes(path: Path) -> tuple[np.ndarray | None, OSError | None]:
             return np.frombuffer(file.read(), np.uint8), None
     except OSError as exc:  # missing, no permission, or gone since
         return None, exc
+
+
+def decode_regular_file(path: Path, flags: int = cv2.IMREAD_COLOR) -> tuple[np.ndarray | None, str]:
+    """The image in the regular file *path*, or None and why not (:func:`why_unreadable`, without the path).
+
+    For batches (``measure``'s folders, ``calibrate chessboard``): a FIFO or a
+    device found among the images is named, never opened (it could block or
+    never end), unlike :func:`read_image_file`, which reads a FIFO given on the
+    command line as ``cat`` would. EXIF orientation as :func:`imdecode` applies it.
+    """
+    if not path.is_file():
+        return None, why_unreadable(path)
+    try:
+        data = np.fromfile(str(path), dtype=np.uint8)
+    except OSError as exc:  # no permission, or gone since the folder was listed
+        return None, why_unreadable(path, error=exc)
+    image = imdecode(data, flags)  # None for an empty file too
+    if image is None or image.size == 0:
+        return None, why_unreadable(path, data)
+    return image, ""
 
 
 def read_image_file(

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from camrange.errors import CamrangeError
+from camrange.textfiles import os_reason
 
 __all__ = ["MISSING_CELLS", "Columns", "is_nan_cell", "read_columns"]
 
@@ -238,10 +239,7 @@ def read_columns(
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:  # in the words of camrange.textfiles.read_text (no such file, a folder)
-        reason = {FileNotFoundError: "no such file", IsADirectoryError: "a folder, not a file"}.get(
-            type(exc), exc.strerror or str(exc)
-        )
-        raise CamrangeError(f"cannot read {path}: {reason}") from exc
+        raise CamrangeError(f"cannot read {path}: {os_reason(exc)}") from exc
     except UnicodeDecodeError:
         raise CamrangeError(f"{path}: not a text (UTF-8) CSV file") from None
     numbered = [

@@ -21,7 +21,7 @@ from typing import Any
 
 from camrange.errors import CamrangeError
 
-__all__ = ["LongInteger", "json_integer", "loads_json", "read_text"]
+__all__ = ["LongInteger", "json_integer", "loads_json", "os_reason", "read_text", "shown_key"]
 
 
 def read_text(path: Path, what: str | None = None) -> str:
@@ -67,13 +67,19 @@ def read_text(path: Path, what: str | None = None) -> str:
         raise CamrangeError(message) from None
     except OSError as exc:
         where = f"{what} {path}" if what is not None else f"{path}"
-        if isinstance(exc, FileNotFoundError):
-            reason = "no such file"
-        elif isinstance(exc, IsADirectoryError):
-            reason = "a folder, not a file"
-        else:
-            reason = exc.strerror or str(exc)
-        raise CamrangeError(f"cannot read {where}: {reason}") from exc
+        raise CamrangeError(f"cannot read {where}: {os_reason(exc)}") from exc
+
+
+def os_reason(exc: OSError) -> str:
+    """Why a text file could not be read, in camrange's words: ``no such file``, ``a folder, not a file``.
+
+    Other errors keep the system's reason (``Permission denied``).
+    """
+    if isinstance(exc, FileNotFoundError):
+        return "no such file"
+    if isinstance(exc, IsADirectoryError):
+        return "a folder, not a file"
+    return exc.strerror or str(exc)
 
 
 class LongInteger(float):

@@ -184,16 +184,8 @@ def find_board(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
 
 def _read_gray(path: Path) -> np.ndarray | str:
     """The photo in grey, or ``cannot read image: REASON`` (:func:`imagefiles.why_unreadable`)."""
-    if not path.is_file():  # a FIFO would block: not read, as measure refuses it
-        return f"cannot read image: {imagefiles.why_unreadable(path)}"
-    try:
-        data = np.fromfile(str(path), dtype=np.uint8)
-    except OSError as exc:  # unreadable (permissions), or gone since
-        return f"cannot read image: {imagefiles.why_unreadable(path, error=exc)}"
-    gray = imagefiles.imdecode(data, cv2.IMREAD_GRAYSCALE)
-    if gray is None or gray.size == 0:
-        return f"cannot read image: {imagefiles.why_unreadable(path, data)}"
-    return gray
+    gray, reason = imagefiles.decode_regular_file(path, cv2.IMREAD_GRAYSCALE)  # a FIFO: not read
+    return gray if gray is not None else f"cannot read image: {reason}"
 
 
 @dataclass(frozen=True, eq=False)

@@ -81,16 +81,7 @@ def read_image(path: str | Path) -> np.ndarray:
 
 def _decode(path: Path) -> tuple[np.ndarray | None, str]:
     """The image at *path*, or None and why not (without the path: the caller names it)."""
-    if not path.is_file():  # a FIFO or a device would block or never end: not read
-        return None, imagefiles.why_unreadable(path)
-    try:
-        data = np.fromfile(str(path), dtype=np.uint8)
-    except OSError as exc:  # unreadable (permissions), or gone since the folder was listed
-        return None, imagefiles.why_unreadable(path, error=exc)
-    image = imagefiles.imdecode(data, cv2.IMREAD_COLOR)  # None for an empty file too
-    if image is None:
-        return None, imagefiles.why_unreadable(path, data)
-    return image, ""
+    return imagefiles.decode_regular_file(path, cv2.IMREAD_COLOR)  # a FIFO or a device: not read
 
 
 @dataclass(frozen=True)
