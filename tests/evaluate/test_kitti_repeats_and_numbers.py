@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 
 import cv2
 import numpy as np
@@ -152,7 +154,7 @@ def test_a_linked_object_frame_with_another_p2_is_evaluated_with_each(cli, tmp_p
     assert err == (
         "camrange: warning: obj2/000001 has the same label file and image as obj/000001 but another P2 "
         f"({tmp_path / 'obj2' / 'calib' / '000001.txt'}, not {obj / 'calib' / '000001.txt'}); "
-        "evaluated with each, so its objects count twice\n"
+        "evaluated with each, so its 1 object counts twice\n"
     )
 
 
@@ -177,12 +179,12 @@ def test_a_third_copy_is_the_repeat_of_the_one_with_its_p2(cli, tmp_path):
     code, out, err = cli("eval", "kitti", obj, tmp_path / "b", tmp_path / "c", "--json")
     assert code == 0, err
     assert json.loads(out)["n_frames"] == 2
-    assert err.splitlines() == [
-        "camrange: warning: b/000001 has the same label file and image as obj/000001 but another P2 "
-        f"({tmp_path / 'b' / 'calib' / '000001.txt'}, not {obj / 'calib' / '000001.txt'}); "
-        "evaluated with each, so its objects count twice",
+    assert err.splitlines() == [  # left out: said before the frames; evaluated twice: said after them
         "camrange: warning: c/000001 is the same frame as b/000001 (the same label file and image); "
         "evaluated once",
+        "camrange: warning: b/000001 has the same label file and image as obj/000001 but another P2 "
+        f"({tmp_path / 'b' / 'calib' / '000001.txt'}, not {obj / 'calib' / '000001.txt'}); "
+        "evaluated with each, so its 1 object counts twice",
     ]
 
 
@@ -201,7 +203,7 @@ def test_a_linked_tracking_sequence_with_another_p2_is_said_in_one_line(cli, tmp
     assert err == (
         "camrange: warning: 3 frames of trk2/0001 (000000 to 000002) have the same label file and images "
         f"as in trk/0001 but another P2 ({trk2 / 'calib' / '0001.txt'}, not {trk / 'calib' / '0001.txt'}); "
-        "evaluated with each, so their objects count twice\n"
+        "evaluated with each, so their 3 objects count twice\n"
     )
 
 
@@ -227,11 +229,11 @@ def test_a_copy_with_another_p2_is_compared_past_an_unreadable_one(cli, tmp_path
     code, out, err = cli("eval", "kitti", tmp_path / "bad", obj, tmp_path / "other", "--json")
     assert code == 1
     assert json.loads(out)["n_frames"] == 2
-    assert err.splitlines() == [
+    assert err.splitlines() == [  # the warning is said once the frames are evaluated, after the skip
+        f"camrange: skipped bad/000000: {tmp_path / 'bad' / 'calib' / '000000.txt'}: no P2 line",
         "camrange: warning: other/000000 has the same label file and image as obj/000000 but another P2 "
         f"({tmp_path / 'other' / 'calib' / '000000.txt'}, not {obj / 'calib' / '000000.txt'}); "
-        "evaluated with each, so its objects count twice",
-        f"camrange: skipped bad/000000: {tmp_path / 'bad' / 'calib' / '000000.txt'}: no P2 line",
+        "evaluated with each, so its 1 object counts twice",
     ]
 
 
@@ -244,6 +246,138 @@ def test_one_calib_for_every_frame_keeps_a_repeat_a_repeat(cli, tmp_path):
     assert code == 0, err
     assert json.loads(out)["n_frames"] == 2
     assert "obj2/000001 is the same frame as obj/000001" in err
+
+
+# --- "count twice" said from what was evaluated ----------------------------------------
+# The warning was decided when the frames were listed, before any was evaluated: a copy then
+# skipped for a reason of its own (its P2 puts camera 2 inside a box, or an object behind the
+# camera skips every copy) still "counted twice". It is now said after the last frame, from
+# the copies evaluated, with the number of objects that count twice in the summary's n.
+
+#: Camera 2's centre, -K^-1 p4 (read_kitti_calib), at (1.5, 0, 30) m: CAR's bottom centre, so
+#: that its true distance is 0 and its frame is skipped (x: -(t1 - cx t3) / fx, with t3 = -30).
+INSIDE_P2 = "P2: 721.5 0 609.6 -19370.25 0 721.5 172.9 -5187 0 0 1 -30.0\n"
+#: Another car, 15 m ahead and 3 m to the left: outside CAR's footprint, valid with INSIDE_P2 too.
+CAR_LEFT = CAR.replace(" 1.5 1.6 30.0 ", " -3.0 1.6 15.0 ")
+
+
+def test_a_copy_skipped_with_its_p2_does_not_count_twice(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    _link_objects(obj, tmp_path / "inside", "000000", INSIDE_P2)
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "inside", "--json")
+    assert code == 1  # the skipped copy
+    doc = json.loads(out)
+    assert (doc["n"], doc["n_frames"]) == (1, 1)  # the figures were right: only the warning was wrong
+    assert err == (  # was also "... evaluated with each, so its objects count twice"
+        f"camrange: skipped inside/000000: {tmp_path / 'inside' / 'label_2' / '000000.txt'}: object 0 "
+        "(Car) of frame 000000: its 3D box gives a true distance of 0 m (the camera would stand inside "
+        "its footprint)\n"
+    )
+
+
+def test_a_frame_skipped_with_every_p2_does_not_count_twice(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    (obj / "label_2" / "000000.txt").write_text(CAR.replace(" 30.0 ", " -5.0 "))  # behind the camera
+    _link_objects(obj, tmp_path / "other", "000000", OTHER_P2)
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "other", "--json")
+    assert code == 1
+    assert json.loads(out)["n_frames"] == 0
+    assert [line.split(":")[:2] for line in err.splitlines()] == [  # was a "count twice" line first
+        ["camrange", " skipped obj/000000"],
+        ["camrange", " skipped other/000000"],
+    ]
+
+
+def test_a_copy_is_compared_with_the_first_copy_evaluated(cli, tmp_path):
+    """The first copy is skipped with its P2: the third is said against the second, not the first."""
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    _link_objects(obj, tmp_path / "inside", "000000", INSIDE_P2)
+    _link_objects(obj, tmp_path / "other", "000000", OTHER_P2)
+    code, out, err = cli("eval", "kitti", tmp_path / "inside", obj, tmp_path / "other", "--json")
+    assert code == 1
+    assert json.loads(out)["n_frames"] == 2
+    lines = err.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("camrange: skipped inside/000000: ")
+    assert lines[1] == (  # was "... as inside/000000 but another P2 (..., not inside/calib/000000.txt)"
+        "camrange: warning: other/000000 has the same label file and image as obj/000000 but another P2 "
+        f"({tmp_path / 'other' / 'calib' / '000000.txt'}, not {obj / 'calib' / '000000.txt'}); "
+        "evaluated with each, so its 1 object counts twice"
+    )
+
+
+def test_a_tracking_sequence_counts_only_its_frames_evaluated_with_each_p2(cli, tmp_path):
+    """Frame 1's car surrounds camera 2 of trk2's P2: 2 of 3 frames, and their 3 objects, count twice."""
+    trk = tmp_path / "trk"
+    for sub in ("label_2", "calib"):
+        (trk / sub).mkdir(parents=True)
+    lines = [f"0 0 {CAR_LEFT}", f"0 1 {CAR_LEFT}", f"1 0 {CAR}", f"2 0 {CAR_LEFT}"]
+    (trk / "label_2" / "0001.txt").write_text("".join(lines))
+    (trk / "calib" / "0001.txt").write_text(P2)
+    for n in (0, 1, 2):
+        _image(trk / "image_2" / "0001" / f"{n:06d}.png")
+    trk2 = tmp_path / "trk2"
+    (trk2 / "label_2").mkdir(parents=True)
+    os.symlink(trk / "label_2" / "0001.txt", trk2 / "label_2" / "0001.txt")
+    (trk2 / "calib").mkdir()
+    (trk2 / "calib" / "0001.txt").write_text(INSIDE_P2)
+    (trk2 / "image_2").mkdir()
+    os.symlink(trk / "image_2" / "0001", trk2 / "image_2" / "0001")
+    code, out, err = cli("eval", "kitti", trk, trk2, "--json")
+    assert code == 1
+    doc = json.loads(out)
+    assert (doc["n"], doc["n_frames"]) == (7, 5)  # 4 objects with trk's P2, 3 with trk2's
+    assert [s["frame"] for s in doc["skipped"]] == ["trk2/0001/000001"]
+    assert err.splitlines()[1:] == [  # was "3 frames ... so their objects count twice"
+        "camrange: warning: 2 frames of trk2/0001 (000000 to 000002) have the same label file and images "
+        f"as in trk/0001 but another P2 ({trk2 / 'calib' / '0001.txt'}, not {trk / 'calib' / '0001.txt'}); "
+        "evaluated with each, so their 3 objects count twice"
+    ]
+
+
+def test_a_frame_without_objects_evaluated_with_each_p2_counts_twice_among_the_frames(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    (obj / "label_2" / "000000.txt").write_text("")
+    _link_objects(obj, tmp_path / "other", "000000", OTHER_P2)
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "other", "--json")
+    assert code == 0, err
+    assert (json.loads(out)["n"], json.loads(out)["n_frames"]) == (0, 2)
+    assert err.endswith("evaluated with each, so the frame counts twice (it has no objects)\n")
+
+
+def test_the_library_says_count_twice_once_the_frames_are_evaluated(tmp_path):
+    from camrange.evaluate.kitti import iter_kitti_results
+
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    _link_objects(obj, tmp_path / "other", "000000", OTHER_P2)
+    warnings: list[str] = []
+    results = iter_kitti_results([obj, tmp_path / "other"], warnings=warnings)
+    assert warnings == []  # nothing is evaluated yet
+    assert len(list(results)) == 2
+    assert warnings == [
+        f"other/000000 has the same label file and image as obj/000000 but another P2 "
+        f"({tmp_path / 'other' / 'calib' / '000000.txt'}, not {obj / 'calib' / '000000.txt'}); "
+        "evaluated with each, so its 1 object counts twice"
+    ]
+
+
+def test_count_twice_is_said_after_the_skipped_lines_and_before_the_table(tmp_path):
+    """In a terminal (stdout and stderr one stream) the warning comes just above the figures."""
+    obj = _object_folder(tmp_path / "obj")
+    _link_objects(obj, tmp_path / "other", "000001", OTHER_P2)
+    _link_objects(obj, tmp_path / "inside", "000000", INSIDE_P2)
+    run = subprocess.run(
+        [sys.executable, "-m", "camrange", "eval", "kitti", "obj", "other", "inside"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 1
+    lines = run.stdout.splitlines()
+    assert lines[0].startswith("camrange: skipped inside/000000: ")
+    assert lines[1].startswith("camrange: warning: other/000001 has the same label file and image as obj/")
+    assert lines[2].startswith("kitti: 3 objects in 3 frames, ")
 
 
 # --- tracking frame numbers: ASCII digits only (sweep 12, finding 4) --------------------

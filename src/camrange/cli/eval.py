@@ -247,11 +247,9 @@ def kitti(
         "selfcal": selfcal,
         "selfcal_roll": selfcal_roll,
     }
-    repeats: list[str] = []
+    repeats: list[str] = []  # repeats left out: filled now; frames evaluated with two P2: as evaluated
     items = iter_kitti_results(dirs, setup, calib=calib, warnings=repeats)  # lists every frame first
-    for line in repeats:
-        typer.echo(f"camrange: warning: {line}", err=True)
-    _run(items, head, kitti_visible_doc, report, json_)
+    _run(items, head, kitti_visible_doc, report, json_, repeats)
 
 
 @app.command("synth")
@@ -295,9 +293,7 @@ def synth(
     }
     repeats: list[str] = []
     items = iter_synth_results(dirs, setup, repeats)  # checks every folder before the first frame
-    for line in repeats:
-        typer.echo(f"camrange: warning: {line}", err=True)
-    _run(items, head, synth_visible_doc, report, json_)
+    _run(items, head, synth_visible_doc, report, json_, repeats)
 
 
 def _warn_selfcal_roll(selfcal: str, selfcal_roll: str) -> None:
@@ -334,8 +330,18 @@ def _run(
     visible: Callable[[ObjectSet, str], dict[str, object]],
     report: Path | None,
     json_: bool,
+    warnings: Sequence[str] = (),
 ) -> None:
-    """Evaluate frame by frame (objects.csv flushed per frame), then summarise and print."""
+    """Evaluate frame by frame (objects.csv flushed per frame), then summarise and print.
+
+    *warnings* is filled by the listing of the frames (repeats left out: said
+    before the first frame) and by their evaluation (``eval kitti``'s frames
+    evaluated with two P2: said after the last frame's ``skipped`` line, with
+    the other warnings on the results, before the figures).
+    """
+    for line in warnings:
+        typer.echo(f"camrange: warning: {line}", err=True)
+    said = len(warnings)
     method = head["method"]
     results: list[FrameResult] = []
     skipped: list[dict[str, str]] = []
@@ -361,6 +367,8 @@ def _run(
     finally:
         if handle is not None:
             handle.close()
+    for line in warnings[said:]:
+        typer.echo(f"camrange: warning: {line}", err=True)
     _warn_rolled(results)
     objects = concat_results(results)
     doc: dict[str, Any] = {

@@ -560,6 +560,10 @@ def evaluate_frame(frame: KittiFrame, setup: KittiSetup | None = None) -> FrameR
     )
 
 
+#: What makes two frames one (:func:`_frame_key`): resolved label file and image, tracking frame number.
+_FrameKey = tuple[Path, Path, str]
+
+
 def iter_kitti_results(
     roots: Sequence[str | Path],
     setup: KittiSetup | None = None,
@@ -581,10 +585,12 @@ def iter_kitti_results(
     number too) is evaluated once, when its calib file gives the same P2 (the
     same file, or a copy). With a calib that gives another P2 it is another
     measurement of the same objects (the true distances from camera 2 and
-    every estimate come from P2) and is evaluated too, with a warning: its
-    objects then count twice in the summary. A copy whose calib file cannot
-    be read is not compared (no warning): it is skipped, saying why, and the
-    other copies are compared among themselves.
+    every estimate come from P2) and is evaluated too; where two such copies
+    are both evaluated, a warning says that their objects count twice in the
+    summary. A copy that is skipped (its calib file cannot be read, or its P2
+    puts the camera inside an object's footprint, ...) is no measurement: it
+    is not compared (no warning, its ``skipped`` line says why), and the
+    copies evaluated are compared among themselves.
 
     Parameters
     ----------
@@ -594,14 +600,16 @@ def iter_kitti_results(
     calib : str or Path, optional
         One calib file for every frame (see :func:`iter_kitti_frames`).
     warnings : list of str, optional
-        Receives one line per frame left out as a repeat (``obj2/000001 is the
-        same frame as obj/000001 (the same label file and image); evaluated once``),
-        one per tracking sequence for several frames of it (``31 frames of
-        trk2/0001 (000000 to 000030) are the same frames as in trk/0001 ...``),
-        and the same for a repeat evaluated again with another P2
+        Receives, when this is called, one line per frame left out as a repeat
+        (``obj2/000001 is the same frame as obj/000001 (the same label file and
+        image); evaluated once``) and one per tracking sequence for several
+        frames of it (``31 frames of trk2/0001 (000000 to 000030) are the same
+        frames as in trk/0001 ...``); and, after the last result, the same for
+        the copies evaluated with another P2, from what was evaluated: only
+        where both copies were, with the number of objects that count twice
         (``obj2/000001 has the same label file and image as obj/000001 but
-        another P2 (obj2/calib/000001.txt, not obj/calib/000001.txt); evaluated
-        with each, so its objects count twice``).
+        another P2 (obj2/calib/000001.txt, not obj/calib/000001.txt);
+        evaluated with each, so its 4 objects count twice``).
 
     Raises
     ------
@@ -612,9 +620,8 @@ def iter_kitti_results(
     for root in roots:
         check_kitti_folder(root)
     items: list[tuple[str, KittiFrame | FrameSkipped]] = []  # (prefix, frame)
-    evaluated: dict[tuple[Path, Path, str], list[tuple[str, Path]]] = {}  # key -> (frame, calib) of each P2
-    # (where, where first, its calib and the first's: None for a repeat) -> (frame, first)
-    notes: dict[tuple[str, str, Path | None, Path | None], list[tuple[str, str]]] = {}
+    evaluated: dict[_FrameKey, list[tuple[str, Path]]] = {}  # key -> (frame, calib) of each P2
+    notes: dict[tuple[str, str], list[tuple[str, str]]] = {}  # (where, where first) -> (frame, first)
     p2 = functools.cache(_p2)  # a tracking sequence's calib file is compared once, not per frame
     for root, prefix in zip(roots, folder_prefixes(roots), strict=True):
         for frame in iter_kitti_frames(root, calib):
@@ -623,50 +630,55 @@ def iter_kitti_results(
                 earlier = evaluated.setdefault(_frame_key(frame), [])
                 own = p2(frame.calib_path)
                 same = next((n for n, c in earlier if p2(c) == own), None)
-                # Another P2 counts twice only where both are read: an unreadable calib skips its
-                # frame (saying why), so it is neither an earlier measurement nor a second one.
-                read = [(n, c) for n, c in earlier if not _unread(p2(c))] if not _unread(own) else []
-                first, first_calib = (same, None) if same is not None else read[0] if read else ("", None)
-                if first:  # said in one line for a tracking sequence's frames
-                    where = (name, first) if frame.labels is None else (_seq(name), _seq(first))
-                    calibs = (None, None) if same is not None else (frame.calib_path, first_calib)
-                    notes.setdefault((*where, *calibs), []).append((name, first))
-                if same is not None:  # the same measurement: evaluated once
+                if same is not None:  # the same measurement: evaluated once (said in one line for a sequence)
+                    where = (name, same) if frame.labels is None else (_seq(name), _seq(same))
+                    notes.setdefault(where, []).append((name, same))
                     continue
                 earlier.append((name, frame.calib_path))  # another P2: another measurement
             items.append((prefix, frame))
     if warnings is not None:
-        warnings.extend(_repeat_line(*group, pairs) for group, pairs in notes.items())
-    return _evaluate_kitti_frames(items, setup)
+        warnings.extend(_repeat_line(*where, pairs) for where, pairs in notes.items())
+    several = {key for key, copies in evaluated.items() if len(copies) > 1}  # frames with several P2
+    return _evaluate_kitti_frames(items, setup, several, warnings)
 
 
 def _seq(name: str) -> str:
     return name.rpartition("/")[0]
 
 
-def _repeat_line(
-    where: str, first: str, calib: Path | None, first_calib: Path | None, pairs: list[tuple[str, str]]
-) -> str:
-    """The warning for repeats (frame, first) of one frame, or of a tracking sequence's frames.
-
-    Left out as the same frame; or, with *calib* (the repeat's calib file) and
-    *first_calib*, evaluated again with another P2.
-    """
+def _repeat_line(where: str, first: str, pairs: list[tuple[str, str]]) -> str:
+    """The warning for repeats (frame, first) of one frame, or of a tracking sequence's frames, left out."""
     if len(pairs) == 1:
         name, first_name = pairs[0]
-        if calib is None:
-            return f"{name} is the same frame as {first_name} (the same label file and image); evaluated once"
-        return (
-            f"{name} has the same label file and image as {first_name} but another P2 ({calib}, not "
-            f"{first_calib}); evaluated with each, so its objects count twice"
-        )
+        return f"{name} is the same frame as {first_name} (the same label file and image); evaluated once"
     numbers = [name.rpartition("/")[2] for name, _ in pairs]
     frames = f"{len(pairs)} frames of {where} ({numbers[0]} to {numbers[-1]})"
-    if calib is None:
-        return f"{frames} are the same frames as in {first} (the same label file and images); evaluated once"
+    return f"{frames} are the same frames as in {first} (the same label file and images); evaluated once"
+
+
+def _twice_line(
+    where: str, first: str, calib: Path, first_calib: Path, copies: list[tuple[str, str, int]]
+) -> str:
+    """The warning for frames evaluated with *calib* and, earlier, with another P2 (*first_calib*).
+
+    *copies* are (frame, first, number of objects) of one frame, or of a
+    tracking sequence's frames, each evaluated with both.
+    """
+    n = sum(count for _, _, count in copies)
+    objects = f"{n} object{'s count' if n != 1 else ' counts'} twice"
+    if len(copies) == 1:
+        name, first_name, _ = copies[0]
+        twice = f"its {objects}" if n else "the frame counts twice (it has no objects)"
+        return (
+            f"{name} has the same label file and image as {first_name} but another P2 ({calib}, not "
+            f"{first_calib}); evaluated with each, so {twice}"
+        )
+    numbers = [name.rpartition("/")[2] for name, _, _ in copies]
+    frames = f"{len(copies)} frames of {where} ({numbers[0]} to {numbers[-1]})"
+    twice = f"their {objects}" if n else "these frames count twice (they have no objects)"
     return (
         f"{frames} have the same label file and images as in {first} but another P2 ({calib}, not "
-        f"{first_calib}); evaluated with each, so their objects count twice"
+        f"{first_calib}); evaluated with each, so {twice}"
     )
 
 
@@ -679,25 +691,44 @@ def _p2(path: Path) -> object:
     return model, tuple(center.tolist())
 
 
-def _unread(p2: object) -> bool:
-    """Whether :func:`_p2` found its calib file unreadable (its frame is then skipped, saying why)."""
-    return isinstance(p2, Path)
-
-
-def _frame_key(frame: KittiFrame) -> tuple[Path, Path, str]:
+def _frame_key(frame: KittiFrame) -> _FrameKey:
     """What makes two frames one: the resolved label file and image (and a tracking frame's number)."""
     number = frame.frame.rpartition("/")[2] if frame.labels is not None else ""
     return frame.label_path.resolve(), frame.image_path.resolve(), number
 
 
 def _evaluate_kitti_frames(
-    items: Sequence[tuple[str, KittiFrame | FrameSkipped]], setup: KittiSetup
+    items: Sequence[tuple[str, KittiFrame | FrameSkipped]],
+    setup: KittiSetup,
+    several: set[_FrameKey],
+    warnings: list[str] | None,
 ) -> Iterator[FrameResult | FrameSkipped]:
+    """Evaluate the frames; then say which of those *several* (reached with several P2) were evaluated twice.
+
+    Each copy of such a frame is compared with the first copy of it that was
+    evaluated; a copy skipped is compared with none.
+    """
+    first: dict[_FrameKey, tuple[str, Path]] = {}  # key -> (frame, calib) of its first copy evaluated
+    # (where, where first, calib, first's calib) -> (frame, first, objects)
+    notes: dict[tuple[str, str, Path, Path], list[tuple[str, str, int]]] = {}
     for prefix, frame in items:
         if isinstance(frame, FrameSkipped):
             yield FrameSkipped(prefix + frame.frame, frame.reason)
-        else:
-            yield evaluate_or_skip(prefix, frame.frame, evaluate_frame, frame, setup)
+            continue
+        result = evaluate_or_skip(prefix, frame.frame, evaluate_frame, frame, setup)
+        if several and isinstance(result, FrameResult) and (key := _frame_key(frame)) in several:
+            name = result.frame
+            if key not in first:
+                first[key] = (name, frame.calib_path)
+            else:  # said in one line for a tracking sequence's frames
+                first_name, first_calib = first[key]
+                where = (name, first_name) if frame.labels is None else (_seq(name), _seq(first_name))
+                notes.setdefault((*where, frame.calib_path, first_calib), []).append(
+                    (name, first_name, len(result))
+                )
+        yield result
+    if warnings is not None:
+        warnings.extend(_twice_line(*group, copies) for group, copies in notes.items())
 
 
 def kitti_visible_doc(objects: ObjectSet, method: str = "fused") -> dict[str, object]:
