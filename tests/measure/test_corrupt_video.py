@@ -1,4 +1,4 @@
-"""A video with corrupt frames in the middle: reported one by one, the rest measured.
+"""A video with corrupt frames in the middle (or last): reported one by one, the rest measured.
 
 A corrupt MJPEG frame fails its own read in OpenCV's FFmpeg backend, and the
 next read goes on with the frame after it; at the end of a file (or a cut)
@@ -184,3 +184,100 @@ def test_a_corrupt_stretch_longer_than_the_bound_is_said_as_either(tmp_path, mon
         f"frames 4 to 6 of {N_FRAMES} could not be decoded (truncated video, or 3 corrupt frames "
         "in a row?); stopping there"
     )
+
+
+# A corrupt last frame. It used to be taken for the end: a capture one frame short of its
+# claimed count is within the 2.5 intervals of slack that an MKV's estimated count needs.
+# What tells them apart: OpenCV's FFmpeg reader keeps the packet of a read that would not
+# decode, and the end leaves none; CAP_PROP_LRF_HAS_KEY_FRAME, asked after a failed read,
+# is 1 for a kept key frame's packet (every MJPEG frame is one) and 0 at the end. Measured
+# with OpenCV 5.1 (libavcodec 63): 1 on the corrupt last frame of MJPG AVI, MKV and MOV
+# files; 0 at the end of 323 clean files (MJPG, mp4v and XVID from OpenCV's writer, H.264
+# with B-frames and AAC and MJPEG with AAC from PyAV; AVI, MKV, MP4, MOV) and of vfr.mkv,
+# which claims 46 frames and holds 8. Where the decoder holds frames back (mp4v, H.264), a
+# corrupt last frame fails in the flush at the end, with no packet kept: not told, as before.
+# The frame count is no such signal: AVI's and MP4's come from the file's header and index,
+# which editing tools and some writers leave a frame or more off (opencv/opencv#15569).
+
+
+@pytest.mark.parametrize("suffix", [".avi", ".mkv", ".mov"])
+def test_a_corrupt_last_frame_is_a_failed_item_and_a_clean_end_is_not(tmp_path, suffix):
+    clean = _video(tmp_path / f"clean{suffix}")
+    assert [f.error for f in open_source(clean).frames()] == [""] * N_FRAMES
+    frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", (N_FRAMES - 1,))).frames())
+    assert [f.index for f in frames] == list(range(N_FRAMES))
+    last = frames[-1]
+    assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded (corrupt?)"
+    assert last.source.endswith(f"v{suffix}#{N_FRAMES - 1}") and last.time_s == pytest.approx(1.1)
+    assert all(f.image is not None for f in frames[:-1])
+
+
+def test_a_corrupt_last_frame_is_reported_only_when_the_stride_wants_it(tmp_path, clean):
+    video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
+    assert [f.error for f in open_source(video, stride=4).frames()] == ["", "", ""]  # 0, 4, 8
+    frames = list(open_source(video, stride=N_FRAMES - 1).frames())  # 0 and 11
+    assert [(f.index, f.error) for f in frames] == [(0, ""), (11, "frame 11 could not be decoded (corrupt?)")]
+
+
+class _Capture:
+    """A capture of *n_good* frames, then failed reads, the first *n_held* of them holding a packet."""
+
+    def __init__(self, n_good: int, n_held: int) -> None:
+        self.n_good, self.n_held, self.reads = n_good, n_held, 0
+
+    def isOpened(self) -> bool:
+        return True
+
+    def read(self) -> tuple[bool, np.ndarray | None]:
+        self.reads += 1
+        ok = self.reads <= self.n_good
+        return ok, np.zeros((2, 2, 3), np.uint8) if ok else None
+
+    def get(self, prop: int) -> float:
+        if prop == cv2.CAP_PROP_POS_MSEC:
+            return 100.0 * (self.reads - 1)
+        if prop == cv2.CAP_PROP_LRF_HAS_KEY_FRAME:
+            return float(self.reads - self.n_good <= self.n_held)
+        return 0.0
+
+    def release(self) -> None:
+        pass
+
+
+ALL = MAX_UNDECODABLE_FRAMES  # every failed read holds the packet
+
+
+@pytest.mark.parametrize(
+    ("n_good", "claimed", "n_held", "errors"),
+    [
+        (11, 12, 1, ["frame 11 could not be decoded (corrupt?)"]),  # a corrupt last frame
+        (11, None, 1, ["frame 11 could not be decoded (corrupt?)"]),  # no count at all
+        (10, 12, 2, ["frame 10 of 12 could not be decoded (truncated video?); stopping there"]),  # as before
+        (11, 12, 0, []),  # the end: one frame short of an estimated count (MKV's slack)
+        (12, 12, 0, []),  # the end, as claimed
+        # OpenCV 4 stops reading one frame past an exact count (frame_number > nb_frames), its
+        # last good frame's packet held on every read after: beyond the claimed frames, not corrupt
+        (11, 10, ALL, []),
+        (12, 12, ALL, []),
+    ],
+)
+def test_a_held_packet_is_a_corrupt_frame_only_within_the_claimed_frames(n_good, claimed, n_held, errors):
+    from camrange.measure import sources
+
+    cap = _Capture(n_good, n_held)
+    source = sources._Video("video", "x.avi", claimed, 10.0, target="x.avi", opened=sources._Opened(cap))  # type: ignore[arg-type]
+    frames = list(source.frames())
+    assert [f.error for f in frames if f.image is None] == errors
+    assert len([f for f in frames if f.image is not None]) == n_good
+
+
+def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
+    video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
+    camera = save_camera(
+        Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
+    )
+    code, _, err = cli(
+        "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
+    )
+    assert code == 1, err
+    assert f"skipped {video}#11: frame 11 could not be decoded (corrupt?)" in err

@@ -30,6 +30,7 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "STREAM_SCHEMES",
     "TIMESTAMPED_SCHEMES",
+    "TIME_DECIMALS",
     "VIDEO_SUFFIXES",
     "Frame",
     "FrameClock",
@@ -42,6 +43,10 @@ __all__ = [
 
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm"})
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv"})
+#: Decimals of a frame's ``time_s`` (s): the microsecond, finer than the time bases of common
+#: containers (MKV's 1 ms, MPEG-TS's and most MP4s' 1/90000 s), so that times read ``0.4``, not
+#: the ``0.39999999999999997`` that float arithmetic on timestamps (or ``index / fps``) leaves.
+TIME_DECIMALS = 6
 
 
 @dataclass(frozen=True)
@@ -54,7 +59,8 @@ class Frame:
         Position in the source (0-based).
     time_s : float
         Video and cameras: seconds since the first frame, by the container's
-        timestamps (:class:`FrameClock`); NaN for still images.
+        timestamps (:class:`FrameClock`), rounded to the microsecond
+        (:data:`TIME_DECIMALS`); NaN for still images.
     source : str
         File name (images) or ``"video.mp4#index"``.
     image : numpy.ndarray or None
@@ -113,7 +119,7 @@ class _Images(FrameSource):
 
 
 class FrameClock:
-    """Timestamps of a capture's frames, in seconds since its first frame.
+    """Timestamps of a capture's frames, in seconds since its first frame (to the microsecond).
 
     The container's own presentation times (``CAP_PROP_POS_MSEC`` after each
     read) where they advance, so variable frame rates (phone videos, MKV
@@ -141,7 +147,8 @@ class FrameClock:
     def __init__(self, fps: float, live: bool = False, timestamps: bool = True) -> None:
         self.fps, self.live, self.timestamps = float(fps), live, timestamps
         self.origin_ms: float | None = None
-        self.last_s: float | None = None
+        self.last_s: float | None = None  # the last frame's time, as returned (rounded)
+        self._exact_s = 0.0  # the same, unrounded
         self.started = 0.0  # the wall clock at the first frame
         self._missed = 0  # frames lost since the last one timed (corrupt ones): see skip()
 
@@ -157,24 +164,33 @@ class FrameClock:
         Returns
         -------
         float
-            Seconds since the first frame; 0 for the first (one interval per
-            frame lost before it, :meth:`skip`), and always more than the
-            previous frame's.
+            Seconds since the first frame, rounded to the microsecond
+            (:data:`TIME_DECIMALS`); 0 for the first (one interval per frame
+            lost before it, :meth:`skip`), and always more than the previous
+            frame's.
         """
         usable = self.timestamps and math.isfinite(position_ms) and position_ms >= 0
         if self.origin_ms is None:  # frames lost before it (corrupt ones) keep their intervals
             lead_s, self._missed = self._missed / self.fps, 0
             self.origin_ms = (position_ms if usable else 0.0) - 1000.0 * lead_s
-            self.last_s, self.started = lead_s, time.monotonic() - lead_s
-            return lead_s
+            self._exact_s, self.started = lead_s, time.monotonic() - lead_s
+            self.last_s = round(lead_s, TIME_DECIMALS)
+            return self.last_s
         assert self.last_s is not None
         t = (position_ms - self.origin_ms) / 1000.0 if usable else math.nan
-        if not t > self.last_s:  # missing or not advancing (NaN fails too)
+        rounded = round(t, TIME_DECIMALS)
+        if not rounded > self.last_s:  # missing or not advancing (NaN fails too)
             step = (1 + self._missed) / self.fps
-            t = time.monotonic() - self.started if self.live else self.last_s + step
+            # the fallback adds to the unrounded time: rounding every step would drift
+            t = time.monotonic() - self.started if self.live else self._exact_s + step
             t = max(t, self.last_s + 1e-6)
-        self.last_s, self._missed = t, 0
-        return t
+            rounded = round(t, TIME_DECIMALS)
+        self._exact_s, self.last_s, self._missed = t, rounded, 0
+        return rounded
+
+    def next_s(self) -> float:
+        """One nominal interval after the last frame timed (0 before any): a lost frame's time."""
+        return 0.0 if self.last_s is None else round(self._exact_s + 1.0 / self.fps, TIME_DECIMALS)
 
     def skip(self, n_frames: int) -> None:
         """Note *n_frames* frames lost before the next one (not decoded): its fallback time is later."""
@@ -304,6 +320,7 @@ class _Video(FrameSource):
         try:
             index = 0
             bad_from: int | None = None  # first frame of the run that could not be decoded
+            held_to: int | None = None  # its last failed read that held a frame's data (see below)
             while True:
                 wanted = index % self.stride == 0
                 if wanted:
@@ -314,7 +331,7 @@ class _Video(FrameSource):
                 if ok:
                     if bad_from is not None:  # a corrupt stretch ends: said once, then on
                         if any(i % self.stride == 0 for i in range(bad_from, index)):
-                            yield _undecodable(self.name, bad_from, index, clock, fps)
+                            yield _undecodable(self.name, bad_from, index, clock)
                         clock.skip(index - bad_from)
                         bad_from = None
                     time_s = clock(cap.get(cv2.CAP_PROP_POS_MSEC))
@@ -341,7 +358,12 @@ class _Video(FrameSource):
                 # frame after it, while at the end (or a cut) every read fails. So the reads
                 # go on for up to MAX_UNDECODABLE_FRAMES before the end is believed.
                 if bad_from is None:
-                    bad_from = index
+                    bad_from, held_to = index, None
+                # FFmpeg's capture keeps the packet of a read that would not decode, and the end
+                # leaves none: a key frame's packet held (every MJPEG frame is one) is a frame
+                # of the file, not its end. Asked after failed reads only: off the frames' path.
+                if cap.get(cv2.CAP_PROP_LRF_HAS_KEY_FRAME) > 0:
+                    held_to = index
                 index += 1
                 if index - bad_from < MAX_UNDECODABLE_FRAMES:
                     continue
@@ -355,18 +377,24 @@ class _Video(FrameSource):
                         if index < claimed
                         else f"frame {bad_from} of {claimed} could not be decoded (truncated video?)"
                     )
-                    time_s = clock.last_s + 1.0 / fps
-                    yield Frame(bad_from, time_s, f"{self.name}#{bad_from}", None, f"{why}; stopping there")
+                    yield Frame(
+                        bad_from, clock.next_s(), f"{self.name}#{bad_from}", None, f"{why}; stopping there"
+                    )
+                elif held_to is not None and (claimed is None or bad_from < claimed):
+                    # the last frames were there but would not decode: within the slack that an
+                    # estimated count (MKV) needs, yet corrupt. Not past the claimed frames: there
+                    # OpenCV 4's reader stops by the count, the last good frame's packet held.
+                    if any(i % self.stride == 0 for i in range(bad_from, held_to + 1)):
+                        yield _undecodable(self.name, bad_from, held_to + 1, clock)
                 return
         finally:
             cap.release()
 
 
-def _undecodable(name: str, first: int, end: int, clock: FrameClock, fps: float) -> Frame:
+def _undecodable(name: str, first: int, end: int, clock: FrameClock) -> Frame:
     """The failed item for frames ``first`` to ``end - 1`` of a video, which could not be decoded."""
     which = f"frame {first}" if end - first == 1 else f"frames {first} to {end - 1}"
-    time_s = (clock.last_s + 1.0 / fps) if clock.last_s is not None else 0.0
-    return Frame(first, time_s, f"{name}#{first}", None, f"{which} could not be decoded (corrupt?)")
+    return Frame(first, clock.next_s(), f"{name}#{first}", None, f"{which} could not be decoded (corrupt?)")
 
 
 def _is_dir(entry: Path) -> bool:
