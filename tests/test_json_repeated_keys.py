@@ -51,10 +51,10 @@ def test_loads_json_names_the_first_repeat_in_document_order(text, field):
 
 def test_a_repeat_and_a_long_integer_are_named_in_document_order():
     long = "9" * 5000
-    with pytest.raises(
-        CamrangeError, match=r"^f\.json: a\[0\] is out of range, got a number of 5000 digits$"
-    ):
+    with pytest.raises(CamrangeError) as info:
         loads_json('{"a": [' + long + '], "b": {"c": 1, "c": 2}}', "f.json")
+    # said as tables say a cell (shown_cell): it was 'a number of 5000 digits'
+    assert str(info.value) == "f.json: a[0] is out of range, got '9999999999999999'... (5000 characters)"
     with pytest.raises(CamrangeError, match=r"^f\.json: a\.c is given more than once$"):
         loads_json('{"a": {"c": 1, "c": 2}, "b": [' + long + "]}", "f.json")
 

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from camrange.errors import CamrangeError
-from camrange.textfiles import NotTextError, decode_text, os_reason
+from camrange.textfiles import NotTextError, decode_text, os_reason, shown_cell
 
 __all__ = ["MISSING_CELLS", "Columns", "is_nan_cell", "read_columns", "read_number"]
 
@@ -70,19 +70,6 @@ _PLAIN_NUMBER = re.compile(
     r"[+-]?(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)",
     re.ASCII | re.IGNORECASE,
 )
-
-
-def shown_cell(cell: str) -> str:
-    """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``).
-
-    Examples
-    --------
-    >>> shown_cell("abc"), shown_cell("9" * 400)
-    ("'abc'", "'9999999999999999'... (400 characters)")
-    """
-    if len(cell) <= 20:
-        return repr(cell)
-    return f"{cell[:16]!r}... ({len(cell)} characters)"
 
 
 def is_plain_number(text: str) -> bool:

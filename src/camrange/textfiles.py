@@ -18,7 +18,10 @@ keeps the last copy in silence) and an integer beyond a float's range (a field
 of thousands of digits: Python's refusal of the whole document, ``ValueError``
 advising ``sys.set_int_max_str_digits``, or an ``OverflowError`` where it is
 used) are refused naming the field, by its path in the document
-(``annotations[3].bbox``), for every JSON input camrange reads.
+(``annotations[3].bbox``), for every JSON input camrange reads. A number is
+said as written up to 20 characters (``1e999``), else as tables say a cell
+(:func:`shown_cell`: ``'1000000000000000'... (401 characters)``), never as the
+``inf`` a float makes of it (:func:`written_number`).
 """
 
 from __future__ import annotations
@@ -44,7 +47,9 @@ __all__ = [
     "loads_json",
     "os_reason",
     "read_text",
+    "shown_cell",
     "shown_key",
+    "written_number",
 ]
 
 #: The byte-order marks read as another encoding than UTF-8; UTF-32's first (its
@@ -211,9 +216,39 @@ def os_reason(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
-class LongInteger(float):
-    """A JSON integer of more digits than a float holds: +-inf that keeps its number of ``digits``."""
+def shown_cell(cell: str) -> str:
+    """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``).
 
+    Examples
+    --------
+    >>> shown_cell("abc"), shown_cell("9" * 400)
+    ("'abc'", "'9999999999999999'... (400 characters)")
+    """
+    if len(cell) <= 20:
+        return repr(cell)
+    return f"{cell[:16]!r}... ({len(cell)} characters)"
+
+
+def written_number(text: str) -> str:
+    """A number as the user wrote it, for a message: up to 20 characters as is, else as :func:`shown_cell`.
+
+    One wording for a number too large, in every file and flag (``got 1e999``,
+    ``got '9999999999999999'... (400 characters)``): never the ``inf`` a float
+    makes of it, never thousands of digits.
+
+    Examples
+    --------
+    >>> written_number("1e999"), written_number(" 9223372036854775808 "), written_number("9" * 400 + ".0")
+    ('1e999', '9223372036854775808', "'9999999999999999'... (402 characters)")
+    """
+    text = text.strip()
+    return text if len(text) <= 20 else shown_cell(text)
+
+
+class LongInteger(float):
+    """A JSON integer of more digits than a float holds: +-inf that keeps its ``text`` and its ``digits``."""
+
+    text: str
     digits: int
 
 
@@ -241,6 +276,7 @@ def json_integer(text: str) -> int | float:
         float(value)
     except (ValueError, OverflowError):
         long = LongInteger("-inf" if text.startswith("-") else "inf")
+        long.text = text
         long.digits = len(text.lstrip("-"))
         return long
     return value
@@ -313,7 +349,7 @@ def _first_problem(doc: Any, long_numbers: bool) -> str | None:
         if isinstance(value, _Repeated):
             return f"{field_name(field, value.key)} is given more than once"
         if long_numbers and isinstance(value, LongInteger):
-            return f"{field or 'the document'} is out of range, got a number of {value.digits} digits"
+            return f"{field or 'the document'} is out of range, got {written_number(value.text)}"
         if isinstance(value, dict):
             stack.extend((v, field_name(field, k)) for k, v in reversed(value.items()))
         elif isinstance(value, list):
@@ -334,7 +370,7 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
         ``"keep"``: a number beyond a float's range is left in the document, a
         :class:`LongInteger` (``9999...``) or a :class:`LongFloat` (``1e999``),
         for a caller that checks every number against its field's own bounds
-        and says the number as written (camera files:
+        and says the number as written (:func:`written_number`; camera files:
         ``intrinsics.width must be from 1 to 65536 px, got 1e999``).
 
     Returns
@@ -347,8 +383,8 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
     CamrangeError
         ``F: annotations[3].bbox is given more than once`` for a key given twice
         in one object (json keeps the last copy: which is meant?), or ``F:
-        annotations[0].bbox[2] is out of range, got a number of 5000 digits``,
-        for the first of them in document order.
+        annotations[0].bbox[2] is out of range, got '9999999999999999'... (5000
+        characters)`` (:func:`written_number`), for the first of them in document order.
     json.JSONDecodeError, RecursionError
         Not JSON, or nested deeper than Python's parser goes: left to the
         caller, which knows what the file should be.
@@ -360,7 +396,7 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
     >>> loads_json('{"a": [1, ' + "9" * 5000 + "]}", "f.json")
     Traceback (most recent call last):
     ...
-    camrange.errors.CamrangeError: f.json: a[1] is out of range, got a number of 5000 digits
+    camrange.errors.CamrangeError: f.json: a[1] is out of range, got '9999999999999999'... (5000 characters)
     >>> loads_json('{"a": [{"b": 1, "b": 2}]}', "f.json")
     Traceback (most recent call last):
     ...

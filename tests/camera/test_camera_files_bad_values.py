@@ -73,7 +73,11 @@ def _camera_json(tmp_path, old: str, new: str, name: str = "cam.json"):
     ("old", "new", "message"),
     [
         # said 'must be finite, got inf': the user wrote digits, not inf
-        ('"fx": 500.0', f'"fx": {N400}.0', "intrinsics.fx is out of range, got a number of 401 digits"),
+        (
+            '"fx": 500.0',
+            f'"fx": {N400}.0',
+            "intrinsics.fx is out of range, got '9999999999999999'... (402 characters)",
+        ),
         ('"fx": 500.0', '"fx": 1e999', "intrinsics.fx is out of range, got 1e999"),
         ('"height_m": 1.5', '"height_m": -1e999', "pose.height_m is out of range, got -1e999"),
         ('"width": 640', '"width": 1e999', "intrinsics.width must be from 1 to 65536 px, got 1e999"),
@@ -81,7 +85,7 @@ def _camera_json(tmp_path, old: str, new: str, name: str = "cam.json"):
         (
             '"width": 640',
             '"width": 1' + "0" * 308,
-            "intrinsics.width must be from 1 to 65536 px, got a number of 309 digits",
+            "intrinsics.width must be from 1 to 65536 px, got '1000000000000000'... (309 characters)",
         ),
         # a string of 5000 characters was echoed whole
         (
@@ -103,9 +107,11 @@ def test_size_flag_of_thousands_of_digits_is_not_echoed(cli):
     args = ("--model", "pinhole", "--fx", "500", "--height-m", "1.5")
     code, out, err = cli("camera", "new", *args, "--size", "9" * 5000 + "x480")
     _one_line(code, out, err)
-    assert err == "camrange: error: --size: width must be at most 65536 px, got a number of 5000 digits\n"
+    shown = "'9999999999999999'... (5000 characters)"  # as tables say a cell: was 'a number of 5000 digits'
+    assert err == f"camrange: error: --size: width must be at most 65536 px, got {shown}\n"
     code, out, err = cli("camera", "new", *args, "--size", "480x" + "9" * 400)
-    assert err == "camrange: error: --size: height must be at most 65536 px, got a number of 400 digits\n"
+    shown = "'9999999999999999'... (400 characters)"
+    assert err == f"camrange: error: --size: height must be at most 65536 px, got {shown}\n"
     code, out, err = cli("camera", "new", *args, "--size", "9" * 5000 + "y480")
     _one_line(code, out, err)
     assert "(5004 characters)" in err
@@ -113,7 +119,7 @@ def test_size_flag_of_thousands_of_digits_is_not_echoed(cli):
 
 @pytest.mark.parametrize(
     ("width", "shown"),
-    [("9" * 5000, "a number of 5000 digits"), ("1e999", "1e999"), ("100000", "100000")],
+    [("9" * 5000, "'9999999999999999'... (5000 characters)"), ("1e999", "1e999"), ("100000", "100000")],
 )
 def test_opencv_image_width_too_large_is_said_as_written(cli, tmp_path, width, shown):
     """A 5000-digit image_width was OpenCV's saturated 'got 9223372036854775808'; 1e999 'got inf'."""

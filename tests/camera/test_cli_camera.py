@@ -531,7 +531,7 @@ def _opencv_yaml(path):
             "digits.json",
             b'{"model": "equirectangular", "intrinsics": {"width": ' + b"9" * 5000 + b', "height": 512}, '
             b'"pose": {"height_m": 1.5}}',
-            "intrinsics.width must be from 1 to 65536 px, got a number of 5000 digits",
+            "intrinsics.width must be from 1 to 65536 px, got '9999999999999999'... (5000 characters)",
         ),
     ],
 )
@@ -563,7 +563,8 @@ def test_opencv_calibration_needs_a_pose_where_distances_are_measured(cli, tmp_p
     code, out_text, _ = cli("range", "--camera", out)
     assert code == 0 and "blind area" in out_text
     code, _, err = cli("camera", "from-opencv", tmp_path / "cam.json", "--height-m", "1.4")
-    assert code == 2 and "an OpenCV calibration file ends in .xml, .yaml, .yml" in err
+    # was 'an OpenCV calibration file ends in .xml, .yaml, .yml': an OpenCV calibration may be JSON
+    assert code == 2 and "a camrange camera file, not an OpenCV calibration: needs no conversion" in err
 
 
 def test_camera_json_with_a_byte_order_mark_is_read(cli, tmp_path):
@@ -858,28 +859,26 @@ def test_kitti_calib_with_another_matrix_twice_reads_the_one_asked_for(cli, tmp_
 
 LONG = "1" + "0" * 5000  # beyond Python's 4300-digit int conversion limit
 WIDE = "1" + "0" * 400  # within it, beyond a float (1.8e308): an OverflowError traceback before
+# said as tables say a cell (camrange.tables.shown_cell); it was 'a number of 5001 digits', '... 401 digits'
+LONG_SHOWN = "'1000000000000000'... (5001 characters)"
+WIDE_SHOWN = "'1000000000000000'... (401 characters)"
 
 
 @pytest.mark.parametrize(
     ("section", "field", "digits", "needle"),
     [
+        ("intrinsics", "width", LONG, f"intrinsics.width must be from 1 to 65536 px, got {LONG_SHOWN}"),
+        ("intrinsics", "width", WIDE, f"intrinsics.width must be from 1 to 65536 px, got {WIDE_SHOWN}"),
+        ("intrinsics", "fx", WIDE, f"intrinsics.fx is out of range, got {WIDE_SHOWN}"),
         (
             "intrinsics",
-            "width",
-            LONG,
-            "intrinsics.width must be from 1 to 65536 px, got a number of 5001 digits",
+            "cx",
+            "-" + LONG,
+            "intrinsics.cx is out of range, got '-100000000000000'... (5002 characters)",
         ),
-        (
-            "intrinsics",
-            "width",
-            WIDE,
-            "intrinsics.width must be from 1 to 65536 px, got a number of 401 digits",
-        ),
-        ("intrinsics", "fx", WIDE, "intrinsics.fx is out of range, got a number of 401 digits"),
-        ("intrinsics", "cx", "-" + LONG, "intrinsics.cx is out of range, got a number of 5001 digits"),
-        ("pose", "height_m", LONG, "pose.height_m is out of range, got a number of 5001 digits"),
-        ("uncertainty", "box_px", WIDE, "uncertainty.box_px is out of range, got a number of 401 digits"),
-        ("class_heights_m", "person", LONG, "class_heights_m.person is out of range, got a number of 5001"),
+        ("pose", "height_m", LONG, f"pose.height_m is out of range, got {LONG_SHOWN}"),
+        ("uncertainty", "box_px", WIDE, f"uncertainty.box_px is out of range, got {WIDE_SHOWN}"),
+        ("class_heights_m", "person", LONG, f"class_heights_m.person is out of range, got {LONG_SHOWN}"),
     ],
 )
 def test_camera_file_numbers_of_thousands_of_digits_name_their_field(
@@ -905,10 +904,9 @@ def test_camera_documents_from_the_api_with_an_integer_beyond_a_float_name_it():
 
     doc = camera_to_dict(Camera(GOOD_MODEL, Pose(1.5)))
     doc["intrinsics"]["fx"] = 10**400
-    with pytest.raises(
-        CamrangeError, match=r"^cam: intrinsics.fx is out of range, got a number of 401 digits$"
-    ):
+    with pytest.raises(CamrangeError) as info:
         camera_from_dict(doc, "cam")
+    assert str(info.value) == f"cam: intrinsics.fx is out of range, got {WIDE_SHOWN}"  # was '... 401 digits'
 
 
 def test_measure_and_demo_warn_once_about_a_principal_point_outside_the_image(cli, tmp_path):

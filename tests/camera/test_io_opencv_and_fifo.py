@@ -117,10 +117,14 @@ def test_a_40_digit_focal_length_is_its_value_as_in_a_json_camera_file(cli, tmp_
     ("fx", "k1", "message"),
     [
         # as a camera file says 'intrinsics.fx is out of range, got ...'; it was 'got 9.22337e+18'
-        (N400, "0.", "camera_matrix[0, 0] is out of range, got a number of 400 digits"),
-        ("-" + N400, "0.", "camera_matrix[0, 0] is out of range, got a number of 400 digits"),
+        (N400, "0.", "camera_matrix[0, 0] is out of range, got '9999999999999999'... (400 characters)"),
+        ("-" + N400, "0.", "camera_matrix[0, 0] is out of range, got '-999999999999999'... (401 characters)"),
         ("1e999", "0.", "camera_matrix[0, 0] is out of range, got 1e999"),  # was 'must be finite, got inf'
-        ("500.", N400, "distortion_coefficients[0] is out of range, got a number of 400 digits"),
+        (
+            "500.",
+            N400,
+            "distortion_coefficients[0] is out of range, got '9999999999999999'... (400 characters)",
+        ),
         ("500.", "-1e999", "distortion_coefficients[0] is out of range, got -1e999"),
         (".inf", "0.", "camera_matrix[0, 0] must be finite, got inf"),  # inf as written: unchanged
     ],
@@ -137,7 +141,7 @@ def test_a_number_beyond_a_float_is_out_of_range_as_written(cli, tmp_path, fmt, 
     [
         ("9223372036854775807", "9223372036854775807"),  # int64's largest: read by strtoll, as before
         ("9223372036854775808", "9223372036854775808"),  # one more: was saturated, the same text
-        (N40, "a number of 40 digits"),
+        (N40, "'9999999999999999'... (40 characters)"),
     ],
 )
 def test_an_image_width_past_64_bits_is_said_as_written(cli, tmp_path, width, shown):
@@ -249,7 +253,8 @@ def test_from_opencv_reads_a_pipe(cli, tmp_path):
     assert code == 0 and json.loads(out)["intrinsics"]["fx"] == 500.0, err
     (tmp_path / "cam.json").write_text(_json_camera())
     err = _one_line(*cli("camera", "from-opencv", tmp_path / "cam.json", "--height-m", "1.5"))
-    assert "an OpenCV calibration file ends in .xml, .yaml, .yml" in err  # a suffix still decides
+    # was 'an OpenCV calibration file ends in .xml, .yaml, .yml': an OpenCV calibration may be JSON
+    assert "a camrange camera file, not an OpenCV calibration: needs no conversion" in err
 
 
 def test_a_file_named_neither_way_is_read_by_its_text(tmp_path):

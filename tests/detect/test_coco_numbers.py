@@ -20,6 +20,9 @@ from camrange.errors import CamrangeError
 
 LONG = "1" + "0" * 5000  # past Python's 4300-digit limit
 WIDE = "9" * 400  # parses, but no float holds it
+# said as tables say a cell (shown_cell): it was 'a number of 5001 digits', '... 400 digits'
+LONG_SHOWN = "'1000000000000000'... (5001 characters)"
+WIDE_SHOWN = "'9999999999999999'... (400 characters)"
 
 
 def _coco_text(bbox_w: str = "30", image_id: str = "1", category_id: str = "3") -> str:
@@ -38,11 +41,14 @@ def _coco_text(bbox_w: str = "30", image_id: str = "1", category_id: str = "3") 
 @pytest.mark.parametrize(
     ("kwargs", "needle"),
     [
-        ({"bbox_w": LONG}, "annotations[0].bbox[2] is out of range, got a number of 5001 digits"),
-        ({"bbox_w": WIDE}, "annotations[0].bbox[2] is out of range, got a number of 400 digits"),
-        ({"bbox_w": "-" + LONG}, "annotations[0].bbox[2] is out of range, got a number of 5001 digits"),
-        ({"image_id": LONG}, "images[0].id is out of range, got a number of 5001 digits"),
-        ({"category_id": WIDE}, "annotations[0].category_id is out of range, got a number of 400 digits"),
+        ({"bbox_w": LONG}, f"annotations[0].bbox[2] is out of range, got {LONG_SHOWN}"),
+        ({"bbox_w": WIDE}, f"annotations[0].bbox[2] is out of range, got {WIDE_SHOWN}"),
+        (
+            {"bbox_w": "-" + LONG},
+            "annotations[0].bbox[2] is out of range, got '-100000000000000'... (5002 characters)",
+        ),
+        ({"image_id": LONG}, f"images[0].id is out of range, got {LONG_SHOWN}"),
+        ({"category_id": WIDE}, f"annotations[0].category_id is out of range, got {WIDE_SHOWN}"),
     ],
 )
 def test_an_integer_beyond_a_float_names_its_field(tmp_path, kwargs, needle):
@@ -68,7 +74,7 @@ def test_measure_with_such_a_coco_file_is_one_line_and_exit_2(cli, tmp_path):
     code, out, err = cli("measure", image, "--camera", camera, "--detector", f"labels:{labels}", "--json")
     lines = err.strip().splitlines()
     assert code == 2 and out == "" and len(lines) == 1, err
-    assert "ann.json: annotations[0].bbox[2] is out of range, got a number of 5001 digits" in lines[0]
+    assert f"ann.json: annotations[0].bbox[2] is out of range, got {LONG_SHOWN}" in lines[0]
     assert "set_int_max_str_digits" not in err
     labels.write_text(json.dumps(json.loads(_coco_text())))  # the same file with ordinary numbers
     code, out, err = cli("measure", image, "--camera", camera, "--detector", f"labels:{labels}", "--json")

@@ -29,7 +29,7 @@ ROWS = np.array([[[32, 32, 20, 10, 0.9, 0.8, 0.1]]], np.float32)  # one YOLOv5 r
         # was Python's "use sys.set_int_max_str_digits() to increase the limit"
         (
             {"names": '["a", "b"]', "anchors": "[[" + "9" * 5000 + ", 2]]"},
-            "metadata 'anchors': [0][0] is out of range, got a number of 5000 digits",
+            "metadata 'anchors': [0][0] is out of range, got '9999999999999999'... (5000 characters)",
         ),
         ({"names": '["a", "b"]', "anchors": "[[1, 2"}, "metadata 'anchors' is not JSON (Expecting"),
     ],

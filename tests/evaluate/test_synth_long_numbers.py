@@ -22,14 +22,16 @@ def frames(tmp_path_factory):
 
 
 @pytest.mark.parametrize(
-    ("field", "digits", "count"),
+    ("field", "digits", "shown"),
     [
-        ("distance_m", "1" + "0" * 5000, 5001),  # Python's ValueError for the whole document
-        ("distance_m", "9" * 400, 400),  # OverflowError in math.isfinite
-        ("visible_px", "-" + "9" * 4400, 4400),
+        # said as tables say a cell (shown_cell): it was 'a number of 5001 digits', '... 400', '... 4400'
+        # Python's ValueError for the whole document; an OverflowError in math.isfinite
+        ("distance_m", "1" + "0" * 5000, "'1000000000000000'... (5001 characters)"),
+        ("distance_m", "9" * 400, "'9999999999999999'... (400 characters)"),
+        ("visible_px", "-" + "9" * 4400, "'-999999999999999'... (4401 characters)"),
     ],
 )
-def test_the_frame_is_skipped_naming_the_field(cli, frames, tmp_path, field, digits, count):
+def test_the_frame_is_skipped_naming_the_field(cli, frames, tmp_path, field, digits, shown):
     folder = tmp_path / "f"
     folder.mkdir()
     for path in frames:
@@ -43,6 +45,6 @@ def test_the_frame_is_skipped_naming_the_field(cli, frames, tmp_path, field, dig
     assert code == 1, err  # the batch goes on past the bad frame, then exits 1
     result = json.loads(out)
     assert result["n_frames"] == 1 and result["n"] > 0
-    reason = f"{bad}: objects[{k}].{field} is out of range, got a number of {count} digits"
+    reason = f"{bad}: objects[{k}].{field} is out of range, got {shown}"
     assert result["skipped"] == [{"frame": bad.stem, "reason": reason}]
     assert err == f"camrange: skipped {bad.stem}: {reason}\n"

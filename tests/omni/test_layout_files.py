@@ -112,10 +112,14 @@ def _layout_json(path: Path, height: str, index: str = "0") -> Path:
     ("height", "index", "words"),
     [
         # past Python's 4300-digit limit: a traceback advising sys.set_int_max_str_digits()
-        ("1" + "0" * 5000, "0", "cameraHeight is out of range, got a number of 5001 digits"),
+        ("1" + "0" * 5000, "0", "cameraHeight is out of range, got '1000000000000000'... (5001 characters)"),
         # beyond a float (1.8e308): an OverflowError traceback in float()
-        ("9" * 400, "0", "cameraHeight is out of range, got a number of 400 digits"),
-        ("1.6", "-" + "9" * 4500, "layoutWalls.walls[0].pointsIdx[0] is out of range, got a number of 4500"),
+        ("9" * 400, "0", "cameraHeight is out of range, got '9999999999999999'... (400 characters)"),
+        (
+            "1.6",
+            "-" + "9" * 4500,
+            "layoutWalls.walls[0].pointsIdx[0] is out of range, got '-999999999999999'... (4501 characters)",
+        ),
     ],
 )
 def test_a_json_number_of_thousands_of_digits_names_its_field(cli, zone2, tmp_path, height, index, words):

@@ -110,15 +110,22 @@ def test_an_unknown_object_key_is_ignored(frame):
     assert load_rendering(path).objects == plain.objects
 
 
-@pytest.mark.parametrize(("digits", "count"), [("1" + "0" * 5000, 5001), ("9" * 400, 400)])
-def test_a_number_of_thousands_of_digits_names_its_field(frame, digits, count):
+# said as tables say a cell (shown_cell): it was 'a number of 5001 digits', '... 400 digits'
+@pytest.mark.parametrize(
+    ("digits", "shown"),
+    [
+        ("1" + "0" * 5000, "'1000000000000000'... (5001 characters)"),
+        ("9" * 400, "'9999999999999999'... (400 characters)"),
+    ],
+)
+def test_a_number_of_thousands_of_digits_names_its_field(frame, digits, shown):
     path, doc = frame
     text = json.dumps(doc).replace('"seed": 3', f'"seed": {digits}', 1)
     assert digits in text
     path.write_text(text)
     with pytest.raises(CamrangeError) as info:  # 5000 digits: Python's set_int_max_str_digits advice
         load_rendering(path)
-    assert str(info.value) == f"{path}: seed is out of range, got a number of {count} digits"
+    assert str(info.value) == f"{path}: seed is out of range, got {shown}"
 
 
 def test_an_image_file_that_gives_none_says_why_as_svf_does(frame):

@@ -1,4 +1,4 @@
-"""Camera files: camrange's JSON format, OpenCV calibration YAML, KITTI calib.
+"""Camera files: camrange's JSON format, OpenCV calibrations (YAML, XML, JSON), KITTI calib.
 
 The camera file (``camrange-camera/1``)::
 
@@ -18,9 +18,12 @@ The camera file (``camrange-camera/1``)::
 ones may be left out). Loading validates everything and raises
 :class:`~camrange.errors.CamrangeError` with one line naming the file and field.
 A key given twice is refused (JSON and OpenCV files alike, at any depth), and a
-number beyond a float's range is said as written. A file is read once, to its
-end: a FIFO, or bash's ``<(cat cam.yml)``, reads as a regular file
-(:func:`read_camera_file`).
+number beyond a float's range is said as written
+(:func:`~camrange.textfiles.written_number`). A file is read once, to its end:
+a FIFO, or bash's ``<(cat cam.yml)``, reads as a regular file
+(:func:`read_camera_file`). An OpenCV ``FileStorage`` calibration is read in
+any of its three formats, a JSON one told from a camera file by its
+``"type_id": "opencv-matrix"`` (:func:`read_camera_file`).
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
 from camrange.errors import CamrangeError
 from camrange.tables import is_plain_number, read_number, shown_cell
-from camrange.textfiles import LongFloat, LongInteger, field_name, loads_json, read_text
+from camrange.textfiles import LongFloat, LongInteger, field_name, loads_json, read_text, written_number
 
 __all__ = [
     "FORMAT",
@@ -62,23 +65,6 @@ FORMAT = "camrange-camera/1"
 _INT_FIELDS = {"width", "height"}
 
 
-def written_number(text: str) -> str:
-    """A number as the user wrote it, for a message: up to 20 characters as is, else its digits counted.
-
-    One wording for a number too large (``got 1e999``, ``got a number of 400
-    digits``): never the ``inf`` a float makes of it, never thousands of digits.
-
-    Examples
-    --------
-    >>> written_number("1e999"), written_number("9" * 400 + ".0")
-    ('1e999', 'a number of 401 digits')
-    """
-    text = text.strip()
-    if len(text) <= 20:
-        return text
-    return f"a number of {sum(c.isdigit() for c in text)} digits"
-
-
 def _shown_json(value: Any) -> str:
     """*value* as JSON for a message, shortened past 24 characters."""
     text = json.dumps(value)
@@ -91,12 +77,10 @@ def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
         raise CamrangeError(f"{where} must be {kind}, got {_shown_json(value)}")
     bound = f"must be from 1 to {MAX_IMAGE_SIDE_PX} px" if integer else "is out of range"
     shown = ""
-    if isinstance(value, LongInteger):
-        shown = f"a number of {value.digits} digits"
-    elif isinstance(value, LongFloat):
+    if isinstance(value, (LongInteger, LongFloat)):
         shown = written_number(value.text)
     elif isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a LongInteger)
-        shown = f"a number of {len(str(abs(value)))} digits"
+        shown = written_number(str(value))
     if shown:
         raise CamrangeError(f"{where} {bound}, got {shown}")
     if not math.isfinite(value):
@@ -233,25 +217,83 @@ def load_camera(path: str | Path, pose: Pose | None = None) -> Camera:
     return Camera(loaded, pose)
 
 
-#: Suffixes read as OpenCV ``FileStorage`` calibrations (intrinsics, no pose).
-OPENCV_SUFFIXES = frozenset({".yml", ".yaml", ".xml"})
+#: Suffixes of an OpenCV ``FileStorage`` calibration (intrinsics, no pose). YAML and XML are
+#: read as one by their suffix alone; a ``.json`` file is one when it holds an opencv-matrix
+#: (:func:`read_camera_file`), a camera file otherwise.
+OPENCV_SUFFIXES = frozenset({".yml", ".yaml", ".xml", ".json"})
+_YAML_XML_SUFFIXES = OPENCV_SUFFIXES - {".json"}
+
+#: What marks a JSON document as OpenCV's: the ``type_id`` FileStorage writes for every matrix.
+_OPENCV_MATRIX = re.compile(r'"type_id"\s*:\s*"opencv-matrix"')
+#: What OpenCV's JSON writer writes and JSON has not: comments, and a NaN or an infinity.
+_OPENCV_JSON_EXTRAS = re.compile(r"//|[+-]?\.(?:nan|inf)", re.IGNORECASE)
+#: What a JSON calibration that OpenCV's reader refuses is, where JSON cannot say where it goes wrong.
+_NOT_OPENCV_JSON = "not an OpenCV FileStorage file (JSON that OpenCV cannot read)"
 
 
 def _is_opencv(path: Path, text: str) -> bool:
-    """Whether *path* is an OpenCV calibration: by its suffix, else (a pipe has none) by its *text*.
+    """Whether *path* is an OpenCV YAML or XML calibration: by its suffix, else (a pipe has none) by its text.
 
-    A camera file is a JSON object: text that does not begin with ``{`` is read
-    as OpenCV's (a YAML file written by hand may have no ``%YAML`` header).
+    A JSON object (text that begins with ``{``, or a ``.json`` file) is told
+    by its contents (:func:`_json_document`); other text is read as OpenCV's (a
+    YAML file written by hand may have no ``%YAML`` header).
     """
     suffix = path.suffix.lower()
-    if suffix in OPENCV_SUFFIXES or suffix == ".json":
+    if suffix in OPENCV_SUFFIXES:
         return suffix != ".json"
     return not text.lstrip().startswith("{")
 
 
 def _says_opencv(path: Path, text: str) -> bool:
     """Whether *path*'s suffix or the start of its *text* (``%YAML``, ``<``) says it is an OpenCV file."""
-    return path.suffix.lower() in OPENCV_SUFFIXES or text.lstrip().startswith(("%YAML", "<"))
+    return path.suffix.lower() in _YAML_XML_SUFFIXES or text.lstrip().startswith(("%YAML", "<"))
+
+
+def _json_document(text: str, path: Path) -> tuple[Any, str | None]:
+    """The parsed JSON *text* (:func:`~camrange.textfiles.loads_json`), or None and why JSON refuses it.
+
+    OpenCV's JSON writer writes what JSON has not (``.Nan``, ``.Inf``, ``//``
+    comments): text that JSON refuses but that holds an opencv-matrix is left
+    to OpenCV's reader, the refusal kept for a file OpenCV refuses too (with
+    JSON's line, unless JSON stopped at one of those, which OpenCV reads).
+
+    Raises
+    ------
+    CamrangeError
+        Not valid JSON (and no opencv-matrix in it); a key given twice, named
+        by its field.
+    """
+    try:
+        # a field of 5000 digits (or 1e999) is kept, to be named by its field's bounds; a key given twice
+        # is refused, named by its field
+        return loads_json(text, str(path), long_numbers="keep"), None
+    except json.JSONDecodeError as exc:
+        refused = f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})"
+        if not _OPENCV_MATRIX.search(text):
+            raise CamrangeError(refused) from exc
+        if _OPENCV_JSON_EXTRAS.match(text, exc.pos):  # OpenCV's own: where it goes wrong is not known
+            refused = f"{path}: {_NOT_OPENCV_JSON}"
+        return None, refused
+    except RecursionError:  # nesting deeper than Python's parser goes
+        raise CamrangeError(f"{path}: JSON nested too deeply to be a camera file") from None
+
+
+def _is_opencv_json(doc: Any) -> bool:
+    """Whether the parsed JSON *doc* is an OpenCV calibration rather than a camera file.
+
+    One whose top level holds an opencv-matrix (``{"type_id": "opencv-matrix",
+    "rows": 3, ...}``) and neither of a camera file's ``format`` and
+    ``intrinsics``: a camera file with a stray field is told of it as such.
+    """
+    if not isinstance(doc, dict) or "format" in doc or "intrinsics" in doc:
+        return False
+    return any(isinstance(value, dict) and value.get("type_id") == "opencv-matrix" for value in doc.values())
+
+
+def _opencv_json_pinhole(text: str, path: Path, warnings: list[str] | None, not_json: str | None) -> Pinhole:
+    """:func:`read_opencv_yaml` of OpenCV JSON *text*; *not_json*: why JSON refuses it, if it does."""
+    refused = not_json or f"{path}: {_NOT_OPENCV_JSON}"
+    return _opencv_pinhole(text.lstrip(), path, warnings, refused=refused)  # OpenCV's JSON begins with {
 
 
 def read_camera_file(path: str | Path, warnings: list[str] | None = None) -> Camera | Pinhole:
@@ -263,9 +305,13 @@ def read_camera_file(path: str | Path, warnings: list[str] | None = None) -> Cam
     ``.yaml`` or ``.xml``, or when its name says neither that nor ``.json``
     (bash names a pipe ``/dev/fd/63``) and its text is not a JSON object (does
     not begin with ``{``): a YAML file written by hand without OpenCV's
-    ``%YAML:1.0`` header too. A camera file (camrange JSON) otherwise. A file
-    of neither kind, named neither way (a KITTI calib given as a camera file),
-    is refused as neither.
+    ``%YAML:1.0`` header too. A JSON object (a ``.json`` file, or a pipe's
+    text that begins with ``{``) is an OpenCV calibration when it holds an
+    opencv-matrix at its top level (``"camera_matrix": {"type_id":
+    "opencv-matrix", ...}``, as ``cv2.FileStorage`` writes a ``.json`` file)
+    and neither ``format`` nor ``intrinsics``; a camera file (camrange JSON)
+    otherwise. A file of neither kind, named neither way (a KITTI calib given
+    as a camera file), is refused as neither.
 
     Parameters
     ----------
@@ -282,14 +328,9 @@ def read_camera_file(path: str | Path, warnings: list[str] | None = None) -> Cam
     text = read_text(path, "camera file")
     if _is_opencv(path, text):
         return _opencv_pinhole(text, path, warnings, guessed=not _says_opencv(path, text))
-    try:
-        # a field of 5000 digits (or 1e999) is kept, to be named by its field's bounds; a key given twice
-        # is refused, named by its field
-        doc = loads_json(text, str(path), long_numbers="keep")
-    except json.JSONDecodeError as exc:
-        raise CamrangeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from exc
-    except RecursionError:  # nesting deeper than Python's parser goes
-        raise CamrangeError(f"{path}: JSON nested too deeply to be a camera file") from None
+    doc, not_json = _json_document(text, path)
+    if not_json is not None or _is_opencv_json(doc):
+        return _opencv_json_pinhole(text, path, warnings, not_json)
     return camera_from_dict(doc, str(path))
 
 
@@ -327,10 +368,14 @@ MAX_SKEW_SHIFT_PX = 1.0
 
 
 def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pinhole:
-    """Read a :class:`Pinhole` from an OpenCV calibration file.
+    """Read a :class:`Pinhole` from an OpenCV calibration file: YAML, XML or JSON.
 
     The file holds ``camera_matrix``, ``distortion_coefficients``, ``image_width``
-    and ``image_height``, as OpenCV's calibration sample writes them.
+    and ``image_height``, as OpenCV's calibration sample writes them. Each of
+    ``cv2.FileStorage``'s formats is read the same way, with the same checks;
+    a JSON file (a ``.json`` one, or a pipe's text that begins with ``{``)
+    that holds no opencv-matrix but a camera file's ``format`` or
+    ``intrinsics`` is refused as a camera file, which needs no conversion.
 
     Parameters
     ----------
@@ -356,10 +401,20 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
         range (``1e999``, 400 digits) is out of range, said as written. An
         integer of those fields written with a leading 0 or in hexadecimal
         (``image_width: 0640``, which OpenCV reads as octal 416; ``0x1e0``) is
-        refused as written, with the decimal number to write.
+        refused as written, with the decimal number to write. JSON that is no
+        object, or a camera file's (its ``format`` or ``intrinsics``); JSON
+        that OpenCV cannot read either (``not valid JSON``, with its line).
     """
     path = Path(path)
-    return _opencv_pinhole(read_text(path, "camera file"), path, warnings)
+    text = read_text(path, "camera file")
+    if _is_opencv(path, text):
+        return _opencv_pinhole(text, path, warnings)
+    doc, not_json = _json_document(text, path)
+    if not_json is None and not isinstance(doc, dict):  # FileStorage's JSON is an object
+        raise CamrangeError(f"{path}: an OpenCV calibration is a JSON object (with a camera_matrix)")
+    if isinstance(doc, dict) and ("format" in doc or "intrinsics" in doc):  # not _is_opencv_json(doc)
+        raise CamrangeError(f"{path}: a camrange camera file, not an OpenCV calibration: needs no conversion")
+    return _opencv_json_pinhole(text, path, warnings, not_json)
 
 
 #: An integer literal of 19 digits or more. OpenCV's YAML and XML parsers read an integer with
@@ -423,18 +478,16 @@ def _refuse_non_decimal(text: str, path: Path) -> None:
     """Refuse a number camrange reads from an OpenCV file written with a leading 0 or in hexadecimal.
 
     OpenCV reads ``image_width: 0640`` as 416 and ``0x1e0`` as 480 without a
-    word (a camera file, JSON, refuses both): ``image_width``,
+    word, in YAML, XML and its JSON alike (a camera file, JSON, refuses both): ``image_width``,
     ``image_height`` and the data of ``camera_matrix`` and
     ``distortion_coefficients`` are checked, as written; other fields are not
     read by camrange. A float (``0320.5``) is decimal to OpenCV too.
     """
     written: list[tuple[str, str]] = []
     for name in ("image_width", "image_height"):
-        found = re.search(rf"^\s*{name}\s*:\s*([^\s#]+)", text, re.MULTILINE) or re.search(
-            rf"<{name}>\s*([^<\s]+)", text
-        )
-        if found:
-            written.append((name, found.group(1)))
+        token = _scalar_written(text, name)
+        if token is not None:
+            written.append((name, token))
     for name in ("camera_matrix", "distortion_coefficients"):
         tokens = _matrix_written(text, name) or []
         for i, token in enumerate(tokens):
@@ -498,10 +551,21 @@ def _repeated_field(fs: Any) -> str | None:
     return None
 
 
+def _scalar_written(text: str, name: str) -> str | None:
+    """The text of scalar *name* as written in an OpenCV YAML, XML or JSON file; None if not found."""
+    found = (
+        re.search(rf"^\s*{name}\s*:\s*([^\s#]+)", text, re.MULTILINE)
+        or re.search(rf"<{name}>\s*([^<\s]+)", text)
+        or re.search(rf'"{name}"\s*:\s*([^\s,}}/]+)', text)
+    )
+    return found.group(1) if found else None
+
+
 def _matrix_written(text: str, name: str) -> list[str] | None:
-    """The data of opencv-matrix *name* as written in a YAML or XML file; None if not found."""
+    """The data of opencv-matrix *name* as written in a YAML, XML or JSON file; None if not found."""
     found = re.search(rf"^\s*{name}\s*:.*?\bdata\s*:\s*\[([^\]]*)\]", text, re.MULTILINE | re.DOTALL)
     found = found or re.search(rf"<{name}\b[^>]*>.*?<data>([^<]*)</data>", text, re.DOTALL)
+    found = found or re.search(rf'"{name}"\s*:\s*\{{[^{{}}]*?"data"\s*:\s*\[([^\]]*)\]', text)
     return found.group(1).replace(",", " ").split() if found else None
 
 
@@ -530,13 +594,16 @@ _NEITHER = (
 )
 
 
-def _opencv_pinhole(text: str, path: Path, warnings: list[str] | None, guessed: bool = False) -> Pinhole:
+def _opencv_pinhole(
+    text: str, path: Path, warnings: list[str] | None, guessed: bool = False, refused: str | None = None
+) -> Pinhole:
     """:func:`read_opencv_yaml` of the file's *text*, read once (:func:`read_text`).
 
     A byte-order mark, which FileStorage refuses, is dropped there. *guessed*:
     neither the name nor the text says OpenCV (only that it is no JSON object);
     a file that OpenCV cannot read, or that holds no ``camera_matrix``, is then
-    refused as neither kind of camera file.
+    refused as neither kind of camera file. *refused*: the message for a file
+    FileStorage cannot read, if not the YAML/XML one (JSON's).
     """
     import cv2
 
@@ -547,6 +614,8 @@ def _opencv_pinhole(text: str, path: Path, warnings: list[str] | None, guessed: 
     except (cv2.error, SystemError) as exc:  # an empty or malformed file: SystemError from the binding
         if guessed:
             raise CamrangeError(f"{path}: {'empty, ' if not text.strip() else ''}{_NEITHER}") from None
+        if refused is not None:
+            raise CamrangeError(refused) from None
         raise CamrangeError(f"{path}: not an OpenCV FileStorage file (empty or malformed YAML/XML)") from exc
     try:
         if not fs.isOpened():
@@ -588,11 +657,9 @@ def _opencv_pinhole(text: str, path: Path, warnings: list[str] | None, guessed: 
 
 
 def _yaml_written(text: str, name: str, value: float) -> str:
-    """The text of scalar *name* as written in an OpenCV YAML or XML file (:func:`written_number`)."""
-    found = re.search(rf"^\s*{name}\s*:\s*([^\s#]+)", text, re.MULTILINE) or re.search(
-        rf"<{name}>\s*([^<\s]+)", text
-    )
-    return written_number(found.group(1)) if found else f"{value:g}"
+    """The text of scalar *name* as written in an OpenCV file (:func:`written_number`), else *value*."""
+    token = _scalar_written(text, name)
+    return written_number(token) if token is not None else f"{value:g}"
 
 
 def _pinhole_of_matrix(
@@ -708,7 +775,7 @@ def read_kitti_calib(
     p = values.reshape(3, 4)
     for (i, j), value in np.ndenumerate(p):  # the 4th column too: a nan there made a nan camera centre
         token = tokens[4 * i + j]
-        shown = token if len(token) <= 20 else shown_cell(token)
+        shown = written_number(token)
         if math.isinf(value) and is_plain_number(token) and "inf" not in token.lower():
             # 1e999 or 400 digits: too large for a float, not the inf the user never wrote
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is out of range, got {shown}")
