@@ -120,3 +120,36 @@ def test_the_bound_said_is_below_the_value_refused():
         number_flag("1.8e308")
     assert refused.value.message == "'1.8e308' is out of range (a number must be within +-1.797e308)"
     assert number_flag("1.797e308") == 1.797e308  # the bound said is a float
+
+
+# -0 is 0: a float flag said "got -0.0" where a whole-number flag said "got 0", and wrote
+# -0.0 into camera files; both now read it as 0, refused and written exactly as 0 is
+
+
+@pytest.mark.parametrize("zero", ["-0", "-0.0", "-0e5", "-.0", " -0 "])
+def test_a_negative_zero_is_refused_as_zero_is(cli, zero):
+    code, _, refused_zero = cli(*CAMERA_NEW, "--height-m", "0")
+    assert (
+        code == 2
+        and refused_zero == "camrange: error: --height-m must be a positive height in metres, got 0.0\n"
+    )
+    code, _, err = cli(*CAMERA_NEW, "--height-m", zero)
+    assert code == 2 and err == refused_zero  # was "... got -0.0"
+
+
+def test_a_negative_zero_is_written_as_zero(cli):
+    import json
+
+    code, out, err = cli(*CAMERA_NEW, "--height-m", "1.5", "--pitch-deg", "-0", "--roll-deg", "-0.0")
+    assert code == 0, err
+    assert '"pitch_deg": 0.0' in out and '"roll_deg": 0.0' in out and "-0.0" not in out  # was -0.0
+    assert json.loads(out)["pose"]["pitch_deg"] == 0.0
+
+
+def test_number_flag_gives_no_negative_zero():
+    import math
+
+    from camrange.cli._flags import number_flag
+
+    assert all(math.copysign(1.0, number_flag(z)) == 1.0 for z in ("-0", "-0.0", "-0e-9", "0", "+0"))
+    assert math.copysign(1.0, number_flag("-1e-300")) == -1.0  # a small negative keeps its sign

@@ -26,6 +26,7 @@ from camrange.cli._flags import MAX_WHOLE, whole_flag
 BIG = "1" + "0" * 400  # written out: Typer's int took it, and the commands echoed it whole
 BIG_SHOWN = "'1000000000000000'... (401 characters)"  # tables.shown_cell(BIG)
 OUT_OF_RANGE = "is out of range (a whole number must be within +-9223372036854775807)"
+NOT_DIGITS = "expected a whole number in digits, got"
 assert MAX_WHOLE == 2**63 - 1 == 9223372036854775807  # int64's largest, numpy.iinfo(numpy.int64).max
 
 
@@ -96,21 +97,32 @@ SVF = ("svf", "no-such.png", "--circle", "1", "1", "1")
         ("-" + BIG, f"'-100000000000000'... (402 characters) {OUT_OF_RANGE}"),
         ("9223372036854775808", f"'9223372036854775808' {OUT_OF_RANGE}"),  # 2^63
         ("-9223372036854775808", f"'-9223372036854775808' {OUT_OF_RANGE}"),
-        ("1_0", "'1_0' is not a whole number"),  # Typer's int read it as 10
-        ("0x10", "'0x10' is not a whole number"),
-        ("1e3", "'1e3' is not a whole number"),
-        ("1.5", "'1.5' is not a whole number"),
-        ("inf", "'inf' is not a whole number"),
-        ("\u0661\u0662", "'\u0661\u0662' is not a whole number"),  # other scripts' digits
-        ("\uff11", "'\uff11' is not a whole number"),  # a full-width 1
-        ("abc", "'abc' is not a whole number"),  # was pydantic's "Input should be a valid integer, ..."
-        ("x" * 3000, "'xxxxxxxxxxxxxxxx'... (3000 characters) is not a whole number"),
+        # each was "'1e3' is not a whole number": untrue of 1e3, 0x10, 1_0 and other scripts' 12
+        ("1_0", f"{NOT_DIGITS} '1_0'"),  # Typer's int read it as 10
+        ("0x10", f"{NOT_DIGITS} '0x10'"),
+        ("1e3", f"{NOT_DIGITS} '1e3'"),  # as head -n 1e3, --size 1e3x480, a KITTI frame '1e3'
+        ("1.5", f"{NOT_DIGITS} '1.5'"),
+        ("inf", f"{NOT_DIGITS} 'inf'"),
+        ("\u0661\u0662", f"{NOT_DIGITS} '\u0661\u0662'"),  # other scripts' digits
+        ("\uff11", f"{NOT_DIGITS} '\uff11'"),  # a full-width 1
+        ("abc", f"{NOT_DIGITS} 'abc'"),  # was pydantic's "Input should be a valid integer, ..."
+        ("x" * 3000, f"{NOT_DIGITS} 'xxxxxxxxxxxxxxxx'... (3000 characters)"),
     ],
 )
 def test_a_value_that_is_no_whole_number_is_one_line_naming_the_flag_and_the_value(cli, value, said):
     code, out, err = cli(*SVF, "--rings", value)
     assert code == 2 and out == ""
     assert err == f"camrange: error: Invalid value for '--rings': {said} (see 'camrange svf --help')\n"
+
+
+@pytest.mark.parametrize("zero", ["-0", "-00", "-0.0"])
+def test_a_negative_zero_is_refused_as_zero_is_as_by_a_float_flag(cli, zero):
+    code, _, err = cli(*SVF, "--rings", zero)
+    assert code == 2 and err == "camrange: error: --rings must be a whole number from 1 to 3600, got 0\n"
+    code, _, err = cli(
+        "camera", "new", "--model", "pinhole", "--size", "64x48", "--height-m", "1", "--fx", zero
+    )
+    assert code == 2 and err.endswith(", got 0.0\n"), err  # a float flag said "got -0.0"
 
 
 @pytest.mark.parametrize("value", ["9223372036854775807", "-9223372036854775807"])

@@ -3,22 +3,75 @@
 Every command that writes checks its outputs first, so that a mistyped path
 is one line before the computation rather than a traceback, or a destroyed
 input, after it. The CLI and the library (the Darknet converter) share these.
+
+``-`` names standard output, as in other Unix tools, where a command can write
+its file there (a camera file: :func:`is_stdout`); every other output refuses
+it, and a path that is standard output by another name (``/dev/stdout``, the
+file ``>`` sent it to), in one line, before any work.
 """
 
 from __future__ import annotations
 
 import errno
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
 from camrange.paths import exists, is_folder
 
-__all__ = ["check_out_file", "check_out_folder", "check_outputs_spare_inputs", "same_file"]
+__all__ = [
+    "check_out_file",
+    "check_out_folder",
+    "check_outputs_spare_inputs",
+    "is_dash",
+    "is_stdout",
+    "same_file",
+]
 
 
-def check_out_file(option: str, path: Path, what: str, example: str, *, replaced: bool = False) -> None:
+def is_dash(path: Path) -> bool:
+    """Whether *path* is ``-``, standard output's name (``./-`` too: a path reads it so).
+
+    Examples
+    --------
+    >>> is_dash(Path("-")), is_dash(Path("./-")), is_dash(Path("a/-"))
+    (True, True, False)
+    """
+    return str(path) == "-"
+
+
+def is_stdout(path: Path) -> bool:
+    """Whether writing *path* writes the process's standard output: ``-``, or stdout's file by another name.
+
+    Another name is ``/dev/stdout``, ``/proc/self/fd/1``, a terminal's
+    ``/dev/pts/N``, or the file that ``>`` sent stdout to: whatever is the
+    same file (device and inode) as what ``sys.stdout`` writes. A command
+    that writes its file there says what it wrote on stderr, never after the
+    data on stdout. Not the null device (``-o /dev/null > /dev/null`` stays
+    quiet: nothing reads it), nor anything when ``sys.stdout`` has no file (a
+    test's capture).
+    """
+    if is_dash(path):
+        return True
+    try:
+        here, there = os.stat(path), os.fstat(sys.stdout.fileno())
+        if _same(there, os.stat(os.devnull)):
+            return False
+    except (OSError, ValueError, AttributeError):  # no such file; no fd (io.UnsupportedOperation); None
+        return False
+    return _same(here, there)
+
+
+def _same(a: os.stat_result, b: os.stat_result) -> bool:
+    """Whether two files' stats are of one file (device and inode)."""
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+
+
+def check_out_file(
+    option: str, path: Path, what: str, example: str, *, replaced: bool = False, stdout: bool = False
+) -> None:
     """Refuse an output file that is an existing folder, lies under an existing file, or may not be written.
 
     Parameters
@@ -34,16 +87,32 @@ def check_out_file(option: str, path: Path, what: str, example: str, *, replaced
     replaced : bool
         The writer writes a new file and renames it over *path* (the Darknet
         converter): the folder must be writable, not an existing file.
+    stdout : bool
+        The writer can write standard output (a camera file): ``-`` is taken
+        as it, unchecked. Otherwise standard output is refused, as ``-`` or
+        by another name (:func:`is_stdout`): a picture or a model is no text,
+        and a command's own lines on stdout would go into it.
 
     Raises
     ------
     CamrangeError
+        ``-o -: the picture cannot go to standard output; give a file name (e.g.
+        picture.png)``, ``--picture /dev/stdout: is standard output; give a file
+        name (e.g. picture.png)``,
         ``--out DIR: is a folder; give the camera file to write (e.g. DIR/camera.json)``,
         ``--out F/x.json: F exists and is not a folder``, or where the system
         would refuse it (:func:`_check_writable`): ``--out ro.json: cannot
         write the camera file: Permission denied``, ``--out ro/x.json: cannot
         write the camera file in ro: Permission denied``.
     """
+    if is_dash(path):
+        if stdout:
+            return
+        raise CamrangeError(
+            f"{option} -: the {what} cannot go to standard output; give a file name (e.g. {example})"
+        )
+    if not stdout and is_stdout(path):
+        raise CamrangeError(f"{option} {path}: is standard output; give a file name (e.g. {example})")
     if is_folder(path):
         raise CamrangeError(f"{option} {path}: is a folder; give the {what} to write (e.g. {path / example})")
     folder = next((p for p in path.parents if exists(p)), None)
@@ -65,12 +134,15 @@ def check_out_folder(flag: str, path: Path) -> None:
     Raises
     ------
     CamrangeError
-        ``--out x: exists and is not a folder``, ``--out a/b: a exists and is
+        ``--out -: an output folder cannot be standard output; give a folder
+        name``, ``--out x: exists and is not a folder``, ``--out a/b: a exists and is
         not a folder``, or where the system would refuse it
         (:func:`_check_writable`): ``--out ro: cannot write in the folder:
         Permission denied``, ``--out ro/out: cannot create the folder in ro:
         Permission denied``.
     """
+    if is_dash(path):
+        raise CamrangeError(f"{flag} -: an output folder cannot be standard output; give a folder name")
     for p in (path, *path.parents):
         if exists(p):
             if not is_folder(p):
@@ -162,7 +234,8 @@ def check_outputs_spare_inputs(outputs: Mapping[str, Path | None], inputs: Seque
     Parameters
     ----------
     outputs : mapping of str to Path or None
-        Each output's option (``-o``, ``--picture``) and its path; None when not asked.
+        Each output's option (``-o``, ``--picture``) and its path; None when not asked,
+        and not checked when ``-`` (standard output, no file: :func:`check_out_file`).
     inputs : sequence of Path or None
         The files the command reads.
 
@@ -175,7 +248,7 @@ def check_outputs_spare_inputs(outputs: Mapping[str, Path | None], inputs: Seque
     seen: dict[Path, str] = {}
     sources = [p for p in inputs if p is not None]
     for option, path in outputs.items():
-        if path is None:
+        if path is None or is_dash(path):
             continue
         for source in sources:
             if same_file(path, source):

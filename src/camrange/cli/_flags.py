@@ -11,7 +11,9 @@ point, an exponent, ``inf``, ``nan``), and one beyond a float's range
 (``1e999``, a thousand digits) refused as written, never as the ``inf`` a
 float makes of it. Every whole-number flag (``--frames``, ``--seed``,
 ``--rings``) is read by :func:`whole_flag`: ASCII digits with a sign if
-wanted, within a 64-bit integer's range, refused as written beyond it. No path
+wanted, within a 64-bit integer's range, refused as written beyond it. A
+``-0`` is 0 for both (no float flag gives a negative zero): refused, and
+written to files, exactly as ``0`` is. No path
 is checked by Typer for readability: each command's reader says an input it
 cannot read, and an output need not be readable. All three are given to all
 the commands at once, where they are registered (:func:`apply_flag_conventions`).
@@ -85,7 +87,10 @@ def number_flag(text: Any) -> float:
     -------
     float
         ``inf`` and ``nan`` only where written so (the command's own check
-        refuses them, naming the flag).
+        refuses them, naming the flag). Never ``-0.0``: ``-0`` is 0, as a
+        whole-number flag reads it, so that a bound refuses it in the words
+        it refuses ``0`` in (``--fx must be a positive focal length in
+        pixels, got 0.0``, not ``got -0.0``), and a camera file says ``0.0``.
 
     Raises
     ------
@@ -96,8 +101,8 @@ def number_flag(text: Any) -> float:
 
     Examples
     --------
-    >>> number_flag("1.5"), number_flag("-2e-3"), number_flag("inf"), number_flag(4)
-    (1.5, -0.002, inf, 4.0)
+    >>> number_flag("1.5"), number_flag("-2e-3"), number_flag("inf"), number_flag(4), number_flag("-0")
+    (1.5, -0.002, inf, 4.0, 0.0)
     >>> for text in ("1" + "0" * 400, "1e999", "1_0"):
     ...     try:
     ...         number_flag(text)
@@ -116,7 +121,7 @@ def number_flag(text: Any) -> float:
         raise typer.BadParameter(
             f"{shown_cell(text)} is out of range (a number must be within {_FLOAT_RANGE})"
         )
-    return value
+    return 0.0 if value == 0 else value  # -0 is 0 ("got -0.0" where --rings -0 said "got 0")
 
 
 _FLOAT_RANGE = "+-1.797e308"  # sys.float_info.max, 1.7976931348623157e308 (1.8e308 is beyond it)
@@ -134,7 +139,11 @@ def whole_flag(text: Any) -> int:
     ``+7`` and ``007`` are 7, as Typer read them, and so is ``7.0`` (a
     script's float), which Typer took too. Not ``1_0``, which Typer took as
     10, nor ``0x10``, ``1e3``, ``1.5`` or other scripts' digits, which it
-    refused in pydantic's words (``Input should be a valid integer, ...``).
+    refused in pydantic's words (``Input should be a valid integer, ...``):
+    each is ``expected a whole number in digits, got '1e3'``, true of them
+    all (``1e3`` and ``0x10`` are whole numbers, not written in digits). As
+    other command-line tools (``head -n 1e3``) and camrange's own digit
+    fields (``--size WxH``, a KITTI tracking label's frame) refuse them.
 
     Parameters
     ----------
@@ -156,21 +165,21 @@ def whole_flag(text: Any) -> int:
     --------
     >>> whole_flag("7"), whole_flag(" +7 "), whole_flag("007"), whole_flag("7.0"), whole_flag(4)
     (7, 7, 7, 7, 4)
-    >>> for text in ("1" + "0" * 400, "1.5", "1_0"):
+    >>> for text in ("1" + "0" * 400, "1.5", "1_0"):  # doctest: +NORMALIZE_WHITESPACE
     ...     try:
     ...         whole_flag(text)
     ...     except typer.BadParameter as exc:
     ...         print(exc.message)
     '1000000000000000'... (401 characters) is out of range
     (a whole number must be within +-9223372036854775807)
-    '1.5' is not a whole number
-    '1_0' is not a whole number
+    expected a whole number in digits, got '1.5'
+    expected a whole number in digits, got '1_0'
     """
     if not isinstance(text, str):  # a default
         return int(text)
     written = _WHOLE_NUMBER.fullmatch(text.strip())
-    if written is None:
-        raise typer.BadParameter(f"{shown_cell(text)} is not a whole number")
+    if written is None:  # not "'1e3' is not a whole number": it is one
+        raise typer.BadParameter(f"expected a whole number in digits, got {shown_cell(text)}")
     sign, digits = written.group(1), written.group(2).lstrip("0") or "0"
     if len(digits) > len(str(MAX_WHOLE)) or int(digits) > MAX_WHOLE:  # never int() of 5000 digits
         raise typer.BadParameter(

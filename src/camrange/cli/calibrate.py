@@ -36,11 +36,11 @@ from camrange.calibrate import (
     pinhole_from_spec,
 )
 from camrange.camera import Camera, Pose
-from camrange.camera.io import save_camera
-from camrange.cli._output import batch_end, echo_json
+from camrange.camera.io import camera_to_dict, save_camera
+from camrange.cli._output import batch_end, dump_json, echo_json
 from camrange.cli.camera import check_out, parse_size, pose_from_flags
 from camrange.errors import CamrangeError
-from camrange.outputs import check_outputs_spare_inputs
+from camrange.outputs import check_outputs_spare_inputs, is_dash, is_stdout
 from camrange.textfiles import os_reason
 
 __all__ = ["app"]
@@ -49,7 +49,7 @@ app = typer.Typer(
     help="Calibrate a camera: ground markers, focal length, chessboard, lens spec.", no_args_is_help=True
 )
 
-_OUT_HELP = "Write a camera file (needs --height-m)."
+_OUT_HELP = "Write a camera file (- for stdout; needs --height-m)."
 
 # options shared by every calibrate command (one definition, one help text)
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document.")]
@@ -85,14 +85,21 @@ def _size_for_out(out: Path | None, size: str | None) -> tuple[int, int] | None:
 def _finish(
     doc: dict[str, Any], text: Sequence[str], camera: Camera | None, out: Path | None, json_out: bool
 ) -> None:
+    """Write the camera file to *out* and print the report (*text*, or *doc* as JSON).
+
+    An *out* of ``-`` prints the camera file on stdout; the report then goes to
+    stderr, as when *out* is stdout by another name (``/dev/stdout``).
+    """
+    on_stderr = False
     if camera is not None and out is not None:
-        save_camera(camera, out)
+        if is_dash(out):
+            echo_json(camera_to_dict(camera))
+        else:
+            save_camera(camera, out)
+        on_stderr = is_stdout(out)
         doc["camera_file"] = str(out)
         text = [*text, f"wrote {out}"]
-    if json_out:
-        echo_json(doc)
-    else:
-        typer.echo("\n".join(text))
+    typer.echo(dump_json(doc) if json_out else "\n".join(text), err=on_stderr)
 
 
 def _table(rows: list[dict[str, Any]], keys: Sequence[str], digits: int = 3) -> list[str]:

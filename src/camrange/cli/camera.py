@@ -40,7 +40,7 @@ from camrange.camera.fisheye import radius_of_angle
 from camrange.camera.io import FORMAT, OPENCV_SUFFIXES, read_camera_file, written_number
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
-from camrange.outputs import check_out_file, check_outputs_spare_inputs
+from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash, is_stdout
 
 __all__ = [
     "app",
@@ -156,24 +156,36 @@ def _uncertainty(
 
 
 def check_out(out: Path | None) -> None:
-    """Refuse an ``--out`` that cannot become a camera file (an existing folder), before any work."""
+    """Refuse an ``--out`` that cannot become a camera file (an existing folder), before any work.
+
+    ``-`` is standard output (:func:`write_camera`).
+    """
     if out is not None:
-        check_out_file("--out", out, "camera file", "camera.json")
+        check_out_file("--out", out, "camera file", "camera.json", stdout=True)
 
 
 def write_camera(camera: Camera, out: Path | None, as_json: bool = False) -> None:
     """Save *camera* to *out* and say so, or print the camera file on stdout without *out*.
 
     With *as_json* the message is a JSON document ``{"path": ..., "camera": {...}}``.
+    An *out* of ``-`` prints the camera file on stdout, as no *out* does; the
+    message then goes to stderr, as it does when *out* is stdout by another
+    name (``/dev/stdout``: :func:`~camrange.outputs.is_stdout`), never after
+    the camera file on stdout.
     """
-    if out is not None:
-        save_camera(camera, out)
-    if as_json:
-        typer.echo(dump_json({"path": None if out is None else str(out), "camera": camera_to_dict(camera)}))
-    elif out is None:
+    if out is None and not as_json:
         typer.echo(dump_json(camera_to_dict(camera)))
+        return
+    if out is not None and is_dash(out):
+        typer.echo(dump_json(camera_to_dict(camera)))
+    elif out is not None:
+        save_camera(camera, out)
+    said_on_stderr = out is not None and is_stdout(out)
+    if as_json:
+        doc = {"path": None if out is None else str(out), "camera": camera_to_dict(camera)}
+        typer.echo(dump_json(doc), err=said_on_stderr)
     else:
-        typer.echo(f"wrote {out}: {_one_line(camera)}")
+        typer.echo(f"wrote {out}: {_one_line(camera)}", err=said_on_stderr)
 
 
 def read_opencv(path: Path) -> Pinhole:
@@ -373,7 +385,7 @@ def new(
         typer.Option("--sigma-ground-slope-deg", help="Ground slope under objects (deg); 0 = flat."),
     ] = None,
     out: Annotated[
-        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it.")
+        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it, or with -.")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document (path and camera).")] = False,
 ) -> None:
@@ -423,7 +435,7 @@ def from_kitti(
         str, typer.Option("--matrix", help="Projection matrix to read (P2: left colour camera).")
     ] = "P2",
     out: Annotated[
-        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it.")
+        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it, or with -.")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document (path and camera).")] = False,
 ) -> None:
@@ -441,7 +453,10 @@ def from_kitti(
     write_camera(Camera(model, pose_from_flags(height_m, pitch_deg, roll_deg)), out, as_json)
     if out is not None:
         x, y, z = (float(c) for c in centre)
-        typer.echo(f"{matrix} camera centre in the camera-0 frame: x {x:+.4f} m, y {y:+.4f} m, z {z:+.4f} m")
+        typer.echo(
+            f"{matrix} camera centre in the camera-0 frame: x {x:+.4f} m, y {y:+.4f} m, z {z:+.4f} m",
+            err=as_json or is_stdout(out),  # never after a JSON document or the camera file on stdout
+        )
 
 
 @app.command("from-opencv")
@@ -449,14 +464,14 @@ def from_opencv(
     calibration: Annotated[
         Path,
         typer.Argument(
-            help="OpenCV calibration file (.yml, .yaml, .xml: camera_matrix, ...).", readable=False
+            help="OpenCV calibration file (.yml, .yaml, .xml, .json: camera_matrix, ...).", readable=False
         ),
     ],
     height_m: Annotated[float, typer.Option("--height-m", help="Camera height above the ground (m).")],
     pitch_deg: Annotated[float, typer.Option("--pitch-deg", help="Downward tilt (deg).")] = 0.0,
     roll_deg: Annotated[float, typer.Option("--roll-deg", help="Roll (deg).")] = 0.0,
     out: Annotated[
-        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it.")
+        Path | None, typer.Option("-o", "--out", help="Camera file to write; stdout without it, or with -.")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document (path and camera).")] = False,
 ) -> None:
@@ -557,11 +572,15 @@ def format_description(doc: dict[str, Any]) -> str:
 @app.command("show")
 def show(
     path: Annotated[
-        Path, typer.Argument(help="Camera file (camrange JSON) or OpenCV calibration YAML.", readable=False)
+        Path,
+        typer.Argument(
+            help="Camera file (camrange JSON) or OpenCV calibration (YAML, XML or JSON).", readable=False
+        ),
     ],
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON document.")] = False,
     height_m: Annotated[
-        float | None, typer.Option("--height-m", help="Override the height (m); needed for YAML.")
+        float | None,
+        typer.Option("--height-m", help="Override the height (m); needed for an OpenCV calibration."),
     ] = None,
     pitch_deg: Annotated[float | None, typer.Option("--pitch-deg", help="Override the pitch (deg).")] = None,
     roll_deg: Annotated[float | None, typer.Option("--roll-deg", help="Override the roll (deg).")] = None,

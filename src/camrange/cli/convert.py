@@ -55,6 +55,7 @@ from camrange.camera import (
     FovLinear,
     Pinhole,
     Pose,
+    camera_to_dict,
     load_camera_model,
     pinhole_from_fov,
     radius_of_angle,
@@ -62,11 +63,11 @@ from camrange.camera import (
 )
 from camrange.camera.base import CameraModel, model_name
 from camrange.camera.fisheye import _MAX_THETA  # each projection's own limit, as Fisheye checks it
-from camrange.cli._output import echo_json
+from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import CubeMap, equirect_to_cube, join_cube, split_cube
 from camrange.omni.project import Interpolation, remap, valid_mask, view_rotation
-from camrange.outputs import check_outputs_spare_inputs
+from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash, is_stdout
 from camrange.viz.files import check_picture_path
 
 __all__ = ["ImageFormat", "convert"]
@@ -345,8 +346,8 @@ def convert(
         Path | None,
         typer.Option(
             "--camera-out",
-            help="Also write the output's camera file, posed by the angles (--from equirect, a level "
-            "panorama; needs --height-m): measure distances in the view.",
+            help="Also write the output's camera file (- for stdout), posed by the angles (--from "
+            "equirect, a level panorama; needs --height-m): measure distances in the view.",
         ),
     ] = None,
     height_m: Annotated[
@@ -376,6 +377,8 @@ def convert(
     for option, path in (("--output", output), ("--valid-out", valid_out)):
         if path is not None:
             check_picture_path(option, path)
+    if camera_out is not None:  # a folder was "d: Is a directory" after the conversion, its image written
+        check_out_file("--camera-out", camera_out, "camera file", "view.json", stdout=True)
     check_outputs_spare_inputs(
         {"--output": output, "--valid-out": valid_out, "--camera-out": camera_out}, [image, from_camera]
     )
@@ -423,7 +426,10 @@ def convert(
     _write(output, out)
     if camera_out is not None and pose is not None:
         assert not isinstance(dst, CubeMap)
-        save_camera(Camera(dst, pose), camera_out)
+        if is_dash(camera_out):  # standard output: the --json summary goes to stderr
+            echo_json(camera_to_dict(Camera(dst, pose)))
+        else:
+            save_camera(Camera(dst, pose), camera_out)
     valid = valid_mask(src, dst, rotation) if (json_ or valid_out is not None) else None
     if valid_out is not None and valid is not None:
         picture = valid.astype(np.uint8) * 255
@@ -433,7 +439,7 @@ def convert(
     if json_ and valid is not None:
         intrinsics = dataclasses.asdict(dst)  # type: ignore[call-overload]
         model = "cube" if isinstance(dst, CubeMap) else model_name(dst)  # camera-file names
-        echo_json(
+        summary = dump_json(
             {
                 "input": image,
                 "output": output,
@@ -451,3 +457,4 @@ def convert(
                 "camera_out": camera_out,
             }
         )
+        typer.echo(summary, err=camera_out is not None and is_stdout(camera_out))  # never after the camera

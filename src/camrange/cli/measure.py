@@ -47,7 +47,12 @@ def measure(
         ),
     ],
     camera: Annotated[
-        Path, typer.Option("--camera", help="Camera file (JSON, or OpenCV YAML).", readable=False)
+        Path,
+        typer.Option(
+            "--camera",
+            help="Camera file (camrange JSON, or an OpenCV calibration: YAML, XML or JSON).",
+            readable=False,
+        ),
     ],
     detector: Annotated[
         str | None,

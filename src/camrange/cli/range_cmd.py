@@ -79,7 +79,12 @@ def _fmt(value: float, unit: str = " m") -> str:
 
 
 def range_(
-    camera: Annotated[Path, typer.Option("--camera", help="Camera file (camrange JSON or OpenCV YAML).")],
+    camera: Annotated[
+        Path,
+        typer.Option(
+            "--camera", help="Camera file (camrange JSON, or an OpenCV calibration: YAML, XML or JSON)."
+        ),
+    ],
     max_error_pct: Annotated[
         float, typer.Option("--max-error-pct", help="Tolerated error of the ground-plane distance (%).")
     ] = 5.0,

@@ -1,0 +1,279 @@
+"""``-`` is standard output for a camera file, refused for every other output; stdout by another name.
+
+Every output option (``OUTPUT_PARAMETERS`` of ``tests/test_cli_output_paths.py``)
+took ``-`` as a file name: ``camera new ... -o -`` wrote a file named ``-`` in
+the working folder, ``measure --out -`` a folder of that name. A camera file is
+one JSON document, which a pipe can take (``... -o - | jq``): the seven options
+that write one (``camera new``/``from-kitti``/``from-opencv -o``, the four
+``calibrate --out``, ``convert --camera-out``) print it on stdout for ``-``, and
+what they say of it (``wrote -: ...``, the calibration's report, the ``--json``
+document) on stderr. The others write folders, pictures or an ONNX model, and
+refuse ``-`` in one line naming the option, exit 2, before any work.
+
+An output that is stdout by another name (``/dev/stdout``, ``/proc/self/fd/1``,
+the file ``>`` sent stdout to) had the ``wrote ...`` line after the camera
+file on stdout, which no JSON reader takes; the line is now on stderr (and a
+picture there is refused: the command's report went into it). Elsewhere the
+``wrote ...`` lines stay on stdout, as the README shows them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from camrange.camera import Camera, Pinhole, Pose, save_camera
+from tests.test_cli_output_paths import WRITING_OPTIONS
+
+CAMERA_NEW = ("camera", "new", "--model", "pinhole", "--size", "64x48", "--fx", "50", "--height-m", "1.5")
+SPEC = ("calibrate", "spec", "--sensor-mm", "6.17", "4.55", "--focal-mm", "4.25", "--size", "64x48")
+KITTI_P2 = "P2: 721.5377 0 609.5593 44.85728 0 721.5377 172.854 0.2163791 0 0 1 0.002745884\n"
+
+#: The options that write a camera file, which ``-`` prints on stdout.
+CAMERA_FILE_OPTIONS = {
+    ("camera new", "-o"),
+    ("camera from-kitti", "-o"),
+    ("camera from-opencv", "-o"),
+    ("calibrate markers", "--out"),
+    ("calibrate focal", "--out"),
+    ("calibrate chessboard", "--out"),
+    ("calibrate spec", "--out"),
+    ("convert", "--camera-out"),
+}
+
+
+@pytest.fixture
+def files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A working folder (where a file named ``-`` would appear) with a panorama, a fisheye and a camera."""
+    monkeypatch.chdir(tmp_path)
+    cv2.imwrite("pano.png", np.full((64, 128, 3), 90, np.uint8))
+    cv2.imwrite("fish.png", np.full((41, 41, 3), 200, np.uint8))
+    Path("calib.txt").write_text(KITTI_P2.replace("P2", "P0") + KITTI_P2)
+    fs = cv2.FileStorage("left.yml", cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", np.array([[520.0, 0, 319.5], [0, 521.0, 239.5], [0, 0, 1]]))
+    fs.release()
+    Path("x.cfg").write_text("[net]\n")
+    Path("x.weights").write_bytes(b"")
+    Path("frames").mkdir()
+    for folder in ("kitti/label_2", "kitti/image_2"):
+        Path(folder).mkdir(parents=True)
+    save_camera(Camera(Pinhole(50.0, 50.0, 31.5, 23.5, 64, 48), Pose(1.5)), "cam.json")
+    return tmp_path
+
+
+#: Each option that cannot go to stdout, with a command that reaches its check, and what it writes.
+REFUSED = {
+    ("convert", "--output"): (("convert", "pano.png", "-o", "-"), "the picture", "picture.png"),
+    ("convert", "--valid-out"): (
+        ("convert", "pano.png", "-o", "o.png", "--valid-out", "-"),
+        "the picture",
+        "picture.png",
+    ),
+    ("layout", "--picture"): (
+        ("layout", "pano.png", "--camera-height-m", "1.6", "--picture", "-"),
+        "the picture",
+        "picture.png",
+    ),
+    ("svf", "--picture"): (
+        ("svf", "fish.png", "--circle", "20", "20", "20.5", "--picture", "-"),
+        "the picture",
+        "picture.png",
+    ),
+    ("svf", "--polar-picture"): (
+        ("svf", "fish.png", "--circle", "20", "20", "20.5", "--polar-picture", "-"),
+        "the picture",
+        "picture.png",
+    ),
+    ("models convert", "--output"): (
+        ("models", "convert", "x.cfg", "x.weights", "-o", "-"),
+        "the ONNX file",
+        "model.onnx",
+    ),
+    ("measure", "--out"): (
+        ("measure", "pano.png", "--camera", "cam.json", "--detector", "synth:", "--out", "-"),
+        None,
+        None,
+    ),
+    ("demo", "--out"): (("demo", "--out", "-"), None, None),
+    ("synth street", "--out"): (("synth", "street", "--out", "-"), None, None),
+    ("synth corridor", "--out"): (("synth", "corridor", "--out", "-"), None, None),
+    ("eval synth", "--report"): (("eval", "synth", "frames", "--report", "-"), None, None),
+    ("eval kitti", "--report"): (
+        ("eval", "kitti", "kitti", "--report", "-"),
+        None,
+        None,
+    ),
+}
+
+
+def test_every_output_option_is_either_a_camera_file_or_refuses_a_dash():
+    assert CAMERA_FILE_OPTIONS | set(REFUSED) == WRITING_OPTIONS
+    assert not CAMERA_FILE_OPTIONS & set(REFUSED)
+
+
+@pytest.mark.parametrize("option", sorted(REFUSED), ids=" ".join)
+def test_a_dash_is_refused_in_one_line_where_no_file_can_go_to_stdout(cli, files, option):
+    args, what, example = REFUSED[option]
+    code, out, err = cli(*args)
+    flag = option[1]  # -o is said by its long form, --output
+    if what is None:
+        said = f"{flag} -: an output folder cannot be standard output; give a folder name"
+    else:
+        said = f"{flag} -: {what} cannot go to standard output; give a file name (e.g. {example})"
+    assert (code, out, err) == (
+        2,
+        "",
+        f"camrange: error: {said}\n",
+    )  # was a file or folder named '-' (or a traceback)
+    assert not (files / "-").exists()
+
+
+def _one_camera(out: str) -> dict:
+    """The one JSON document that is all of *out*: a camera file."""
+    doc = json.loads(out)  # raises on anything after it
+    assert doc["format"] == "camrange-camera/1", doc
+    return doc
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        CAMERA_NEW,
+        ("camera", "from-kitti", "calib.txt", "--size", "1242x375", "--height-m", "1.65"),
+        ("camera", "from-opencv", "left.yml", "--height-m", "1.2"),
+    ],
+    ids=lambda a: " ".join(a[:2]),
+)
+def test_a_camera_command_prints_the_camera_file_for_a_dash_and_says_so_on_stderr(cli, files, args):
+    code, plain, _ = cli(*args)  # no -o: the camera file on stdout
+    assert code == 0
+    code, out, _ = cli(*args, "--json")  # no -o: the --json document alone on stdout
+    assert code == 0 and json.loads(out)["path"] is None
+    code, out, err = cli(*args, "-o", "-")
+    assert code == 0, err
+    assert out == plain and _one_camera(out)  # was "wrote -: ..." and a file named '-'
+    assert "wrote -: pinhole" in err and not (files / "-").exists()
+    code, out, err = cli(*args, "-o", "-", "--json")
+    assert code == 0 and out == plain, err
+    assert '"path": "-"' in err  # the --json document, on stderr: stdout holds the camera file
+
+
+def test_a_camera_file_written_to_a_file_is_still_said_on_stdout(cli, files):
+    code, out, err = cli(*CAMERA_NEW, "-o", "cam.json")
+    assert code == 0 and err == "" and out.startswith("wrote cam.json: pinhole 64x48"), (out, err)
+    code, out, err = cli(*SPEC, "--height-m", "1.5", "--out", "spec.json")
+    assert code == 0 and err == "" and out.splitlines()[-1] == "wrote spec.json", (out, err)
+
+
+def test_kitti_json_is_one_document_on_stdout(cli, files):
+    args = ("camera", "from-kitti", "calib.txt", "--size", "1242x375", "--height-m", "1.65")
+    code, out, err = cli(*args, "-o", "k.json", "--json")
+    assert code == 0, err
+    assert json.loads(out)["path"] == "k.json"  # the camera centre's line followed it on stdout
+    assert err.startswith("P2 camera centre in the camera-0 frame: ")
+    code, out, _ = cli(*args, "-o", "k.json")
+    assert code == 0 and "camera centre" in out  # without --json, on stdout as before
+
+
+@pytest.mark.parametrize("json_out", [False, True])
+def test_a_calibration_prints_the_camera_file_for_a_dash_and_its_report_on_stderr(cli, files, json_out):
+    args = (*SPEC, "--height-m", "1.5", *(["--json"] if json_out else []))
+    code, report, _ = cli(*args)
+    assert code == 0
+    code, out, err = cli(*args, "--out", "-")
+    assert code == 0, err
+    assert _one_camera(out)["pose"]["height_m"] == 1.5 and not (files / "-").exists()
+    if json_out:
+        doc = json.loads(err)
+        assert doc["camera_file"] == "-" and doc["fx"] == json.loads(report)["fx"]
+    else:
+        assert err == report + "wrote -\n"
+
+
+def test_convert_prints_the_views_camera_file_for_a_dash(cli, files):
+    args = ("convert", "pano.png", "--to", "perspective", "--size", "32", "-o", "o.png", "--height-m", "1.5")
+    code, _, err = cli(*args, "--camera-out", "view.json")
+    assert code == 0, err
+    code, out, err = cli(*args, "--camera-out", "-", "--json")
+    assert code == 0, err
+    assert _one_camera(out) == json.loads(Path("view.json").read_text())
+    assert json.loads(err)["camera_out"] == "-"  # the --json summary, on stderr
+    assert not (files / "-").exists()
+
+
+def test_convert_refuses_a_camera_out_folder_before_the_conversion(cli, files):
+    Path("d").mkdir()
+    args = ("convert", "pano.png", "--to", "perspective", "--size", "32", "-o", "o.png", "--height-m", "1.5")
+    code, out, err = cli(*args, "--camera-out", "d")
+    assert (code, out) == (2, "")
+    assert (
+        err
+        == "camrange: error: --camera-out d: is a folder; give the camera file to write (e.g. d/view.json)\n"
+    )
+    assert not Path("o.png").exists()  # was "d: Is a directory" after o.png was written
+
+
+# stdout by another name: a subprocess, whose stdout is a pipe or a file (CliRunner's is neither)
+
+
+def _camrange(*args: str, stdout=subprocess.PIPE, cwd: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    return subprocess.run(
+        [sys.executable, "-m", "camrange", *args],
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=120,
+    )
+
+
+@pytest.mark.skipif(not Path("/dev/stdout").exists(), reason="no /dev/stdout")
+@pytest.mark.parametrize("name", ["/dev/stdout", "/proc/self/fd/1"])
+def test_a_camera_file_to_stdout_by_another_name_is_said_on_stderr(tmp_path, name):
+    if not Path(name).exists():
+        pytest.skip(f"no {name}")
+    run = _camrange(*CAMERA_NEW, "-o", name, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert _one_camera(run.stdout)  # was followed by "wrote /dev/stdout: ..." on stdout
+    assert run.stderr.startswith(f"wrote {name}: pinhole 64x48")
+    run = _camrange(*SPEC, "--height-m", "1.5", "--json", "--out", name, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert _one_camera(run.stdout) and json.loads(run.stderr)["camera_file"] == name
+
+
+def test_a_camera_file_that_stdout_is_redirected_to_is_not_overwritten_by_the_line(tmp_path):
+    camera = tmp_path / "cam.json"
+    with camera.open("w") as stdout:
+        run = _camrange(*CAMERA_NEW, "-o", str(camera), stdout=stdout, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert _one_camera(camera.read_text())  # the "wrote" line went over its first bytes
+    assert run.stderr.startswith(f"wrote {camera}: ")
+
+
+def test_a_picture_that_stdout_is_redirected_to_is_refused(tmp_path):
+    cv2.imwrite(str(tmp_path / "fish.png"), np.full((41, 41, 3), 200, np.uint8))
+    picture = tmp_path / "p.png"
+    with picture.open("w") as stdout:
+        run = _camrange("svf", "fish.png", "--circle", "20", "20", "20.5", "--picture", str(picture),
+                        stdout=stdout, cwd=tmp_path)  # fmt: skip
+    assert run.returncode == 2  # was 0: the SVF report written over the picture's first bytes
+    assert run.stderr == (
+        f"camrange: error: --picture {picture}: is standard output; give a file name (e.g. picture.png)\n"
+    )
+
+
+def test_a_camera_file_to_the_null_device_stays_quiet(tmp_path):
+    with open(os.devnull, "w") as stdout:
+        run = _camrange(*CAMERA_NEW, "-o", os.devnull, stdout=stdout, cwd=tmp_path)
+    assert run.returncode == 0 and run.stderr == ""  # nothing reads it: the line goes there, as before
