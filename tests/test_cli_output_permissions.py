@@ -185,3 +185,20 @@ def test_a_dangling_link_into_a_read_only_folder_is_refused_naming_its_folder(cl
     free.mkdir()
     (tmp_path / "ok.json").symlink_to(free / "cam.json")
     assert cli(*CAMERA_NEW, "-o", tmp_path / "ok.json")[0] == 0 and (free / "cam.json").is_file()
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes on this system")
+def test_a_replaced_model_refuses_a_special_file_it_would_replace(tmp_path):
+    # The converter writes model.onnx.part and renames it over the output: over a FIFO or a
+    # device that replaces the special file with a regular one (run as root, `models convert
+    # -o /dev/null` took /dev/null away). A FIFO stands in for the device here.
+    fifo = tmp_path / "model.onnx"
+    os.mkfifo(fifo)
+    with pytest.raises(CamrangeError, match=r"^--output .*model\.onnx: is a named pipe \(FIFO\), which the ONNX"):
+        check_output_path(fifo, [], "--output")
+    assert fifo.is_fifo()
+
+
+def test_the_null_device_is_refused_as_a_converted_model(tmp_path):
+    with pytest.raises(CamrangeError, match=r"^--output /dev/null: is a character device, which the ONNX file"):
+        check_output_path(Path(os.devnull), [], "--output")

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import errno
 import os
+import stat
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
-from camrange.paths import exists, is_folder
+from camrange.paths import exists, is_folder, look
 
 __all__ = [
     "check_out_file",
@@ -86,7 +87,9 @@ def check_out_file(
         A file name to suggest inside a folder given by mistake (``"camera.json"``).
     replaced : bool
         The writer writes a new file and renames it over *path* (the Darknet
-        converter): the folder must be writable, not an existing file.
+        converter): the folder must be writable, not an existing file, and an
+        existing *path* must be a regular file (a device, FIFO or socket would
+        be replaced by the new file, not written).
     stdout : bool
         The writer can write standard output (a camera file): ``-`` is taken
         as it, unchecked. Otherwise standard output is refused, as ``-`` or
@@ -115,10 +118,30 @@ def check_out_file(
         raise CamrangeError(f"{option} {path}: is standard output; give a file name (e.g. {example})")
     if is_folder(path):
         raise CamrangeError(f"{option} {path}: is a folder; give the {what} to write (e.g. {path / example})")
+    mode = look(path)[0]
+    if replaced and mode is not None and not stat.S_ISREG(mode):  # a device, FIFO or socket
+        # renamed over, it would be replaced by a regular file (as root: /dev/null gone)
+        raise CamrangeError(
+            f"{option} {path}: is a {_kind(mode)}, which the {what} would replace; "
+            f"give a file name (e.g. {example})"
+        )
     folder = next((p for p in path.parents if exists(p)), None)
     if folder is not None and not is_folder(folder):
         raise CamrangeError(f"{option} {path}: {folder} exists and is not a folder")
     _check_writable(option, path, f"write the {what}", replaced=replaced)
+
+
+def _kind(mode: int) -> str:
+    """What a file that is no regular file nor a folder is, in words (``st_mode``)."""
+    if stat.S_ISCHR(mode):
+        return "character device"
+    if stat.S_ISBLK(mode):
+        return "block device"
+    if stat.S_ISFIFO(mode):
+        return "named pipe (FIFO)"
+    if stat.S_ISSOCK(mode):
+        return "socket"
+    return "special file"
 
 
 def check_out_folder(flag: str, path: Path) -> None:
