@@ -194,11 +194,15 @@ def test_a_replaced_model_refuses_a_special_file_it_would_replace(tmp_path):
     # -o /dev/null` took /dev/null away). A FIFO stands in for the device here.
     fifo = tmp_path / "model.onnx"
     os.mkfifo(fifo)
-    with pytest.raises(CamrangeError, match=r"^--output .*model\.onnx: is a named pipe \(FIFO\), which the ONNX"):
+    with pytest.raises(
+        CamrangeError, match=r"^--output .*model\.onnx: is a named pipe \(FIFO\), which the ONNX"
+    ):
         check_output_path(fifo, [], "--output")
     assert fifo.is_fifo()
 
 
 def test_the_null_device_is_refused_as_a_converted_model(tmp_path):
-    with pytest.raises(CamrangeError, match=r"^--output /dev/null: is a character device, which the ONNX file"):
+    with pytest.raises(
+        CamrangeError, match=r"^--output /dev/null: is a character device, which the ONNX file"
+    ):
         check_output_path(Path(os.devnull), [], "--output")
