@@ -84,14 +84,18 @@ def test_with_a_stride_only_a_corrupt_frame_that_was_wanted_is_reported(tmp_path
     ]
 
 
-def test_corrupt_frames_up_to_the_end_are_reported_as_a_cut(tmp_path, clean):
-    """Nothing decodes after them, so they are where the video stops (the container claims more)."""
+def test_corrupt_frames_up_to_the_end_are_corrupt_not_a_cut(tmp_path, clean):
+    """Their data is in the file (the reader holds each one's packet), and the file ends after them.
+
+    They were said as a cut (``frame 9 of 12 could not be decoded (truncated
+    video?); stopping there``): nothing decodes after them, and the 2.5
+    intervals of slack for an MKV's estimated count are less than 3 frames.
+    """
     frames = list(open_source(_corrupt(clean, tmp_path / "v.avi", (9, 10, 11))).frames())
     assert [f.index for f in frames] == list(range(10))
     assert frames[-1].image is None
-    assert (
-        frames[-1].error == f"frame 9 of {N_FRAMES} could not be decoded (truncated video?); stopping there"
-    )
+    assert frames[-1].error == "frames 9 to 11 could not be decoded (corrupt?)"
+    assert frames[-1].time_s == pytest.approx(0.9)
 
 
 def test_every_frame_corrupt_is_no_frame_decoded(tmp_path, clean):
@@ -252,7 +256,10 @@ ALL = MAX_UNDECODABLE_FRAMES  # every failed read holds the packet
     [
         (11, 12, 1, ["frame 11 could not be decoded (corrupt?)"]),  # a corrupt last frame
         (11, None, 1, ["frame 11 could not be decoded (corrupt?)"]),  # no count at all
-        (10, 12, 2, ["frame 10 of 12 could not be decoded (truncated video?); stopping there"]),  # as before
+        (10, 12, 2, ["frames 10 to 11 could not be decoded (corrupt?)"]),  # corrupt up to the end
+        (9, 12, 1, ["frame 9 of 12 could not be decoded (truncated video?); stopping there"]),  # a cut
+        (7, 12, 2, ["frame 7 of 12 could not be decoded (truncated video?); stopping there"]),  # both
+        (9, 12, ALL, ["frames 9 to 11 could not be decoded (corrupt?)"]),  # OpenCV 4: held past 12
         (11, 12, 0, []),  # the end: one frame short of an estimated count (MKV's slack)
         (12, 12, 0, []),  # the end, as claimed
         # OpenCV 4 stops reading one frame past an exact count (frame_number > nb_frames), its
@@ -281,3 +288,103 @@ def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
     )
     assert code == 1, err
     assert f"skipped {video}#11: frame 11 could not be decoded (corrupt?)" in err
+
+
+def _cut(clean: Path, path: Path, frame: int, extra_bytes: int = 0) -> Path:
+    """A copy of *clean* that ends *extra_bytes* into frame *frame*'s JPEG data (a truly cut file)."""
+    data = clean.read_bytes()
+    starts = [i for i in range(len(data) - 2) if data[i : i + 3] == b"\xff\xd8\xff"]  # JPEG SOI
+    assert len(starts) == N_FRAMES
+    path.write_bytes(data[: starts[frame] + extra_bytes])
+    return path
+
+
+# A cut file and one whose last frames are corrupt fail the same reads; what tells them apart
+# is whether the reader held the failed frames' data (CAP_PROP_LRF_HAS_KEY_FRAME) and where
+# that leaves the file's end. Measured with OpenCV 5.1 (libavcodec 63), 12-frame MJPG files:
+# corrupt last 1, 2 or 3 frames, the packet held on each of them (AVI, MKV, MOV alike); cut
+# AVI and MKV files (every offset within 40 bytes of frames 9, 10 and 11's starts, and every
+# 97th byte after), none held but for an AVI cut within its frame's first ~250 bytes (the JPEG
+# header), whose part is held: one frame's data, then the end, short of the claimed count. A
+# cut MOV (its index written last) does not open. So held frames then the end, by the claimed
+# count, are corrupt; the end short of it, even after held frames, is a cut, said as before.
+
+
+@pytest.mark.parametrize("suffix", [".avi", ".mkv", ".mov"])
+def test_the_last_frames_corrupt_are_said_as_corrupt_in_any_container(tmp_path, suffix):
+    clean = _video(tmp_path / f"clean{suffix}")
+    for bad in [(10, 11), (9, 10, 11)]:
+        frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", bad)).frames())
+        assert [f.index for f in frames] == list(range(bad[0] + 1))
+        assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded (corrupt?)"
+        assert all(f.image is not None for f in frames[:-1])
+
+
+@pytest.mark.parametrize("suffix", [".avi", ".mkv"])
+@pytest.mark.parametrize("extra_bytes", [0, 10, 300])  # at a frame's start, in its header, in its data
+def test_a_cut_file_is_still_said_as_truncated(tmp_path, suffix, extra_bytes):
+    clean = _video(tmp_path / f"clean{suffix}")
+    frames = list(open_source(_cut(clean, tmp_path / f"t{suffix}", 8, extra_bytes)).frames())
+    # the part of frame 8 decodes, grey below what is there, where its data starts (AVI)
+    first_lost = 9 if extra_bytes == 300 and suffix == ".avi" else 8
+    assert [f.index for f in frames] == list(range(first_lost + 1))
+    assert frames[-1].error == (
+        f"frame {first_lost} of {N_FRAMES} could not be decoded (truncated video?); stopping there"
+    )
+
+
+def test_corrupt_frames_then_a_cut_are_said_as_the_cut(tmp_path, clean):
+    """Frames 7 and 8 corrupt, the file cut at frame 9: where it stops is the news (one item, as before).
+
+    With frame 8 good between, frames 6 and 7 are a corrupt stretch of their own.
+    """
+    n_bytes = len(_cut(clean, tmp_path / "t.avi", 9).read_bytes())  # the corruption keeps the offsets
+    video = tmp_path / "v.avi"
+    video.write_bytes(_corrupt(clean, tmp_path / "c.avi", (7, 8)).read_bytes()[:n_bytes])
+    assert [(f.index, f.error) for f in open_source(video).frames() if f.image is None] == [
+        (7, f"frame 7 of {N_FRAMES} could not be decoded (truncated video?); stopping there")
+    ]
+    video.write_bytes(_corrupt(clean, tmp_path / "c.avi", (6, 7)).read_bytes()[:n_bytes])
+    assert [(f.index, f.error) for f in open_source(video).frames() if f.image is None] == [
+        (6, "frames 6 to 7 could not be decoded (corrupt?)"),
+        (9, f"frame 9 of {N_FRAMES} could not be decoded (truncated video?); stopping there"),
+    ]
+
+
+def test_with_a_stride_a_cut_is_said_and_corrupt_last_frames_only_when_wanted(tmp_path, clean):
+    """--stride 4 wants 0, 4 and 8, all decoded in both files.
+
+    Corrupt frames 9 to 11 are the frames' own fault, one by one, as in the
+    middle: not reported when none was wanted. A cut at frame 9 is the file's:
+    it holds fewer frames than it says (an interrupted recording or copy), so it
+    is reported whatever the stride, as README's --stride section says.
+    """
+    corrupt = list(open_source(_corrupt(clean, tmp_path / "c.avi", (9, 10, 11)), stride=4).frames())
+    assert [(f.index, f.error) for f in corrupt] == [(0, ""), (4, ""), (8, "")]
+    cut = list(open_source(_cut(clean, tmp_path / "t.avi", 9), stride=4).frames())
+    assert [(f.index, f.error) for f in cut] == [
+        (0, ""),
+        (4, ""),
+        (8, ""),
+        (9, f"frame 9 of {N_FRAMES} could not be decoded (truncated video?); stopping there"),
+    ]
+    wanted = _corrupt(clean, tmp_path / "w.avi", (7, 8, 9, 10, 11))
+    frames = list(open_source(wanted, stride=4).frames())
+    assert [(f.index, f.error) for f in frames] == [
+        (0, ""),
+        (4, ""),
+        (7, "frames 7 to 11 could not be decoded (corrupt?)"),
+    ]
+
+
+def test_cli_measure_says_corrupt_last_frames_as_corrupt(tmp_path, cli, clean):
+    video = _corrupt(clean, tmp_path / "v.avi", (9, 10, 11))
+    camera = save_camera(
+        Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
+    )
+    code, _, err = cli(
+        "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
+    )
+    assert code == 1, err
+    assert f"skipped {video}#9: frames 9 to 11 could not be decoded (corrupt?)" in err
+    assert "truncated" not in err

@@ -196,7 +196,7 @@ class FrameClock:
         """Note *n_frames* frames lost before the next one (not decoded): its fallback time is later."""
         self._missed += int(n_frames)
 
-    def ended_early(self, n_read: int, n_claimed: int) -> bool:
+    def ended_early(self, n_read: int, n_claimed: int, n_undecoded: int = 0) -> bool:
         """Whether a capture that stopped after *n_read* frames is short of its *n_claimed*.
 
         ``CAP_PROP_FRAME_COUNT`` is exact where the container has an index (AVI,
@@ -208,9 +208,13 @@ class FrameClock:
         Parameters
         ----------
         n_read : int
-            Frames decoded before the capture stopped.
+            Frames the capture held before it stopped: decoded, or there but
+            undecodable (corrupt frames whose data the reader still held).
         n_claimed : int
             ``CAP_PROP_FRAME_COUNT`` of the capture.
+        n_undecoded : int
+            Of the *n_read*, the last ones, after the last frame timed, that
+            could not be decoded: one nominal interval each.
 
         Returns
         -------
@@ -221,7 +225,7 @@ class FrameClock:
             return False
         if self.last_s is None:
             return True
-        return self.last_s + 2.5 / self.fps < n_claimed / self.fps
+        return self.last_s + (n_undecoded + 2.5) / self.fps < n_claimed / self.fps
 
 
 #: Network streams: how long opening, and then each read, may wait (FFmpeg's own
@@ -370,7 +374,16 @@ class _Video(FrameSource):
                 if clock.last_s is None:  # nothing at all: an empty or unreadable file
                     why = "no frame could be decoded (empty or unreadable?)"
                     yield Frame(0, 0.0, f"{self.name}#0", None, why)
-                elif claimed is not None and clock.ended_early(bad_from, claimed):
+                    return
+                # The frames whose data was held are in the file: a file that ends after them
+                # (by its claimed count) has corrupt frames up to its end, while one that ends
+                # short of it is cut (a cut through a frame's header holds that frame's part).
+                # Past the claimed frames OpenCV 4's reader stops by the count, the last good
+                # frame's packet held on every read after: those are not frames of the file.
+                if held_to is not None and claimed is not None:
+                    held_to = min(held_to, claimed - 1)
+                present = bad_from if held_to is None or held_to < bad_from else held_to + 1
+                if claimed is not None and clock.ended_early(present, claimed, present - bad_from):
                     why = (  # the reads gave up within the claimed frames: a long corrupt stretch too?
                         f"frames {bad_from} to {index - 1} of {claimed} could not be decoded "
                         f"(truncated video, or {MAX_UNDECODABLE_FRAMES} corrupt frames in a row?)"
@@ -380,12 +393,9 @@ class _Video(FrameSource):
                     yield Frame(
                         bad_from, clock.next_s(), f"{self.name}#{bad_from}", None, f"{why}; stopping there"
                     )
-                elif held_to is not None and (claimed is None or bad_from < claimed):
-                    # the last frames were there but would not decode: within the slack that an
-                    # estimated count (MKV) needs, yet corrupt. Not past the claimed frames: there
-                    # OpenCV 4's reader stops by the count, the last good frame's packet held.
-                    if any(i % self.stride == 0 for i in range(bad_from, held_to + 1)):
-                        yield _undecodable(self.name, bad_from, held_to + 1, clock)
+                elif any(i % self.stride == 0 for i in range(bad_from, present)):
+                    # the last frames were there but would not decode: corrupt, as in the middle
+                    yield _undecodable(self.name, bad_from, present, clock)
                 return
         finally:
             cap.release()
