@@ -58,7 +58,7 @@ def test_images_not_named_by_frame_number_are_said_once(tmp_path):
         ("0 1 Car 0 0 -1.5 100 150 200 220\n", "expected 17 fields"),
         (
             "x 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 15.0 -1.6\n",
-            "is not a whole number",
+            "frame must be a whole number in digits, got 'x'",
         ),
     ],
 )
@@ -96,3 +96,34 @@ def test_kitti_tracking_0001_measured_from_its_labels():
     counts = [len(detector(image, path)) for path in frames]
     assert counts == [len(truth[int(p.stem)].detections) if int(p.stem) in truth else 0 for p in frames]
     assert sum(counts) > 200 and detector.run_warnings() == []
+
+
+ROW_AFTER_FRAME = " 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 15.0 -1.6\n"
+
+
+@pytest.mark.parametrize(
+    ("frame", "shown"),
+    [
+        ("1e3", "'1e3'"),  # a whole number, not in digits: it was "frame '1e3' is not a whole number"
+        ("0x10", "'0x10'"),
+        ("1.0", "'1.0'"),
+        ("1" * 30 + "e3", "'1111111111111111'... (32 characters)"),  # as tables show a cell
+    ],
+)
+def test_a_tracking_frame_not_in_digits_is_said_as_the_whole_number_flags_say_it(tmp_path, frame, shown):
+    from camrange.detect.labels.kitti import read_kitti_tracking_label
+
+    path = _sequence(tmp_path, SEQUENCE + frame + ROW_AFTER_FRAME)
+    with pytest.raises(CamrangeError) as info:
+        read_kitti_tracking_label(path)
+    assert str(info.value) == f"{path}:5: frame must be a whole number in digits, got {shown}"
+
+
+def test_a_tracking_frame_of_5000_digits_is_said_as_every_reader_says_a_long_number(tmp_path):
+    """``camrange.textfiles.written_number``: it was ``got a number of 5000 digits``."""
+    from camrange.detect.labels.kitti import read_kitti_tracking_label
+
+    path = _sequence(tmp_path, "9" * 5000 + ROW_AFTER_FRAME)
+    with pytest.raises(CamrangeError) as info:
+        read_kitti_tracking_label(path)
+    assert str(info.value) == f"{path}:1: frame is out of range, got '9999999999999999'... (5000 characters)"

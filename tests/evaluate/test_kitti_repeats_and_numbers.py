@@ -390,8 +390,13 @@ def test_a_tracking_frame_number_must_be_ascii_digits(cli, tmp_path, frame):
     assert code == 1  # the sequence is skipped, said once
     (skipped,) = json.loads(out)["skipped"]
     label = trk / "label_2" / "0001.txt"
-    assert skipped == {"frame": "0001/*", "reason": f"{label}:2: frame {frame!r} is not a whole number"}
-    assert err == f"camrange: skipped 0001/*: {label}:2: frame {frame!r} is not a whole number\n"
+    assert skipped == {
+        "frame": "0001/*",
+        "reason": f"{label}:2: frame must be a whole number in digits, got {frame!r}",
+    }
+    assert (
+        err == f"camrange: skipped 0001/*: {label}:2: frame must be a whole number in digits, got {frame!r}\n"
+    )
 
 
 def test_a_tracking_frame_number_of_5000_digits_is_one_line(cli, tmp_path):
@@ -399,7 +404,8 @@ def test_a_tracking_frame_number_of_5000_digits_is_one_line(cli, tmp_path):
     code, _, err = cli("eval", "kitti", trk)
     assert code == 1
     label = trk / "label_2" / "0001.txt"
-    assert err == f"camrange: skipped 0001/*: {label}:2: frame is out of range, got a number of 5000 digits\n"
+    said = "frame is out of range, got '9999999999999999'... (5000 characters)"
+    assert err == f"camrange: skipped 0001/*: {label}:2: {said}\n"
 
 
 @pytest.mark.parametrize("stem", ["\u0661", "\u00b2"])  # Arabic-Indic 1, superscript 2 (int() fails)

@@ -126,7 +126,10 @@ def test_tracking_labels():
     [
         ("0 0 Car 0 0 -1.9 1 2 3 4 1.5 1.8 4.9 2.9 1.5 6.3\n", "expected 17 fields"),
         ("0 0 Bus 0 0 -1.9 1 2 3 4 1.5 1.8 4.9 2.9 1.5 6.3 0.1\n", "unknown KITTI class"),
-        ("x 0 Car 0 0 -1.9 1 2 3 4 1.5 1.8 4.9 2.9 1.5 6.3 0.1\n", "frame 'x' is not a whole number"),
+        (
+            "x 0 Car 0 0 -1.9 1 2 3 4 1.5 1.8 4.9 2.9 1.5 6.3 0.1\n",
+            "frame must be a whole number in digits, got 'x'",
+        ),
         ("0 0 Car 0 0 -1.9 1 2 3 4 1.5 abc 4.9 2.9 1.5 6.3 0.1\n", ":1: w 'abc' is not a number"),
     ],
 )

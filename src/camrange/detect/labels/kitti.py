@@ -22,7 +22,7 @@ import numpy as np
 from camrange.detect.detections import Detections
 from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
-from camrange.textfiles import read_text
+from camrange.textfiles import read_text, shown_cell, written_number
 
 __all__ = [
     "KITTI_CLASSES",
@@ -204,12 +204,15 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
                 f"got {len(fields)}"
             )
         if not (fields[0].isascii() and fields[0].isdigit()):  # int() takes '1_0' and '١'
-            raise CamrangeError(f"{path}:{number}: frame {fields[0]!r} is not a whole number")
+            # not "'1e3' is not a whole number": it is one, not written in digits (as the flags say)
+            raise CamrangeError(
+                f"{path}:{number}: frame must be a whole number in digits, got {shown_cell(fields[0])}"
+            )
         try:
             frame = int(fields[0])
         except ValueError:  # more digits than Python converts
             raise CamrangeError(
-                f"{path}:{number}: frame is out of range, got a number of {len(fields[0])} digits"
+                f"{path}:{number}: frame is out of range, got {written_number(fields[0])}"
             ) from None
         parsed = _object_row(path, number, fields[2:], include_dontcare)
         if parsed is not None:
