@@ -121,6 +121,8 @@ def test_the_cli_reads_a_json_calibration_wherever_it_reads_a_yaml_one(cli, tmp_
         assert code == 0 and err == "", err
         shown[fmt] = json.loads(out)
         assert shown[fmt].pop("source") == str(path)
+        said = {"json": "opencv-json", "yml": "opencv-yaml", "xml": "opencv-xml"}  # all opencv-yaml before
+        assert shown[fmt].pop("format") == said[fmt]
     assert shown["json"] == shown["yml"] == shown["xml"]
     assert shown["json"]["intrinsics"]["k3"] == 0.05 and shown["json"]["intrinsics"]["width"] == 640
 

@@ -56,6 +56,7 @@ __all__ = [
     "load_camera",
     "load_camera_model",
     "read_camera_file",
+    "read_camera_file_and_format",
     "read_kitti_calib",
     "read_opencv_yaml",
     "save_camera",
@@ -324,14 +325,37 @@ def read_camera_file(path: str | Path, warnings: list[str] | None = None) -> Cam
     CamrangeError
         As :func:`load_camera` and :func:`read_opencv_yaml`.
     """
+    return read_camera_file_and_format(path, warnings)[0]
+
+
+def read_camera_file_and_format(
+    path: str | Path, warnings: list[str] | None = None
+) -> tuple[Camera | Pinhole, str]:
+    """:func:`read_camera_file`, and the format of the file, from the one reading (a FIFO has one).
+
+    Returns
+    -------
+    loaded : Camera or Pinhole
+        As :func:`read_camera_file`.
+    format : str
+        :data:`FORMAT` for a camera file; for an OpenCV calibration the syntax
+        ``cv2.FileStorage`` read, by the text's first character, as it tells
+        them apart: ``"opencv-xml"`` (``<``), ``"opencv-json"`` (``{``), else
+        ``"opencv-yaml"``. Its suffix says the same for any file OpenCV wrote.
+    """
     path = Path(path)
     text = read_text(path, "camera file")
     if _is_opencv(path, text):
-        return _opencv_pinhole(text, path, warnings, guessed=not _says_opencv(path, text))
+        model = _opencv_pinhole(text, path, warnings, guessed=not _says_opencv(path, text))
+        return model, _OPENCV_FORMATS.get(text.lstrip()[:1], "opencv-yaml")
     doc, not_json = _json_document(text, path)
     if not_json is not None or _is_opencv_json(doc):
-        return _opencv_json_pinhole(text, path, warnings, not_json)
-    return camera_from_dict(doc, str(path))
+        return _opencv_json_pinhole(text, path, warnings, not_json), "opencv-json"
+    return camera_from_dict(doc, str(path)), FORMAT
+
+
+#: An OpenCV calibration's format, as ``camrange camera show`` says it, by its text's first character.
+_OPENCV_FORMATS = {"<": "opencv-xml", "{": "opencv-json"}
 
 
 def load_camera_model(path: str | Path, warnings: list[str] | None = None) -> CameraModel:

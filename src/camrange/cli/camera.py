@@ -37,7 +37,7 @@ from camrange.camera import (
 )
 from camrange.camera._math import FOCAL_RANGE_PX, MAX_IMAGE_SIDE_PX, principal_point_outside
 from camrange.camera.fisheye import radius_of_angle
-from camrange.camera.io import FORMAT, OPENCV_SUFFIXES, read_camera_file, written_number
+from camrange.camera.io import OPENCV_SUFFIXES, read_camera_file_and_format, written_number
 from camrange.cli._output import dump_json, echo_json
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash, is_stdout
@@ -199,11 +199,16 @@ def read_opencv(path: Path) -> Pinhole:
 
 def _read_camera(path: Path) -> Camera | Pinhole:
     """:func:`~camrange.camera.io.read_camera_file`, each of its warnings one line on stderr."""
+    return _read_camera_and_format(path)[0]
+
+
+def _read_camera_and_format(path: Path) -> tuple[Camera | Pinhole, str]:
+    """:func:`~camrange.camera.io.read_camera_file_and_format`, each warning one line on stderr."""
     warnings: list[str] = []
-    loaded = read_camera_file(path, warnings)
+    loaded, fmt = read_camera_file_and_format(path, warnings)
     for warning in warnings:
         typer.echo(f"camrange: warning: {warning}", err=True)
-    return loaded
+    return loaded, fmt
 
 
 def warn_principal_point(model: Any, where: str = "", flags: bool = False) -> None:
@@ -590,10 +595,10 @@ def show(
     overrides: dict[str, float] = {k: v for k, v in given.items() if v is not None}
     camera: Camera | None
     model: Any
-    loaded = _read_camera(path)  # an OpenCV calibration by its suffix, or by its text (a pipe has none)
+    # an OpenCV calibration by its suffix, or by its text (a pipe has none); its format by its text
+    loaded, fmt = _read_camera_and_format(path)
     if not isinstance(loaded, Camera):
         model = loaded
-        fmt = "opencv-yaml"
         camera = None
         if "height_m" in overrides:
             camera = Camera(model, pose_from_flags(**overrides))
@@ -601,7 +606,7 @@ def show(
             raise CamrangeError(f"{path} holds no pose: give --height-m with --pitch-deg/--roll-deg")
     else:
         camera = loaded
-        model, fmt = camera.model, FORMAT
+        model = camera.model
         if overrides:
             p = dataclasses.asdict(camera.pose) | overrides
             camera = camera.with_pose(pose_from_flags(**p))
