@@ -206,3 +206,11 @@ def test_the_null_device_is_refused_as_a_converted_model(tmp_path):
         CamrangeError, match=r"^--output /dev/null: is a character device, which the ONNX file"
     ):
         check_output_path(Path(os.devnull), [], "--output")
+
+
+def test_a_link_to_a_special_file_is_replaced_as_a_link_is(tmp_path):
+    # The rename replaces the link itself, not the device it points to (checked at 969fa80:
+    # /dev/null intact, the link replaced by the model), so nothing special is lost.
+    link = tmp_path / "model.onnx"
+    link.symlink_to(os.devnull)
+    check_output_path(link, [], "--output")
