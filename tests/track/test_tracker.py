@@ -230,3 +230,12 @@ def test_distance_filter_matches_the_matrix_form():
         assert got.distance_m == pytest.approx(x[0], rel=1e-12)
         assert got.sigma_m == pytest.approx(math.sqrt(p[0, 0]), rel=1e-10)
     assert DistanceFilter().x is None and DistanceFilter().p.shape == (2, 2)
+
+
+def test_a_still_object_closes_at_zero_not_negative_zero():
+    # An object first seen has rate 0.0; -rate was -0.0, written as "closing_speed_m_s": -0.0
+    # on hundreds of rows of `measure --json` (IEEE 754: 0.0 - 0.0 is +0.0, -(0.0) is -0.0).
+    f = DistanceFilter()
+    s = f.update(12.0, 0.5, 0.1)
+    assert s.closing_speed_m_s == 0.0 and math.copysign(1.0, s.closing_speed_m_s) == 1.0
+    assert s.time_to_contact_s == math.inf

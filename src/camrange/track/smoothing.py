@@ -113,6 +113,6 @@ class DistanceFilter:
         if self._x is None:
             return SmoothedDistance(math.nan, math.nan, math.nan, math.nan)
         d, rate = self._x
-        closing = -rate
+        closing = 0.0 - rate  # not -rate: a still object's rate 0.0 would close at -0.0 m/s
         ttc = d / closing if closing > 1e-6 and d > 0 else math.inf
         return SmoothedDistance(d, math.sqrt(max(self._p[0], 0.0)), closing, ttc)
