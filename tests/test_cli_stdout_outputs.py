@@ -6,9 +6,11 @@ the working folder, ``measure --out -`` a folder of that name. A camera file is
 one JSON document, which a pipe can take (``... -o - | jq``): the seven options
 that write one (``camera new``/``from-kitti``/``from-opencv -o``, the four
 ``calibrate --out``, ``convert --camera-out``) print it on stdout for ``-``, and
-what they say of it (``wrote -: ...``, the calibration's report, the ``--json``
-document) on stderr. The others write folders, pictures or an ONNX model, and
-refuse ``-`` in one line naming the option, exit 2, before any work.
+what they say of it (``wrote standard output: ...``, the calibration's report)
+on stderr. With ``--json`` a camera file on stdout is refused in one line, exit
+2, before any work: the document asked for would have gone to stderr, and
+``... 2>/dev/null`` lost it. The others write folders, pictures or an ONNX
+model, and refuse ``-`` in one line naming the option, exit 2, before any work.
 
 An output that is stdout by another name (``/dev/stdout``, ``/proc/self/fd/1``,
 the file ``>`` sent stdout to) had the ``wrote ...`` line after the camera
@@ -161,10 +163,9 @@ def test_a_camera_command_prints_the_camera_file_for_a_dash_and_says_so_on_stder
     code, out, err = cli(*args, "-o", "-")
     assert code == 0, err
     assert out == plain and _one_camera(out)  # was "wrote -: ..." and a file named '-'
-    assert "wrote -: pinhole" in err and not (files / "-").exists()
+    assert "wrote standard output: pinhole" in err and not (files / "-").exists()  # was "wrote -: ..."
     code, out, err = cli(*args, "-o", "-", "--json")
-    assert code == 0 and out == plain, err
-    assert '"path": "-"' in err  # the --json document, on stderr: stdout holds the camera file
+    assert (code, out) == (2, ""), err  # was 0, the camera file on stdout and the --json document on stderr
 
 
 def test_a_camera_file_written_to_a_file_is_still_said_on_stdout(cli, files):
@@ -184,30 +185,106 @@ def test_kitti_json_is_one_document_on_stdout(cli, files):
     assert code == 0 and "camera centre" in out  # without --json, on stdout as before
 
 
-@pytest.mark.parametrize("json_out", [False, True])
-def test_a_calibration_prints_the_camera_file_for_a_dash_and_its_report_on_stderr(cli, files, json_out):
-    args = (*SPEC, "--height-m", "1.5", *(["--json"] if json_out else []))
+def test_a_calibration_prints_the_camera_file_for_a_dash_and_its_report_on_stderr(cli, files):
+    args = (*SPEC, "--height-m", "1.5")
     code, report, _ = cli(*args)
     assert code == 0
     code, out, err = cli(*args, "--out", "-")
     assert code == 0, err
     assert _one_camera(out)["pose"]["height_m"] == 1.5 and not (files / "-").exists()
-    if json_out:
-        doc = json.loads(err)
-        assert doc["camera_file"] == "-" and doc["fx"] == json.loads(report)["fx"]
-    else:
-        assert err == report + "wrote -\n"
+    assert err == report + "wrote standard output\n"  # was "wrote -"
+    code, out, err = cli(*args, "--json", "--out", "-")
+    assert (code, out) == (2, ""), err  # was 0, the --json document on stderr
 
 
 def test_convert_prints_the_views_camera_file_for_a_dash(cli, files):
     args = ("convert", "pano.png", "--to", "perspective", "--size", "32", "-o", "o.png", "--height-m", "1.5")
     code, _, err = cli(*args, "--camera-out", "view.json")
     assert code == 0, err
-    code, out, err = cli(*args, "--camera-out", "-", "--json")
-    assert code == 0, err
+    code, out, err = cli(*args, "--camera-out", "-")
+    assert (code, err) == (0, ""), err
     assert _one_camera(out) == json.loads(Path("view.json").read_text())
-    assert json.loads(err)["camera_out"] == "-"  # the --json summary, on stderr
     assert not (files / "-").exists()
+    code, out, err = cli(*args, "--camera-out", "-", "--json")
+    assert (code, out) == (2, ""), err  # was 0, the --json summary on stderr
+
+
+# --json with a camera file on stdout: refused, since both would write it (sweep 15)
+
+CAMERA_INSTEAD = (
+    "leave out --json (the camera file is printed) or --out (the --json document holds the camera)"
+)
+CALIBRATE_INSTEAD = "leave out --json (the camera file is printed, the report goes to stderr)"
+
+#: Each camera-file option, with a command that reaches its check and the end of its message. The
+#: inputs that do not exist (missing.*) show that nothing is read before the refusal.
+JSON_REFUSED = {
+    ("camera new", "-o"): (CAMERA_NEW, "--out", CAMERA_INSTEAD),
+    ("camera from-kitti", "-o"): (
+        ("camera", "from-kitti", "missing.txt", "--size", "1242x375", "--height-m", "1.65"),
+        "--out",
+        CAMERA_INSTEAD,
+    ),
+    ("camera from-opencv", "-o"): (
+        ("camera", "from-opencv", "missing.yml", "--height-m", "1.2"),
+        "--out",
+        CAMERA_INSTEAD,
+    ),
+    ("calibrate markers", "--out"): (
+        ("calibrate", "markers", "--vertical", "missing.csv", "--size", "64x48", "--height-m", "1.5"),
+        "--out",
+        CALIBRATE_INSTEAD,
+    ),
+    ("calibrate focal", "--out"): (
+        (
+            "calibrate",
+            "focal",
+            "missing.csv",
+            "--object-height-m",
+            "1.7",
+            "--size",
+            "64x48",
+            "--height-m",
+            "1.5",
+        ),
+        "--out",
+        CALIBRATE_INSTEAD,
+    ),
+    ("calibrate chessboard", "--out"): (
+        ("calibrate", "chessboard", "missing", "--height-m", "1.5"),
+        "--out",
+        CALIBRATE_INSTEAD,
+    ),
+    ("calibrate spec", "--out"): ((*SPEC, "--height-m", "1.5"), "--out", CALIBRATE_INSTEAD),
+    ("convert", "--camera-out"): (
+        ("convert", "pano.png", "--to", "perspective", "--size", "32", "-o", "o.png", "--height-m", "1.5"),
+        "--camera-out",
+        "leave out --json (the camera file is printed)",
+    ),
+}
+
+
+def test_every_camera_file_option_refuses_json_with_stdout():
+    assert set(JSON_REFUSED) == CAMERA_FILE_OPTIONS
+
+
+@pytest.mark.parametrize("option", sorted(JSON_REFUSED), ids=" ".join)
+def test_a_camera_file_on_stdout_with_json_is_refused_in_one_line_before_any_work(cli, files, option):
+    args, flag, instead = JSON_REFUSED[option]
+    code, out, err = cli(*args, option[1], "-", "--json")
+    assert (code, out) == (2, "")  # was 0: the camera file on stdout, the --json document on stderr
+    assert err == (
+        f"camrange: error: {flag} - and --json would both write standard output; give {flag} FILE, "
+        f"or {instead}\n"
+    )
+    assert not (files / "-").exists() and not (files / "o.png").exists()  # convert: no picture written
+
+
+def test_json_with_a_camera_file_to_a_file_still_prints_the_document(cli, files):
+    code, out, err = cli(*CAMERA_NEW, "-o", "cam2.json", "--json")
+    assert (code, err) == (0, "") and json.loads(out)["path"] == "cam2.json"
+    code, out, err = cli(*SPEC, "--height-m", "1.5", "--out", "spec.json", "--json")
+    assert (code, err) == (0, "") and json.loads(out)["camera_file"] == "spec.json"
 
 
 def test_convert_refuses_a_camera_out_folder_before_the_conversion(cli, files):
@@ -247,9 +324,15 @@ def test_a_camera_file_to_stdout_by_another_name_is_said_on_stderr(tmp_path, nam
     assert run.returncode == 0, run.stderr
     assert _one_camera(run.stdout)  # was followed by "wrote /dev/stdout: ..." on stdout
     assert run.stderr.startswith(f"wrote {name}: pinhole 64x48")
-    run = _camrange(*SPEC, "--height-m", "1.5", "--json", "--out", name, cwd=tmp_path)
+    run = _camrange(*SPEC, "--height-m", "1.5", "--out", name, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
-    assert _one_camera(run.stdout) and json.loads(run.stderr)["camera_file"] == name
+    assert _one_camera(run.stdout) and run.stderr.endswith(f"\nwrote {name}\n")
+    run = _camrange(*SPEC, "--height-m", "1.5", "--json", "--out", name, cwd=tmp_path)
+    assert (run.returncode, run.stdout) == (2, "")  # was 0, the --json document on stderr
+    assert run.stderr == (
+        f"camrange: error: --out {name} and --json would both write standard output; give --out FILE, "
+        "or leave out --json (the camera file is printed, the report goes to stderr)\n"
+    )
 
 
 def test_a_camera_file_that_stdout_is_redirected_to_is_not_overwritten_by_the_line(tmp_path):

@@ -38,7 +38,7 @@ from camrange.calibrate import (
 from camrange.camera import Camera, Pose
 from camrange.camera.io import camera_to_dict, save_camera
 from camrange.cli._output import batch_end, dump_json, echo_json
-from camrange.cli.camera import check_out, parse_size, pose_from_flags
+from camrange.cli.camera import check_out, parse_size, pose_from_flags, written_to
 from camrange.errors import CamrangeError
 from camrange.outputs import check_outputs_spare_inputs, is_dash, is_stdout
 from camrange.textfiles import os_reason
@@ -65,8 +65,14 @@ def _positive(flag: str, value: float, unit: str) -> None:
         raise CamrangeError(f"{flag} must be a positive, finite number of {unit}, got {value:g}")
 
 
-def _pose_for_out(out: Path | None, height_m: float | None, pitch_deg: float, roll_deg: float) -> Pose | None:
-    check_out(out)
+#: What a calibration does with ``--out -`` and without ``--json``.
+_INSTEAD = "leave out --json (the camera file is printed, the report goes to stderr)"
+
+
+def _pose_for_out(
+    out: Path | None, height_m: float | None, pitch_deg: float, roll_deg: float, json_out: bool
+) -> Pose | None:
+    check_out(out, json_out, _INSTEAD)
     if out is None:
         return None
     if height_m is None:
@@ -87,8 +93,10 @@ def _finish(
 ) -> None:
     """Write the camera file to *out* and print the report (*text*, or *doc* as JSON).
 
-    An *out* of ``-`` prints the camera file on stdout; the report then goes to
-    stderr, as when *out* is stdout by another name (``/dev/stdout``).
+    An *out* of ``-`` prints the camera file on stdout; the report (ending
+    ``wrote standard output``) then goes to stderr, as when *out* is stdout by
+    another name (``/dev/stdout``). With *json_out* such an *out* is refused
+    before the calibration (:func:`_pose_for_out`).
     """
     on_stderr = False
     if camera is not None and out is not None:
@@ -98,7 +106,7 @@ def _finish(
             save_camera(camera, out)
         on_stderr = is_stdout(out)
         doc["camera_file"] = str(out)
-        text = [*text, f"wrote {out}"]
+        text = [*text, f"wrote {written_to(out)}"]
     typer.echo(dump_json(doc) if json_out else "\n".join(text), err=on_stderr)
 
 
@@ -146,7 +154,7 @@ def markers(
             f"--readings-pitch-deg must be a finite angle within +-90 degrees, got {readings_pitch_deg:g}"
         )
     check_outputs_spare_inputs({"--out": out}, [vertical, horizontal])
-    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg, json_out)
     wh = _size_for_out(out, size)
     result = calibrate_markers(vertical, horizontal, readings_pitch_deg)
     doc = result.to_dict()
@@ -201,7 +209,7 @@ def focal(
     """Focal length (px) from photos of an object of known height, f = h_px * D / H (eq. 13)."""
     _positive("--object-height-m", object_height_m, "metres")
     check_outputs_spare_inputs({"--out": out}, [readings])
-    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg, json_out)
     wh = _size_for_out(out, size)
     result = calibrate_focal(readings, object_height_m)
     doc = result.to_dict()
@@ -280,7 +288,7 @@ def chessboard(
     """
     pattern = _parse_board(board)
     _positive("--square-m", square_m, "metres")
-    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg, json_out)
     images, unread = _photos(images)
     check_outputs_spare_inputs({"--out": out}, images)
     for r in unread:  # said before the calibration, which may fail for want of their photos
@@ -324,7 +332,7 @@ def spec(
 ) -> None:
     """A pinhole camera from the lens and sensor specification (eq. 5 of the 360 paper)."""
     width, height = parse_size(size)
-    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg)
+    pose = _pose_for_out(out, height_m, pitch_deg, roll_deg, json_out)
     try:
         result = pinhole_from_spec(sensor_mm, focal_mm, width, height)
     except ValueError as exc:

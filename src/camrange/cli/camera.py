@@ -45,12 +45,14 @@ from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash
 __all__ = [
     "app",
     "check_out",
+    "check_stdout_without_json",
     "describe",
     "format_description",
     "parse_size",
     "pose_from_flags",
     "read_opencv",
     "write_camera",
+    "written_to",
 ]
 
 app = typer.Typer(help="Camera files: create, convert from KITTI or OpenCV, show.", no_args_is_help=True)
@@ -155,13 +157,46 @@ def _uncertainty(
         raise _flagged(exc, {}) from exc
 
 
-def check_out(out: Path | None) -> None:
+#: What ``camera new``/``from-kitti``/``from-opencv`` do without ``--json``, or without ``--out``.
+_CAMERA_INSTEAD = (
+    "leave out --json (the camera file is printed) or --out (the --json document holds the camera)"
+)
+
+
+def check_stdout_without_json(option: str, path: Path | None, as_json: bool, instead: str) -> None:
+    """Refuse a camera file to standard output with ``--json``, whose document would go there too.
+
+    *path* is standard output as ``-`` or by another name
+    (:func:`~camrange.outputs.is_stdout`); *instead* says what to do other
+    than giving a file, in the command's terms.
+
+    Raises
+    ------
+    CamrangeError
+        ``--out - and --json would both write standard output; give --out
+        FILE, or INSTEAD``.
+    """
+    if as_json and path is not None and is_stdout(path):
+        raise CamrangeError(
+            f"{option} {path} and --json would both write standard output; give {option} FILE, or {instead}"
+        )
+
+
+def check_out(out: Path | None, as_json: bool = False, instead: str = _CAMERA_INSTEAD) -> None:
     """Refuse an ``--out`` that cannot become a camera file (an existing folder), before any work.
 
-    ``-`` is standard output (:func:`write_camera`).
+    ``-`` is standard output (:func:`write_camera`), refused with *as_json*
+    (``--json``), whose document would go there too
+    (:func:`check_stdout_without_json`, saying *instead*).
     """
     if out is not None:
+        check_stdout_without_json("--out", out, as_json, instead)
         check_out_file("--out", out, "camera file", "camera.json", stdout=True)
+
+
+def written_to(path: Path) -> str:
+    """How a ``wrote ...`` line names *path*: ``standard output`` for ``-``, else the path."""
+    return "standard output" if is_dash(path) else str(path)
 
 
 def write_camera(camera: Camera, out: Path | None, as_json: bool = False) -> None:
@@ -169,9 +204,11 @@ def write_camera(camera: Camera, out: Path | None, as_json: bool = False) -> Non
 
     With *as_json* the message is a JSON document ``{"path": ..., "camera": {...}}``.
     An *out* of ``-`` prints the camera file on stdout, as no *out* does; the
-    message then goes to stderr, as it does when *out* is stdout by another
-    name (``/dev/stdout``: :func:`~camrange.outputs.is_stdout`), never after
-    the camera file on stdout.
+    message (``wrote standard output: ...``) then goes to stderr, as it does
+    when *out* is stdout by another name (``/dev/stdout``:
+    :func:`~camrange.outputs.is_stdout`), never after the camera file on
+    stdout. The commands refuse such an *out* with *as_json*
+    (:func:`check_out`): the document would not be on stdout.
     """
     if out is None and not as_json:
         typer.echo(dump_json(camera_to_dict(camera)))
@@ -184,8 +221,8 @@ def write_camera(camera: Camera, out: Path | None, as_json: bool = False) -> Non
     if as_json:
         doc = {"path": None if out is None else str(out), "camera": camera_to_dict(camera)}
         typer.echo(dump_json(doc), err=said_on_stderr)
-    else:
-        typer.echo(f"wrote {out}: {_one_line(camera)}", err=said_on_stderr)
+    elif out is not None:  # always: without out nor as_json, the camera file was printed above
+        typer.echo(f"wrote {written_to(out)}: {_one_line(camera)}", err=said_on_stderr)
 
 
 def read_opencv(path: Path) -> Pinhole:
@@ -395,7 +432,7 @@ def new(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON document (path and camera).")] = False,
 ) -> None:
     """Create a camera file from flags (one flag per camera-file field)."""
-    check_out(out)
+    check_out(out, as_json)
     width, height = parse_size(size)
     values = {
         "fx": fx,
@@ -448,7 +485,7 @@ def from_kitti(
     width, height = parse_size(size)
     if matrix not in ("P0", "P1", "P2", "P3"):
         raise CamrangeError(f"--matrix must be one of P0, P1, P2, P3, got {matrix!r}")
-    check_out(out)
+    check_out(out, as_json)
     check_outputs_spare_inputs({"--out": out}, [calib])
     warnings: list[str] = []
     model, centre = read_kitti_calib(calib, width, height, matrix, warnings)
@@ -484,7 +521,7 @@ def from_opencv(
     if calibration.suffix and calibration.suffix.lower() not in OPENCV_SUFFIXES:  # a pipe: no suffix
         suffixes = ", ".join(sorted(OPENCV_SUFFIXES))
         raise CamrangeError(f"{calibration}: an OpenCV calibration file ends in {suffixes}")
-    check_out(out)
+    check_out(out, as_json)
     check_outputs_spare_inputs({"--out": out}, [calibration])
     model = read_opencv(calibration)
     warn_principal_point(model, str(calibration))

@@ -64,10 +64,11 @@ from camrange.camera import (
 from camrange.camera.base import CameraModel, model_name
 from camrange.camera.fisheye import _MAX_THETA  # each projection's own limit, as Fisheye checks it
 from camrange.cli._output import dump_json, echo_json
+from camrange.cli.camera import check_stdout_without_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import CubeMap, equirect_to_cube, join_cube, split_cube
 from camrange.omni.project import Interpolation, remap, valid_mask, view_rotation
-from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash, is_stdout
+from camrange.outputs import check_out_file, check_outputs_spare_inputs, is_dash
 from camrange.viz.files import check_picture_path
 
 __all__ = ["ImageFormat", "convert"]
@@ -377,6 +378,9 @@ def convert(
     for option, path in (("--output", output), ("--valid-out", valid_out)):
         if path is not None:
             check_picture_path(option, path)
+    check_stdout_without_json(
+        "--camera-out", camera_out, json_, "leave out --json (the camera file is printed)"
+    )
     if camera_out is not None:  # a folder was "d: Is a directory" after the conversion, its image written
         check_out_file("--camera-out", camera_out, "camera file", "view.json", stdout=True)
     check_outputs_spare_inputs(
@@ -426,7 +430,7 @@ def convert(
     _write(output, out)
     if camera_out is not None and pose is not None:
         assert not isinstance(dst, CubeMap)
-        if is_dash(camera_out):  # standard output: the --json summary goes to stderr
+        if is_dash(camera_out):  # standard output (refused with --json, whose summary goes there)
             echo_json(camera_to_dict(Camera(dst, pose)))
         else:
             save_camera(Camera(dst, pose), camera_out)
@@ -457,4 +461,4 @@ def convert(
                 "camera_out": camera_out,
             }
         )
-        typer.echo(summary, err=camera_out is not None and is_stdout(camera_out))  # never after the camera
+        typer.echo(summary)  # a camera file on stdout is refused with --json, before any work
