@@ -380,6 +380,76 @@ def test_count_twice_is_said_after_the_skipped_lines_and_before_the_table(tmp_pa
     assert lines[2].startswith("kitti: 3 objects in 3 frames, ")
 
 
+# --- three copies with three P2: "counts 3 times" (sweep 15) ---------------------------
+# Each later copy had its own line against the first, "evaluated with each, so its 1 object
+# counts twice", while with three P2 the object counts three times in the summary's n. Now one
+# line per frame names every copy and calib file and says how many times it counts.
+
+THIRD_P2 = "P2: 718.9 0 607.2 45.4 0 718.9 185.2 -0.1 0 0 1 0.004\n"  # KITTI's 2011_10_03 drives, rounded
+
+
+def test_a_frame_with_three_p2_counts_three_times_in_one_line(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    _link_objects(obj, tmp_path / "b", "000000", OTHER_P2)
+    _link_objects(obj, tmp_path / "c", "000000", THIRD_P2)
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "b", tmp_path / "c", "--json")
+    assert code == 0, err
+    assert (json.loads(out)["n"], json.loads(out)["n_frames"]) == (3, 3)  # one car, three times
+    calib = "calib/000000.txt"
+    assert err == (  # was two lines, b's and c's, each "so its 1 object counts twice"
+        "camrange: warning: b/000000 and c/000000 have the same label file and image as obj/000000 but "
+        f"other P2s ({tmp_path / 'b' / calib} and {tmp_path / 'c' / calib}, not {obj / calib}); "
+        "evaluated with each, so its 1 object counts 3 times\n"
+    )
+
+
+def test_a_frame_with_three_p2_but_one_copy_skipped_counts_twice(cli, tmp_path):
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    _link_objects(obj, tmp_path / "b", "000000", OTHER_P2)
+    _link_objects(obj, tmp_path / "inside", "000000", INSIDE_P2)
+    code, out, err = cli("eval", "kitti", obj, tmp_path / "inside", tmp_path / "b", "--json")
+    assert code == 1
+    assert json.loads(out)["n_frames"] == 2
+    lines = err.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("camrange: skipped inside/000000: ")
+    assert lines[1].endswith("; evaluated with each, so its 1 object counts twice")
+    assert lines[1].startswith("camrange: warning: b/000000 has the same label file and image as obj/000000 ")
+
+
+def test_a_tracking_sequence_with_three_p2_counts_three_times_in_one_line(cli, tmp_path):
+    trk = _tracking_folder(tmp_path / "trk", frames=(0, 1))
+    for name, p2 in (("trk2", OTHER_P2), ("trk3", THIRD_P2)):
+        (tmp_path / name / "label_2").mkdir(parents=True)
+        os.symlink(trk / "label_2" / "0001.txt", tmp_path / name / "label_2" / "0001.txt")
+        (tmp_path / name / "calib").mkdir()
+        (tmp_path / name / "calib" / "0001.txt").write_text(p2)
+        (tmp_path / name / "image_2").mkdir()
+        os.symlink(trk / "image_2" / "0001", tmp_path / name / "image_2" / "0001")
+    code, out, err = cli("eval", "kitti", trk, tmp_path / "trk2", tmp_path / "trk3", "--json")
+    assert code == 0, err
+    assert (json.loads(out)["n"], json.loads(out)["n_frames"]) == (6, 6)
+    calib = "calib/0001.txt"
+    assert err == (  # was two lines, each "so their 2 objects count twice"
+        "camrange: warning: 2 frames of trk2/0001 and trk3/0001 (000000 to 000001) have the same label "
+        f"file and images as in trk/0001 but other P2s ({tmp_path / 'trk2' / calib} and "
+        f"{tmp_path / 'trk3' / calib}, not {trk / calib}); evaluated with each, so their 2 objects count "
+        "3 times\n"
+    )
+
+
+def test_a_frame_without_objects_with_three_p2_counts_three_times_among_the_frames(tmp_path):
+    from camrange.evaluate.kitti import iter_kitti_results
+
+    obj = _object_folder(tmp_path / "obj", names=("000000",))
+    (obj / "label_2" / "000000.txt").write_text("")
+    _link_objects(obj, tmp_path / "b", "000000", OTHER_P2)
+    _link_objects(obj, tmp_path / "c", "000000", THIRD_P2)
+    warnings: list[str] = []
+    assert len(list(iter_kitti_results([obj, tmp_path / "b", tmp_path / "c"], warnings=warnings))) == 3
+    assert len(warnings) == 1
+    assert warnings[0].endswith("; evaluated with each, so the frame counts 3 times (it has no objects)")
+
+
 # --- tracking frame numbers: ASCII digits only (sweep 12, finding 4) --------------------
 
 

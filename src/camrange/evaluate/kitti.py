@@ -585,9 +585,9 @@ def iter_kitti_results(
     number too) is evaluated once, when its calib file gives the same P2 (the
     same file, or a copy). With a calib that gives another P2 it is another
     measurement of the same objects (the true distances from camera 2 and
-    every estimate come from P2) and is evaluated too; where two such copies
-    are both evaluated, a warning says that their objects count twice in the
-    summary. A copy that is skipped (its calib file cannot be read, or its P2
+    every estimate come from P2) and is evaluated too; where two or more such
+    copies are evaluated, a warning says how many times their objects count in
+    the summary (twice, 3 times, ...). A copy that is skipped (its calib file cannot be read, or its P2
     puts the camera inside an object's footprint, ...) is no measurement: it
     is not compared (no warning, its ``skipped`` line says why), and the
     copies evaluated are compared among themselves.
@@ -605,11 +605,16 @@ def iter_kitti_results(
         image); evaluated once``) and one per tracking sequence for several
         frames of it (``31 frames of trk2/0001 (000000 to 000030) are the same
         frames as in trk/0001 ...``); and, after the last result, the same for
-        the copies evaluated with another P2, from what was evaluated: only
-        where both copies were, with the number of objects that count twice
+        the copies evaluated with another P2, from what was evaluated: one
+        line per frame (or a tracking sequence's frames) of which two or more
+        copies were, with the number of objects and how many times they count
         (``obj2/000001 has the same label file and image as obj/000001 but
         another P2 (obj2/calib/000001.txt, not obj/calib/000001.txt);
-        evaluated with each, so its 4 objects count twice``).
+        evaluated with each, so its 4 objects count twice``; with three P2,
+        ``b/000001 and c/000001 have the same label file and image as
+        obj/000001 but other P2s (b/calib/000001.txt and c/calib/000001.txt,
+        not obj/calib/000001.txt); evaluated with each, so its 4 objects count
+        3 times``).
 
     Raises
     ------
@@ -656,30 +661,50 @@ def _repeat_line(where: str, first: str, pairs: list[tuple[str, str]]) -> str:
     return f"{frames} are the same frames as in {first} (the same label file and images); evaluated once"
 
 
-def _twice_line(
-    where: str, first: str, calib: Path, first_calib: Path, copies: list[tuple[str, str, int]]
-) -> str:
-    """The warning for frames evaluated with *calib* and, earlier, with another P2 (*first_calib*).
+def _times(k: int) -> str:
+    """How many times a thing evaluated *k* times counts: ``twice``, ``3 times``."""
+    return "twice" if k == 2 else f"{k} times"
 
-    *copies* are (frame, first, number of objects) of one frame, or of a
-    tracking sequence's frames, each evaluated with both.
+
+def _several_p2_line(
+    wheres: tuple[str, ...], calibs: tuple[Path, ...], frames: list[tuple[tuple[str, ...], int]]
+) -> str:
+    """The warning for frames evaluated with several P2, each once per P2 (its copies all evaluated).
+
+    *wheres* are the copies (a frame, or a tracking sequence) in the order
+    evaluated, *calibs* their calib files; *frames* are (the names of its
+    copies, number of objects) of one frame, or of a tracking sequence's
+    frames, each evaluated with all of *calibs*. The first copy is named as
+    the one the others repeat; the count is of the copies, ``twice`` for two,
+    ``3 times`` for three.
     """
-    n = sum(count for _, _, count in copies)
-    objects = f"{n} object{'s count' if n != 1 else ' counts'} twice"
-    if len(copies) == 1:
-        name, first_name, _ = copies[0]
-        twice = f"its {objects}" if n else "the frame counts twice (it has no objects)"
+    (first, *later), (first_calib, *later_calibs) = wheres, calibs
+    n = sum(count for _, count in frames)
+    times = _times(len(wheres))
+    objects = f"{n} object{'s count' if n != 1 else ' counts'} {times}"
+    if len(later) == 1:
+        others, p2 = later[0], f"another P2 ({later_calibs[0]}, not {first_calib})"
+    else:
+        others = _and(later)
+        p2 = f"other P2s ({_and([str(c) for c in later_calibs])}, not {first_calib})"
+    if len(frames) == 1:
+        counted = f"its {objects}" if n else f"the frame counts {times} (it has no objects)"
+        has = "has" if len(later) == 1 else "have"
         return (
-            f"{name} has the same label file and image as {first_name} but another P2 ({calib}, not "
-            f"{first_calib}); evaluated with each, so {twice}"
+            f"{others} {has} the same label file and image as {first} but {p2}; evaluated with each, "
+            f"so {counted}"
         )
-    numbers = [name.rpartition("/")[2] for name, _, _ in copies]
-    frames = f"{len(copies)} frames of {where} ({numbers[0]} to {numbers[-1]})"
-    twice = f"their {objects}" if n else "these frames count twice (they have no objects)"
+    numbers = [names[0].rpartition("/")[2] for names, _ in frames]
+    counted = f"their {objects}" if n else f"these frames count {times} (they have no objects)"
     return (
-        f"{frames} have the same label file and images as in {first} but another P2 ({calib}, not "
-        f"{first_calib}); evaluated with each, so {twice}"
+        f"{len(frames)} frames of {others} ({numbers[0]} to {numbers[-1]}) have the same label file and "
+        f"images as in {first} but {p2}; evaluated with each, so {counted}"
     )
+
+
+def _and(items: Sequence[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} and {items[-1]}"
 
 
 def _p2(path: Path) -> object:
@@ -703,32 +728,34 @@ def _evaluate_kitti_frames(
     several: set[_FrameKey],
     warnings: list[str] | None,
 ) -> Iterator[FrameResult | FrameSkipped]:
-    """Evaluate the frames; then say which of those *several* (reached with several P2) were evaluated twice.
+    """Evaluate the frames; then say which of those *several* (reached with several P2) count more than once.
 
-    Each copy of such a frame is compared with the first copy of it that was
-    evaluated; a copy skipped is compared with none.
+    A frame counts as many times as its copies that were evaluated (a copy
+    skipped counts none), said in one line for the frame, or for a tracking
+    sequence's frames with the same copies, naming the first copy evaluated
+    and the others.
     """
-    first: dict[_FrameKey, tuple[str, Path]] = {}  # key -> (frame, calib) of its first copy evaluated
-    # (where, where first, calib, first's calib) -> (frame, first, objects)
-    notes: dict[tuple[str, str, Path, Path], list[tuple[str, str, int]]] = {}
+    copies: dict[_FrameKey, list[tuple[str, Path, int]]] = {}  # key -> (frame, calib, objects) evaluated
     for prefix, frame in items:
         if isinstance(frame, FrameSkipped):
             yield FrameSkipped(prefix + frame.frame, frame.reason)
             continue
         result = evaluate_or_skip(prefix, frame.frame, evaluate_frame, frame, setup)
         if several and isinstance(result, FrameResult) and (key := _frame_key(frame)) in several:
-            name = result.frame
-            if key not in first:
-                first[key] = (name, frame.calib_path)
-            else:  # said in one line for a tracking sequence's frames
-                first_name, first_calib = first[key]
-                where = (name, first_name) if frame.labels is None else (_seq(name), _seq(first_name))
-                notes.setdefault((*where, frame.calib_path, first_calib), []).append(
-                    (name, first_name, len(result))
-                )
+            copies.setdefault(key, []).append((result.frame, frame.calib_path, len(result)))
         yield result
-    if warnings is not None:
-        warnings.extend(_twice_line(*group, copies) for group, copies in notes.items())
+    if warnings is None:
+        return
+    # (copies' wheres, their calibs) -> (copies' names, objects) of each frame: a sequence's in one line
+    groups: dict[tuple[tuple[str, ...], tuple[Path, ...]], list[tuple[tuple[str, ...], int]]] = {}
+    for key, evaluated in copies.items():
+        if len(evaluated) < 2:
+            continue
+        names = tuple(name for name, _, _ in evaluated)
+        wheres = names if not key[2] else tuple(_seq(name) for name in names)  # key[2]: a tracking frame
+        calibs = tuple(calib for _, calib, _ in evaluated)
+        groups.setdefault((wheres, calibs), []).append((names, evaluated[0][2]))
+    warnings.extend(_several_p2_line(*group, frames) for group, frames in groups.items())
 
 
 def kitti_visible_doc(objects: ObjectSet, method: str = "fused") -> dict[str, object]:
