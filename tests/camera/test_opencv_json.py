@@ -228,7 +228,7 @@ def _fx(new: str):
             "rational/thin-prism distortion (k4..) is not supported",
         ),
         ({"dist": [[0.1, -0.2, 0.001]]}, None, "distortion_coefficients has 3 values"),
-        ({"width": 0}, None, "image_width / image_height are missing"),
+        ({"width": 0}, None, "image_width must be from 1 to 65536 px, got 0"),  # was 'are missing'
         # edited by hand, in both twins alike
         ({}, _fx(N400), "camera_matrix[0, 0] is out of range, got '9999999999999999'... (400 characters)"),
         ({}, _fx("1e999"), "camera_matrix[0, 0] is out of range, got 1e999"),

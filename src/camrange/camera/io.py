@@ -33,6 +33,7 @@ import json
 import math
 import re
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -376,6 +377,11 @@ def save_camera(camera: Camera, path: str | Path) -> Path:
     return path
 
 
+def _matrix_type(fs: Any, name: str) -> str:
+    """The ``dt`` of matrix *name* of an open ``cv2.FileStorage`` (``d``: float64), as written."""
+    return str(fs.getNode(name).getNode("dt").string())
+
+
 def _yaml_matrix(fs: Any, name: str, path: Path) -> np.ndarray | None:
     """Matrix *name* of an open ``cv2.FileStorage``; None when absent, one line when malformed."""
     import cv2
@@ -419,13 +425,20 @@ def read_opencv_yaml(path: str | Path, warnings: list[str] | None = None) -> Pin
         with finite entries (a ``camera_matrix[2, 2]`` other than 1 is refused,
         not guessed at: OpenCV uses ``fx, fy, cx, cy`` as written, a homogeneous
         K would be divided by it); a skew that moves columns by more than
-        :data:`MAX_SKEW_SHIFT_PX`. A number is said as a camera file (JSON)
+        :data:`MAX_SKEW_SHIFT_PX`. A matrix of a ``dt`` other than ``d`` or
+        ``f`` (floats) whose numbers OpenCV does not read as written
+        (``dt: u`` saturates 500 at 255, ``dt: i`` rounds 319.5 to 320): an
+        int32 K of whole pixels is read. An ``image_width`` or
+        ``image_height`` of 0 is out of range, as a negative one is; a missing
+        one is said missing. A number is said as a camera file (JSON)
         says it: an integer of 40 digits is its value (``1e+40``, where
         OpenCV's parser saturated it at 9.22337e+18), one beyond a float's
         range (``1e999``, 400 digits) is out of range, said as written. An
         integer of those fields written with a leading 0 or in hexadecimal
         (``image_width: 0640``, which OpenCV reads as octal 416; ``0x1e0``) is
-        refused as written, with the decimal number to write. JSON that is no
+        refused as written, with the decimal number to write. The numbers
+        checked as written are those of the top-level nodes read, not those
+        of a map of the same name nested in the file. JSON that is no
         object, or a camera file's (its ``format`` or ``intrinsics``); JSON
         that OpenCV cannot read either (``not valid JSON``, with its line).
     """
@@ -498,32 +511,27 @@ def _non_decimal(token: str) -> str | None:
     return f"which OpenCV reads as octal{shown}; write {meant}"
 
 
-def _refuse_non_decimal(text: str, path: Path) -> None:
+def _refuse_non_decimal(written: dict[str, list[str]], path: Path) -> None:
     """Refuse a number camrange reads from an OpenCV file written with a leading 0 or in hexadecimal.
 
     OpenCV reads ``image_width: 0640`` as 416 and ``0x1e0`` as 480 without a
     word, in YAML, XML and its JSON alike (a camera file, JSON, refuses both): ``image_width``,
     ``image_height`` and the data of ``camera_matrix`` and
-    ``distortion_coefficients`` are checked, as written; other fields are not
+    ``distortion_coefficients`` are checked, as *written* (:func:`_written_nodes`:
+    the top-level nodes, not a map's of the same name); other fields are not
     read by camrange. A float (``0320.5``) is decimal to OpenCV too.
     """
-    written: list[tuple[str, str]] = []
-    for name in ("image_width", "image_height"):
-        token = _scalar_written(text, name)
-        if token is not None:
-            written.append((name, token))
-    for name in ("camera_matrix", "distortion_coefficients"):
-        tokens = _matrix_written(text, name) or []
+    for name, tokens in written.items():
         for i, token in enumerate(tokens):
-            if name == "camera_matrix":
+            if name in _READ_SCALARS:
+                where = name
+            elif name == "camera_matrix":
                 where = f"{name}[{i // 3}, {i % 3}]" if len(tokens) == 9 else f"{name}.data[{i}]"
             else:
                 where = f"{name}[{i}]"
-            written.append((where, token))
-    for where, token in written:
-        reading = _non_decimal(token)
-        if reading is not None:
-            raise CamrangeError(f"{path}: {where} is written {shown_cell(token)}, {reading}")
+            reading = _non_decimal(token)
+            if reading is not None:
+                raise CamrangeError(f"{path}: {where} is written {shown_cell(token)}, {reading}")
 
 
 #: Sequences of at most this many items are walked whatever they hold (a hand-written
@@ -575,35 +583,228 @@ def _repeated_field(fs: Any) -> str | None:
     return None
 
 
-def _scalar_written(text: str, name: str) -> str | None:
-    """The text of scalar *name* as written in an OpenCV YAML, XML or JSON file; None if not found."""
-    found = (
-        re.search(rf"^\s*{name}\s*:\s*([^\s#]+)", text, re.MULTILINE)
-        or re.search(rf"<{name}>\s*([^<\s]+)", text)
-        or re.search(rf'"{name}"\s*:\s*([^\s,}}/]+)', text)
-    )
-    return found.group(1) if found else None
+#: The top-level nodes camrange reads from an OpenCV calibration: two numbers, two matrices.
+_READ_SCALARS = ("image_width", "image_height")
+_READ_MATRICES = ("camera_matrix", "distortion_coefficients")
+
+# Each token below matches to its end or, unclosed, as far as it goes (a string to the end, a tag to
+# the next '<'): no position is scanned twice, however broken the text (a pattern that failed on an
+# unclosed string tried again from each of its escaped quotes: quadratic).
+#: OpenCV's JSON: a string (a key when a ':' follows), a comment, a bracket.
+_JSON_TOKENS = re.compile(r'"((?:[^"\\]|\\.)*)"?(\s*:)?|//[^\n]*|/\*.*?(?:\*/|\Z)|[\[{]|[\]}]', re.DOTALL)
+#: OpenCV's XML: a comment, a declaration, an end tag, a start tag (its name; '/' if it closes itself).
+_XML_TOKENS = re.compile(
+    r"<!--.*?(?:-->|\Z)|<[?!][^>]*>?|</[^>]*>?|<([\w.:-]+)(?:\s[^<>]*?)?(/?)>", re.DOTALL
+)
+#: A line of OpenCV's YAML outside brackets: its dashes (sequence items), its key, the key's tag.
+_YAML_LINE = re.compile(
+    r"[ \t]*((?:-(?=[ \t\r\n]|\Z)[ \t]*)*)(?:([A-Za-z_][\w.-]*)[ \t]*(:))?[ \t]*(?:!{1,2}[^\s\[{]*[ \t]*)?"
+)
+#: Lines of a YAML list of numbers or words at one indentation (``   - 0.25``): no key, no bracket.
+_YAML_ITEMS = re.compile(
+    r"([ \t]*)-[ \t]+(?!-\s)[^\s\[{!\"'#][^\n:]*(?:\n|\Z)(?:\1-[ \t]+(?!-\s)[^\s\[{!\"'#][^\n:]*(?:\n|\Z))*"
+)
+#: OpenCV's YAML inside brackets: a quoted string, a bracket, a key (after '{' or ',').
+_YAML_FLOW = re.compile(
+    r'"(?:[^"\\\n]|\\.)*"?|\'[^\'\n]*\'|([\[{])|([\]}])|(?<=[{,])\s*([A-Za-z_][\w.-]*)\s*:'
+)
+#: A number as written after its key, and a matrix's data: in brackets (YAML, JSON), up to a tag (XML).
+_WRITTEN_SCALAR = re.compile(r"\s*([^\s,\]}#/<]+)")
+_WRITTEN_DATA = re.compile(r"\s*\[([^\]]*)\]")
+_WRITTEN_XML_DATA = re.compile(r"([^<]*)")
+
+#: A key of an OpenCV file: its name, its depth (1: the top level) and where its value begins.
+_Key = tuple[str, int, int]
 
 
-def _matrix_written(text: str, name: str) -> list[str] | None:
-    """The data of opencv-matrix *name* as written in a YAML, XML or JSON file; None if not found."""
-    found = re.search(rf"^\s*{name}\s*:.*?\bdata\s*:\s*\[([^\]]*)\]", text, re.MULTILINE | re.DOTALL)
-    found = found or re.search(rf"<{name}\b[^>]*>.*?<data>([^<]*)</data>", text, re.DOTALL)
-    found = found or re.search(rf'"{name}"\s*:\s*\{{[^{{}}]*?"data"\s*:\s*\[([^\]]*)\]', text)
-    return found.group(1).replace(",", " ").split() if found else None
+def _json_keys(text: str) -> Iterator[_Key]:
+    """The keys of OpenCV JSON *text*, in order, each at its depth (the brackets around it)."""
+    depth = 0
+    for token in _JSON_TOKENS.finditer(text):
+        first = token.group(0)[0]
+        if token.group(2):
+            yield token.group(1), depth, token.end()
+        elif first in "[{":
+            depth += 1
+        elif first in "]}":
+            depth -= 1
 
 
-def _refuse_overflow(values: np.ndarray, text: str, path: Path, name: str) -> None:
-    """Refuse an entry of matrix *name* that is inf because the number written is beyond a float.
+def _xml_keys(text: str) -> Iterator[_Key]:
+    """The elements of OpenCV XML *text*, in order, each at its depth (``opencv_storage`` at 0)."""
+    depth = 0
+    for token in _XML_TOKENS.finditer(text):
+        name, closed = token.groups()
+        if name is not None:
+            yield name, depth, token.end()
+            depth += not closed
+        elif token.group(0).startswith("</"):
+            depth -= 1
+
+
+def _yaml_keys(text: str) -> Iterator[_Key]:
+    """The keys of OpenCV YAML *text*, in order, each at its depth (its block indentation and brackets).
+
+    A line outside brackets opens a level at each column deeper than the open
+    ones (a dash, a key); a key inside ``{}`` or ``[]`` is that many levels
+    deeper. OpenCV's YAML has no multi-line string or map to get wrong.
+    """
+    columns: list[int] = []  # of the open block maps and sequences
+
+    def level(column: int) -> int:
+        while columns and columns[-1] > column:
+            columns.pop()
+        if not columns or columns[-1] < column:
+            columns.append(column)
+        return len(columns)
+
+    start, size = 0, len(text)
+    while start < size:
+        items = _YAML_ITEMS.match(text, start)
+        if items:  # a list of numbers, one a line: only its column counts (line by line: 0.5 s for 200,000)
+            level(len(items.group(1)))
+            start = items.end()
+            continue
+        end = text.find("\n", start)
+        end = size if end < 0 else end
+        head = text[start:end].lstrip(" \t")[:3]
+        if not head or head[0] in "#%\r" or head in ("---", "..."):
+            start = end + 1
+            continue
+        line = _YAML_LINE.match(text, start, end)  # every part of it is optional: it matches
+        if line is None:
+            break
+        for i, dash in enumerate(line.group(1)):
+            if dash == "-":
+                level(line.start(1) - start + i)
+        if line.group(2):
+            yield line.group(2), level(line.start(2) - start), line.end(3)
+        if text.startswith(("[", "{"), line.end()):  # brackets, over lines maybe
+            base, depth = len(columns), 0
+            for token in _YAML_FLOW.finditer(text, line.end()):
+                if token.group(1):
+                    depth += 1
+                elif token.group(2):
+                    depth -= 1
+                    if depth == 0:
+                        end = text.find("\n", token.end())
+                        end = size if end < 0 else end
+                        break
+                elif token.group(3) and depth > 0:
+                    yield token.group(3), base + depth, token.end()
+            else:
+                return
+        start = end + 1
+
+
+def _written_nodes(text: str) -> dict[str, list[str]]:
+    r"""The numbers of the nodes camrange reads from OpenCV *text*, as written; a node not found left out.
+
+    ``image_width`` and ``image_height`` (one number each) and the ``data`` of
+    ``camera_matrix`` and ``distortion_coefficients``, at the top level: the
+    nodes ``cv2.FileStorage`` gives camrange, not those of a map of the same
+    name before them (``nested: {deep: {camera_matrix: ...}}``). The syntax is
+    told as OpenCV tells it, by the first character (``<``, ``{``, else YAML).
+    One pass over the text, stopped when all four are found: linear in its size.
+
+    Examples
+    --------
+    >>> _written_nodes("n:\n   image_width: 7\nimage_width: 0640\nimage_height: 480")
+    {'image_width': ['0640'], 'image_height': ['480']}
+    >>> _written_nodes('{"n": {"image_width": 7}, "camera_matrix": {"data": [ 01, 2 ]}}')
+    {'camera_matrix': ['01', '2']}
+    """
+    first = re.match(r"\s*(.?)", text)
+    syntax = first.group(1) if first else ""
+    keys = _xml_keys(text) if syntax == "<" else _json_keys(text) if syntax == "{" else _yaml_keys(text)
+    data = _WRITTEN_XML_DATA if syntax == "<" else _WRITTEN_DATA
+    written: dict[str, list[str]] = {}
+    seen: set[str] = set()
+    matrix = None  # the top-level matrix being read, until the next top-level key
+    for name, depth, at in keys:
+        if depth == 1:
+            matrix = name if name in _READ_MATRICES and name not in seen else None
+            if name in _READ_SCALARS and name not in seen:  # FileStorage reads the first of a repeat
+                found = _WRITTEN_SCALAR.match(text, at)
+                written[name] = [found.group(1)] if found else []
+            seen.add(name)
+        elif depth == 2 and matrix is not None and name == "data":
+            found = data.match(text, at)
+            written[matrix] = found.group(1).replace(",", " ").split() if found else []
+            matrix = None
+        if len(written) == len(_READ_SCALARS) + len(_READ_MATRICES):
+            break
+    return {name: tokens for name, tokens in written.items() if tokens}
+
+
+def _written_value(token: str) -> float | None:
+    """The number *token* writes in an OpenCV file (``.Nan``, ``-.Inf`` too); None if it is none."""
+    low = token.lower().lstrip("+")
+    if low in (".nan", "-.nan", ".inf", "-.inf"):
+        return float(low.replace(".", ""))
+    return float(token) if is_plain_number(token) else None
+
+
+#: What an opencv-matrix's ``dt`` holds, for a message (``d`` and ``f``, floats, are read as always).
+_MATRIX_TYPES = {
+    "u": "8-bit unsigned integers",
+    "c": "8-bit integers",
+    "w": "16-bit unsigned integers",
+    "s": "16-bit integers",
+    "i": "32-bit integers",
+    "n": "32-bit unsigned integers",
+    "I": "64-bit integers",
+    "U": "64-bit unsigned integers",
+    "h": "16-bit floats",
+}
+
+
+def _refuse_misread(values: np.ndarray, dt: str, written: list[str] | None, path: Path, name: str) -> None:
+    """Refuse an entry of matrix *name* that its type *dt* does not hold as *written*.
+
+    OpenCV reads a matrix's data into its declared type, in silence: ``dt: u``
+    (8-bit) saturates 500 at 255, ``dt: i`` rounds 319.5 to 320. A float
+    matrix (``d``, ``f``; OpenCV writes ``d`` for ``calibrateCamera``'s) is read
+    as before. Of another type each entry must be read as the number written
+    (an int32 K of whole pixels, as numpy's integers write it, is read), and a
+    matrix whose numbers are not found in the text is refused.
+    """
+    if dt in ("d", "f"):
+        return
+    holds = f"dt {dt!r}" + (f": {_MATRIX_TYPES[dt]}" if dt in _MATRIX_TYPES else "")
+    if written is None or len(written) != values.size:  # data as a YAML block list: not found
+        raise CamrangeError(
+            f"{path}: {name} has {holds}, which may not hold its values as written; "
+            "write the matrix with dt: d"
+        )
+    for flat, (value, token) in enumerate(zip(values.ravel(), written, strict=True)):
+        meant, read = _written_value(token), float(value)
+        if meant is None or read == meant or (math.isnan(read) and math.isnan(meant)):
+            continue  # no number: OpenCV read it as what it is
+        at = ", ".join(str(int(i)) for i in np.unravel_index(flat, values.shape))
+        shown = str(int(value)) if values.dtype.kind in "biu" else f"{read:g}"
+        raise CamrangeError(
+            f"{path}: {name}[{at}] is written {shown_cell(token)}, which OpenCV reads as {shown} "
+            f"({holds}); write the matrix with dt: d"
+        )
+
+
+def _refuse_not_as_written(
+    fs: Any, values: np.ndarray, written: dict[str, list[str]], path: Path, name: str
+) -> None:
+    """Refuse an entry of matrix *name* of an open ``cv2.FileStorage`` that is not read as *written*."""
+    _refuse_misread(values, _matrix_type(fs, name), written.get(name), path, name)
+    _refuse_overflow(values, written.get(name), path, name)
+
+
+def _refuse_overflow(values: np.ndarray, written: list[str] | None, path: Path, name: str) -> None:
+    """Refuse an entry of matrix *name* that is inf because the number *written* is beyond a float.
 
     OpenCV reads ``1e999`` or 400 digits as inf: it is said as written, as camera
     files say it (``camera_matrix[0, 0] is out of range, got 1e999``); ``.inf``
     is left to be refused as not finite.
     """
-    if np.all(np.isfinite(values)):
-        return
-    written = _matrix_written(text, name)
-    if written is None or len(written) != values.size:
+    if np.all(np.isfinite(values)) or written is None or len(written) != values.size:
         return
     for flat, (value, token) in enumerate(zip(values.ravel(), written, strict=True)):
         if math.isinf(value) and any(c.isdigit() for c in token):
@@ -631,7 +832,8 @@ def _opencv_pinhole(
     """
     import cv2
 
-    _refuse_non_decimal(text, path)  # before parsing: OpenCV refuses '0980' with the whole file
+    written = _written_nodes(text)
+    _refuse_non_decimal(written, path)  # before parsing: OpenCV refuses '0980' with the whole file
     try:
         storage = _with_long_integers_as_floats(text)
         fs = cv2.FileStorage(storage, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)
@@ -652,24 +854,25 @@ def _opencv_pinhole(
         k = _yaml_matrix(fs, "camera_matrix", path)
         if k is None or k.shape != (3, 3):
             raise CamrangeError(f"{path}: camera_matrix is missing or not 3x3")
-        _refuse_overflow(k, text, path, "camera_matrix")
+        _refuse_not_as_written(fs, k, written, path, "camera_matrix")
         d = _yaml_matrix(fs, "distortion_coefficients", path)
         dist = np.zeros(5) if d is None else np.asarray(d, dtype=np.float64).ravel()
         if dist.size not in (4, 5, 8, 12, 14):
             raise CamrangeError(f"{path}: distortion_coefficients has {dist.size} values")
-        _refuse_overflow(dist, text, path, "distortion_coefficients")
+        if d is not None:
+            _refuse_not_as_written(fs, d.ravel(), written, path, "distortion_coefficients")
         if dist.size > 5 and np.any(dist[5:] != 0):
             raise CamrangeError(f"{path}: rational/thin-prism distortion (k4..) is not supported")
         dist = np.pad(dist[:5], (0, 5 - min(dist.size, 5)))
-        width = fs.getNode("image_width").real()
-        height = fs.getNode("image_height").real()
+        sizes = [fs.getNode(name) for name in _READ_SCALARS]
+        if any(node.empty() for node in sizes):  # not 0: 'image_width: 0' is said as a negative one is
+            raise CamrangeError(f"{path}: image_width / image_height are missing")
+        width, height = (node.real() for node in sizes)
     finally:
         fs.release()
-    if not width or not height:
-        raise CamrangeError(f"{path}: image_width / image_height are missing")
-    for name, value in (("image_width", width), ("image_height", height)):
+    for name, value in zip(_READ_SCALARS, (width, height), strict=True):
         if not 0 < value <= MAX_IMAGE_SIDE_PX:  # inf for 1e999, 2^63 for 5000 digits: say what was written
-            shown = _yaml_written(text, name, value)
+            shown = _yaml_written(written, name, value)
             raise CamrangeError(f"{path}: {name} must be from 1 to {MAX_IMAGE_SIDE_PX} px, got {shown}")
         if not float(value).is_integer():
             raise CamrangeError(f"{path}: {name} must be a whole number of pixels, got {value:g}")
@@ -680,10 +883,10 @@ def _opencv_pinhole(
     return model
 
 
-def _yaml_written(text: str, name: str, value: float) -> str:
-    """The text of scalar *name* as written in an OpenCV file (:func:`written_number`), else *value*."""
-    token = _scalar_written(text, name)
-    return written_number(token) if token is not None else f"{value:g}"
+def _yaml_written(written: dict[str, list[str]], name: str, value: float) -> str:
+    """Scalar *name* as *written* in an OpenCV file (:func:`written_number`), else *value*."""
+    token = written.get(name)
+    return written_number(token[0]) if token else f"{value:g}"
 
 
 def _pinhole_of_matrix(
