@@ -197,7 +197,7 @@ def test_a_nested_node_camrange_does_not_read_is_not_checked(tmp_path, fmt, edit
     ],
 )
 def test_the_numbers_as_written_are_those_of_the_top_level(text, written):
-    from camrange.camera.io import _written_nodes
+    from camrange.camera._opencv_text import written_nodes as _written_nodes
 
     assert _written_nodes(text) == written
 
@@ -210,7 +210,7 @@ def test_the_scan_for_the_numbers_as_written_is_linear(tmp_path):
     """
     import cv2
 
-    from camrange.camera.io import _written_nodes
+    from camrange.camera._opencv_text import written_nodes as _written_nodes
 
     def points(fs) -> None:
         fs.write("points", np.arange(100_000, dtype=np.float64).reshape(-1, 1) * 0.5)
