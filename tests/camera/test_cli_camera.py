@@ -172,7 +172,10 @@ def test_new_without_out_prints_the_camera_file(cli):
         (["--model", "pinhole", "--horizontal-fov-deg", "180", "--size", "640x480"], "--horizontal-fov-deg"),
         (["--model", "pinhole", "--fx", "500", "--k4", "0.1", "--size", "640x480"], "--k4 does not apply"),
         (["--model", "pinhole", "--fx", "500", "--size", "640by480"], "--size must be WxH"),
-        (["--model", "pinhole", "--fx", "500", "--size", "0x480"], "--size must be WxH"),
+        (
+            ["--model", "pinhole", "--fx", "500", "--size", "0x480"],
+            "--size must be WxH in whole pixels of at least 1, e.g. 640x480, got '0x480'",
+        ),
         (["--model", "fov_linear", "--size", "640x480"], "needs --horizontal-fov-deg"),
         (
             ["--model", "fov_linear", "--vertical-fov-deg", "-3", "--size", "640x480"],

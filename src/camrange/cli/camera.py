@@ -110,7 +110,7 @@ def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
         width = height = 0
     if not sep or width <= 0 or height <= 0:
         shown = repr(text) if len(text) <= 40 else f"{text[:30]!r}... ({len(text)} characters)"
-        raise CamrangeError(f"{option} must be WxH in whole pixels, e.g. 640x480, got {shown}")
+        raise CamrangeError(f"{option} must be WxH in whole pixels of at least 1, e.g. 640x480, got {shown}")
     return width, height
 
 
