@@ -912,6 +912,25 @@ def test_camera_documents_from_the_api_with_an_integer_beyond_a_float_name_it():
     assert str(info.value) == f"cam: intrinsics.fx is out of range, got {WIDE_SHOWN}"  # was '... 401 digits'
 
 
+@pytest.mark.parametrize(
+    ("value", "shown"),
+    [
+        (10**5000, "'1000000000000000'... (5001 characters)"),
+        (-(7 * 10**9999) - 3, "'-700000000000000'... (10001 characters)"),
+    ],
+    ids=["5001 digits", "-10001 digits"],  # pytest's own id of such an int is str(): the same ValueError
+)
+def test_an_api_integer_past_pythons_digit_limit_is_named_by_its_field(value, shown):
+    """str() of an int of more than 4300 digits raises ValueError: the message was Python's, no field."""
+    from camrange.camera import camera_from_dict
+
+    doc = camera_to_dict(Camera(GOOD_MODEL, Pose(1.5)))
+    doc["intrinsics"]["fx"] = value
+    with pytest.raises(CamrangeError) as info:
+        camera_from_dict(doc, "cam")
+    assert str(info.value) == f"cam: intrinsics.fx is out of range, got {shown}"
+
+
 def test_measure_and_demo_warn_once_about_a_principal_point_outside_the_image(cli, tmp_path):
     """The camera commands warned; measure, demo, range and synth loaded the same file in silence."""
     import cv2
