@@ -259,6 +259,9 @@ ALL = MAX_UNDECODABLE_FRAMES  # every failed read holds the packet
         (10, 12, 2, ["frames 10 to 11 could not be decoded (corrupt?)"]),  # corrupt up to the end
         (9, 12, 1, ["frame 9 of 12 could not be decoded (truncated video?); stopping there"]),  # a cut
         (7, 12, 2, ["frame 7 of 12 could not be decoded (truncated video?); stopping there"]),  # both
+        # held, then the end one frame short of the count (within an estimate's slack): all said
+        (10, 12, 1, ["frames 10 to 11 of 12 could not be decoded (corrupt, or truncated video?)"]),
+        (9, 12, 2, ["frames 9 to 11 of 12 could not be decoded (corrupt, or truncated video?)"]),
         (9, 12, ALL, ["frames 9 to 11 could not be decoded (corrupt?)"]),  # OpenCV 4: held past 12
         (11, 12, 0, []),  # the end: one frame short of an estimated count (MKV's slack)
         (12, 12, 0, []),  # the end, as claimed
@@ -388,3 +391,53 @@ def test_cli_measure_says_corrupt_last_frames_as_corrupt(tmp_path, cli, clean):
     assert code == 1, err
     assert f"skipped {video}#9: frames 9 to 11 could not be decoded (corrupt?)" in err
     assert "truncated" not in err
+
+
+def _zero_tail(clean: Path, path: Path, frame: int) -> Path:
+    """A copy of *clean* zeroed from frame *frame*'s JPEG data to its end, same length (a crash)."""
+    data = bytearray(clean.read_bytes())
+    starts = [i for i in range(len(data) - 2) if data[i : i + 3] == b"\xff\xd8\xff"]  # JPEG SOI
+    assert len(starts) == N_FRAMES
+    data[starts[frame] :] = bytes(len(data) - starts[frame])
+    path.write_bytes(bytes(data))
+    return path
+
+
+# A tail zeroed from frame 10's data on: the reader holds frame 10's data, and then, the
+# container's next chunk header zeroed too, finds no more (OpenCV 5.1, AVI and MKV alike):
+# 11 frames of the 12 claimed. Within the 2.5 intervals of slack that an MKV's estimated
+# count needs, so it was said as frame 10 alone, corrupt, frame 11 lost in silence (before
+# the held data was read, as a cut: "frame 10 of 12 could not be decoded (truncated video?)").
+
+
+@pytest.mark.parametrize("suffix", [".avi", ".mkv"])
+def test_a_zeroed_tail_says_every_frame_lost_up_to_the_count(tmp_path, suffix):
+    clean = _video(tmp_path / f"clean{suffix}")
+    video = _zero_tail(clean, tmp_path / f"z{suffix}", 10)
+    said = f"frames 10 to {N_FRAMES - 1} of {N_FRAMES} could not be decoded (corrupt, or truncated video?)"
+    frames = list(open_source(video).frames())
+    assert [(f.index, f.error) for f in frames if f.image is None] == [(10, said)]
+    assert [f.index for f in frames if f.image is not None] == list(range(10))
+    assert frames[-1].time_s == pytest.approx(1.0)
+    # a possible cut: said whatever the stride (4 wants 0, 4 and 8), as a cut is
+    assert [(f.index, f.error) for f in open_source(video, stride=4).frames()] == [
+        (0, ""),
+        (4, ""),
+        (8, ""),
+        (10, said),
+    ]
+
+
+def test_cli_measure_says_a_zeroed_tail(tmp_path, cli, clean):
+    video = _zero_tail(clean, tmp_path / "z.avi", 10)
+    camera = save_camera(
+        Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
+    )
+    code, _, err = cli(
+        "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
+    )
+    assert code == 1, err
+    assert (
+        f"skipped {video}#10: frames 10 to 11 of 12 could not be decoded (corrupt, or truncated video?)"
+        in err
+    )

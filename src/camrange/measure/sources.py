@@ -377,7 +377,8 @@ class _Video(FrameSource):
                     return
                 # The frames whose data was held are in the file: a file that ends after them
                 # (by its claimed count) has corrupt frames up to its end, while one that ends
-                # short of it is cut (a cut through a frame's header holds that frame's part).
+                # short of it is cut (a cut through a frame's header holds that frame's part),
+                # or, short by less than an estimated count's slack, either.
                 # Past the claimed frames OpenCV 4's reader stops by the count, the last good
                 # frame's packet held on every read after: those are not frames of the file.
                 if held_to is not None and claimed is not None:
@@ -393,6 +394,17 @@ class _Video(FrameSource):
                     yield Frame(
                         bad_from, clock.next_s(), f"{self.name}#{bad_from}", None, f"{why}; stopping there"
                     )
+                elif claimed is not None and bad_from < present < claimed:
+                    # Held frames, then the end short of the count but within the slack that an
+                    # estimated count needs: the frames after the held ones are lost as well (a
+                    # zeroed tail leaves its first frame's data held; a cut through a frame's
+                    # header, that part). A failure anyway, so the count is taken at its word,
+                    # and said whatever the stride, as a cut is.
+                    why = (
+                        f"frames {bad_from} to {claimed - 1} of {claimed} could not be decoded "
+                        "(corrupt, or truncated video?)"
+                    )
+                    yield Frame(bad_from, clock.next_s(), f"{self.name}#{bad_from}", None, why)
                 elif any(i % self.stride == 0 for i in range(bad_from, present)):
                     # the last frames were there but would not decode: corrupt, as in the middle
                     yield _undecodable(self.name, bad_from, present, clock)
