@@ -331,16 +331,18 @@ def test_a_matrix_of_a_type_that_holds_its_values_still_reads(tmp_path, fmt, k, 
     assert model.k1 == pytest.approx(float(np.ravel(dist)[0]), rel=1e-7)
 
 
-def test_an_integer_matrix_whose_numbers_are_not_found_is_refused(tmp_path):
-    """Its data as a YAML list one a line (FileStorage reads it): nothing to check its reading against."""
+def test_an_integer_matrix_as_a_yaml_block_list_is_read_as_written(tmp_path):
+    """Its data as a YAML list one a line (FileStorage reads it): found, and checked, as written."""
     path = _write(tmp_path / "cal.yml", k=np.array([[500, 0, 320], [0, 500, 240], [0, 0, 1]], np.int32))
     text = path.read_text()
     data = "data: [ 500, 0, 320, 0, 500, 240, 0, 0, 1 ]"
     assert data in text
     path.write_text(text.replace(data, "data:\n" + "".join(f"      - {v}\n" for v in data[7:-2].split(", "))))
+    assert read_camera_file(path).fx == 500
+    path.write_text(path.read_text().replace("- 320", "- 319.5", 1))
     with pytest.raises(CamrangeError) as info:
         read_camera_file(path)
     assert str(info.value) == (
-        f"{path}: camera_matrix has dt 'i': 32-bit integers, which may not hold its values as written; "
-        "write the matrix with dt: d"
+        f"{path}: camera_matrix[0, 2] is written '319.5', which OpenCV reads as 320 "
+        "(dt 'i': 32-bit integers); write the matrix with dt: d"
     )

@@ -97,25 +97,51 @@ _JSON_TOKENS = re.compile(r'"((?:[^"\\]|\\.)*)"?(\s*:)?|//[^\n]*|/\*.*?(?:\*/|\Z
 _XML_TOKENS = re.compile(
     r"<!--.*?(?:-->|\Z)|<[?!][^>]*>?|</[^>]*>?|<([\w.:-]+)(?:\s[^<>]*?)?(/?)>", re.DOTALL
 )
-#: A line of OpenCV's YAML outside brackets: its dashes (sequence items), its key, the key's tag.
+#: A line of OpenCV's YAML outside brackets: its dashes (sequence items), its key, the key's tag. A
+#: key is any text up to the line's first ':' (``left camera``, ``ключ``, ``$x``: OpenCV's parseKey),
+#: not begun by '-', '#', a bracket or a tag; ``url: http://a:b`` is the key ``url``.
 _YAML_LINE = re.compile(
-    r"[ \t]*((?:-(?=[ \t\r\n]|\Z)[ \t]*)*)(?:([A-Za-z_][\w.-]*)[ \t]*(:))?[ \t]*(?:!{1,2}[^\s\[{]*[ \t]*)?"
+    r"[ \t]*((?:-(?=[ \t\r\n]|\Z)[ \t]*)*)(?:([^\s#\[\]{}!:-][^:\t\r\n]*)(:))?"
+    r"[ \t]*(?:!{1,2}[^\s\[{]*[ \t]*)?"
 )
 #: Lines of a YAML list of numbers or words at one indentation (``   - 0.25``): no key, no bracket.
 _YAML_ITEMS = re.compile(
     r"([ \t]*)-[ \t]+(?!-\s)[^\s\[{!\"'#][^\n:]*(?:\n|\Z)(?:\1-[ \t]+(?!-\s)[^\s\[{!\"'#][^\n:]*(?:\n|\Z))*"
 )
-#: OpenCV's YAML inside brackets: a quoted string, a bracket, a key (after '{' or ',').
-_YAML_FLOW = re.compile(
-    r'"(?:[^"\\\n]|\\.)*"?|\'[^\'\n]*\'|([\[{])|([\]}])|(?<=[{,])\s*([A-Za-z_][\w.-]*)\s*:'
+#: OpenCV's YAML between two tokens: spaces, line ends, comments (a '#' where a token would begin).
+_YAML_GAP = re.compile(r"(?:\s|#[^\n]*)*")
+#: OpenCV's YAML inside brackets, one token where a value begins: a bracket, a quoted string, a tag,
+#: else a plain word (to a ',' or a closing bracket: ``x[y`` opens none, nor a '"' or '#' in it).
+_YAML_FLOW_VALUE = re.compile(
+    r"""([\[{])|"(?:[^"\\\n]|\\.)*"?|'(?:[^'\n]|'')*'?|(!)[^\s\[{]*|[^,\]}\x00-\x1f]+"""
 )
-#: A number as written after its key, and a matrix's data: in brackets (YAML, JSON), up to a tag (XML).
-_WRITTEN_SCALAR = re.compile(r"\s*([^\s,\]}#/<]+)")
-_WRITTEN_DATA = re.compile(r"\s*\[([^\]]*)\]")
-_WRITTEN_XML_DATA = re.compile(r"([^<]*)")
+#: A key inside braces: any text up to ':', as on a line.
+_YAML_FLOW_KEY = re.compile(r"([^:\t\r\n]*):")
+#: A number as written after its key (a list on one line, ``[640]``, as a whole).
+_WRITTEN_SCALAR = re.compile(r"(\[[^\]\n]*\]|\{[^}\n]*\}|[^\s,\[\]{}#/<]+)")  # a list: no number
+#: Between a key and its value (its number, its data's '['): spaces, comments, a YAML tag (``!!seq``).
+_GAPS = {
+    "<": re.compile(r"(?:\s|<!--.*?(?:-->|\Z))*", re.DOTALL),
+    "{": re.compile(r"(?:\s|//[^\n]*|/\*.*?(?:\*/|\Z))*", re.DOTALL),
+    "": re.compile(r"(?:\s|#[^\n]*|!{1,2}[^\s\[{]*)*"),
+}
+#: The numbers of a matrix's data, to its end (group 1): a comment is none.
+_DATA_TOKENS = {
+    "<": re.compile(r"(<(?!!--))|<!--.*?(?:-->|\Z)|([^\s,<]+)", re.DOTALL),
+    "{": re.compile(r"(\])|//[^\n]*|/\*.*?(?:\*/|\Z)|([^\s,\]/]+)", re.DOTALL),
+    "": re.compile(r"(\])|#[^\n]*|([^\s,\]#]+)"),
+}
+#: An item of a YAML block list of numbers (``- 500``), up to the gap before the next.
+_YAML_BLOCK_ITEM = re.compile(r"-[ \t]+([^\s#\[\]{},]+)[ \t]*(?=[#\r\n]|\Z)")
 
 #: A key of an OpenCV file: its name, its depth (1: the top level) and where its value begins.
 _Key = tuple[str, int, int]
+
+
+def _skip(gap: re.Pattern[str], text: str, at: int) -> int:
+    """Where the *gap* (spaces, comments: it may be empty) from *at* ends."""
+    found = gap.match(text, at)
+    return found.end() if found else at
 
 
 def _json_keys(text: str) -> Iterator[_Key]:
@@ -179,23 +205,63 @@ def _yaml_keys(text: str) -> Iterator[_Key]:
             if dash == "-":
                 level(line.start(1) - start + i)
         if line.group(2):
-            yield line.group(2), level(line.start(2) - start), line.end(3)
+            yield line.group(2).rstrip(" "), level(line.start(2) - start), line.end(3)
         if text.startswith(("[", "{"), line.end()):  # brackets, over lines maybe
-            base, depth = len(columns), 0
-            for token in _YAML_FLOW.finditer(text, line.end()):
-                if token.group(1):
-                    depth += 1
-                elif token.group(2):
-                    depth -= 1
-                    if depth == 0:
-                        end = text.find("\n", token.end())
-                        end = size if end < 0 else end
-                        break
-                elif token.group(3) and depth > 0:
-                    yield token.group(3), base + depth, token.end()
-            else:
+            keys: list[_Key] = []
+            end = _yaml_flow_end(text, line.end(), len(columns), keys)
+            yield from keys
+            if end < 0:
                 return
+            end = text.find("\n", end)
+            end = size if end < 0 else end
         start = end + 1
+
+
+def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key]) -> int:
+    """Where the YAML brackets opened at *at* close (-1: never, or not as OpenCV reads them).
+
+    Their keys go to *keys*, each *base* plus its brackets deep. A token is
+    told by its first character, as OpenCV's parser tells it: a bracket or a
+    quote begins a value, not a word (``[ x[y, 2 ]`` is two items); a key of
+    a ``{}`` is its text up to ':'; a '#' where a token begins, a comment.
+    """
+    brackets: list[str] = []
+    expect = "value"  # a value, a key (in braces), or what ends one: ',' or a closing bracket
+    while True:
+        at = _skip(_YAML_GAP, text, at)
+        if at >= len(text):
+            return -1
+        c = text[at]
+        if c in "]}":
+            if not brackets or "[{"["]}".index(c)] != brackets.pop():
+                return -1
+            at += 1
+            if not brackets:
+                return at
+            expect = "end"
+        elif c == ",":
+            if not brackets or expect not in ("end", "value"):
+                return -1
+            at += 1
+            expect = "key" if brackets[-1] == "{" else "value"
+        elif expect == "key":
+            key = _YAML_FLOW_KEY.match(text, at)
+            if key is None:
+                return -1
+            keys.append((key.group(1).rstrip(" "), base + len(brackets), key.end()))
+            at, expect = key.end(), "value"
+        elif expect == "value":
+            token = _YAML_FLOW_VALUE.match(text, at)
+            if token is None:
+                return -1
+            at = token.end()
+            if token.group(1):
+                brackets.append(token.group(1))
+                expect = "key" if token.group(1) == "{" else "value"
+            elif not token.group(2):  # a tag is followed by its value
+                expect = "end"
+        else:
+            return -1
 
 
 def written_nodes(text: str) -> dict[str, list[str]]:
@@ -218,7 +284,7 @@ def written_nodes(text: str) -> dict[str, list[str]]:
     first = re.match(r"\s*(.?)", text)
     syntax = first.group(1) if first else ""
     keys = _xml_keys(text) if syntax == "<" else _json_keys(text) if syntax == "{" else _yaml_keys(text)
-    data = _WRITTEN_XML_DATA if syntax == "<" else _WRITTEN_DATA
+    syntax = syntax if syntax in "<{" else ""
     written: dict[str, list[str]] = {}
     seen: set[str] = set()
     matrix = None  # the top-level matrix being read, until the next top-level key
@@ -226,16 +292,54 @@ def written_nodes(text: str) -> dict[str, list[str]]:
         if depth == 1:
             matrix = name if name in READ_MATRICES and name not in seen else None
             if name in READ_SCALARS and name not in seen:  # FileStorage reads the first of a repeat
-                found = _WRITTEN_SCALAR.match(text, at)
+                found = _WRITTEN_SCALAR.match(text, _skip(_GAPS[syntax], text, at))
                 written[name] = [found.group(1)] if found else []
             seen.add(name)
         elif depth == 2 and matrix is not None and name == "data":
-            found = data.match(text, at)
-            written[matrix] = found.group(1).replace(",", " ").split() if found else []
+            written[matrix] = _written_data(text, at, syntax)
             matrix = None
         if len(written) == len(READ_SCALARS) + len(READ_MATRICES):
             break
     return {name: tokens for name, tokens in written.items() if tokens}
+
+
+def _written_data(text: str, at: int, syntax: str) -> list[str]:
+    """The numbers of a matrix's data whose value begins at *at*, as written; [] if not found.
+
+    Comments between them are none (``[ 500, 0, 320, // row 0``), nor a tag
+    before them (``data: !!seq [``); YAML's may be a block list, one a line.
+    """
+    at = _skip(_GAPS[syntax], text, at)
+    if not syntax and text.startswith("-", at):
+        return _yaml_block_items(text, at)
+    if syntax != "<":
+        if not text.startswith("[", at):
+            return []
+        at += 1
+    tokens: list[str] = []
+    for token in _DATA_TOKENS[syntax].finditer(text, at):
+        if token.group(1):
+            return tokens
+        if token.group(2):
+            tokens.append(token.group(2))
+    return []  # never closed
+
+
+def _yaml_block_items(text: str, at: int) -> list[str]:
+    """The items of the YAML block list of numbers at *at* (``- 500``, one a line); [] if not one."""
+
+    def column(at: int) -> int:
+        return at - (text.rfind("\n", 0, at) + 1)
+
+    first, tokens = column(at), list[str]()
+    while True:
+        item = _YAML_BLOCK_ITEM.match(text, at)
+        if item is None:
+            return []
+        tokens.append(item.group(1))
+        at = _skip(_YAML_GAP, text, item.end())
+        if not text.startswith("-", at) or column(at) != first:
+            return tokens
 
 
 def written_value(token: str) -> float | None:

@@ -571,6 +571,22 @@ _MATRIX_TYPES = {
     "I": "64-bit integers",
     "U": "64-bit unsigned integers",
     "h": "16-bit floats",
+    "b": "booleans",
+}
+
+#: The values an integer ``dt`` saturates at (``dt: u`` reads 500 as 255): where a matrix's numbers
+#: are not found in its text, an entry at one of them may not be the number written. An unsigned
+#: type's 0 is left out (a camera matrix is mostly 0s), as a float16's finite values are.
+_SATURATED = {
+    "u": (255,),
+    "c": (-128, 127),
+    "w": (65535,),
+    "s": (-32768, 32767),
+    "i": (-(2**31), 2**31 - 1),
+    "n": (2**32 - 1,),
+    "I": (-(2**63), 2**63 - 1),
+    "U": (2**64 - 1,),
+    "h": (-math.inf, math.inf),
 }
 
 
@@ -581,27 +597,48 @@ def _refuse_misread(values: np.ndarray, dt: str, written: list[str] | None, path
     (8-bit) saturates 500 at 255, ``dt: i`` rounds 319.5 to 320. A float
     matrix (``d``, ``f``; OpenCV writes ``d`` for ``calibrateCamera``'s) is read
     as before. Of another type each entry must be read as the number written
-    (an int32 K of whole pixels, as numpy's integers write it, is read), and a
-    matrix whose numbers are not found in the text is refused.
+    (an int32 K of whole pixels, as numpy's integers write it, is read). Where
+    its numbers are not found in the text, an entry at the type's limit
+    (:data:`_SATURATED`: 255 for ``u``), which is how saturation shows, is
+    refused, and a ``dt`` camrange has no limits for (``b``); the rest is read
+    (a rounding cannot be seen there).
     """
     if dt in ("d", "f"):
         return
     holds = f"dt {dt!r}" + (f": {_MATRIX_TYPES[dt]}" if dt in _MATRIX_TYPES else "")
-    if written is None or len(written) != values.size:  # data as a YAML block list: not found
-        raise CamrangeError(
-            f"{path}: {name} has {holds}, which may not hold its values as written; "
-            "write the matrix with dt: d"
-        )
+    if written is None or len(written) != values.size:  # not found in the text (a file's own syntax)
+        bounds = _SATURATED.get(dt)
+        for flat, value in enumerate(values.ravel()):
+            if bounds is None or value in bounds:  # a type camrange does not know, or a saturated value
+                if bounds is None:  # a bool's 1 or 0 is no number written (500 is read as 1)
+                    raise CamrangeError(
+                        f"{path}: {name} has {holds}, which may not hold its values as written; "
+                        "write the matrix with dt: d"
+                    )
+                at = ", ".join(str(int(i)) for i in np.unravel_index(flat, values.shape))
+                raise CamrangeError(
+                    f"{path}: {name}[{at}] is read by OpenCV as {_shown_entry(value)}, the limit of {holds}, "
+                    "which may not be the number written; write the matrix with dt: d"
+                )
+        return  # each entry short of the type's limits: read as written but for rounding, as OpenCV reads it
     for flat, (value, token) in enumerate(zip(values.ravel(), written, strict=True)):
         meant, read = written_value(token), float(value)
         if meant is None or read == meant or (math.isnan(read) and math.isnan(meant)):
             continue  # no number: OpenCV read it as what it is
         at = ", ".join(str(int(i)) for i in np.unravel_index(flat, values.shape))
-        shown = str(int(value)) if values.dtype.kind in "biu" else f"{read:g}"
+        if values.dtype.kind in "iu" and with_long_integers_as_floats(token) != token:
+            # read by camrange as a float: OpenCV's strtoll of 41 digits gives -1 in a dt: i
+            reading = f"which dt {dt!r} does not hold ({_MATRIX_TYPES[dt]})"
+        else:
+            reading = f"which OpenCV reads as {_shown_entry(value)} ({holds})"
         raise CamrangeError(
-            f"{path}: {name}[{at}] is written {shown_cell(token)}, which OpenCV reads as {shown} "
-            f"({holds}); write the matrix with dt: d"
+            f"{path}: {name}[{at}] is written {shown_cell(token)}, {reading}; write the matrix with dt: d"
         )
+
+
+def _shown_entry(value: Any) -> str:
+    """A matrix entry as read: an integer type's as an integer (a bool's as 0 or 1), a float's with :g."""
+    return str(int(value)) if np.asarray(value).dtype.kind in "biu" else f"{float(value):g}"
 
 
 def _refuse_not_as_written(
