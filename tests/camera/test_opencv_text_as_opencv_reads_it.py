@@ -153,7 +153,7 @@ def test_a_long_integer_in_an_integer_matrix_is_not_said_as_a_reading(tmp_path):
     )
 
 
-def test_a_bool_matrix_is_described_and_a_listed_width_said_whole(tmp_path):
+def test_a_bool_matrix_is_described_and_a_listed_width_said_as_a_list(tmp_path):
     path = tmp_path / "cal.yml"
     path.write_text(_yaml(dt="b"))
     with pytest.raises(CamrangeError) as info:
@@ -166,7 +166,8 @@ def test_a_bool_matrix_is_described_and_a_listed_width_said_whole(tmp_path):
     path.write_text(JSON.replace('"image_width": 640', '"image_width": [640]'))
     with pytest.raises(CamrangeError) as info:
         read_camera_file(path)
-    assert str(info.value) == f"{path}: image_width must be from 1 to 65536 px, got [640]"
+    # a list is no number (OpenCV's real() of it is 1.8e308: it was said out of range)
+    assert str(info.value) == f"{path}: image_width must be a whole number of pixels, got a list"
 
 
 @pytest.mark.parametrize(

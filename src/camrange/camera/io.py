@@ -719,6 +719,8 @@ def _opencv_pinhole(
         sizes = [fs.getNode(name) for name in READ_SCALARS]
         if any(node.empty() for node in sizes):  # not 0: 'image_width: 0' is said as a negative one is
             raise CamrangeError(f"{path}: image_width / image_height are missing")
+        for name, node in zip(READ_SCALARS, sizes, strict=True):
+            _refuse_no_number(node, name, written, path)
         width, height = (node.real() for node in sizes)
     finally:
         fs.release()
@@ -733,6 +735,35 @@ def _opencv_pinhole(
     )
     _drop_skew(np.asarray(k, dtype=np.float64), model, path, "camera_matrix", warnings)
     return model
+
+
+def _refuse_no_number(node: Any, name: str, written: dict[str, list[str]], path: Path) -> None:
+    """Refuse a size node that holds no number: OpenCV's ``real()`` of it is 1.8e308 (or 1 for ``true``).
+
+    Raises
+    ------
+    CamrangeError
+        ``image_width must be a whole number of pixels, got the text '640'``
+        (``image_width: "640"``), ``got nothing`` (an empty XML element),
+        ``got a list`` (``[640]``, ``<image_width>640 480</image_width>``),
+        ``got a map``, or ``got true`` (JSON, which OpenCV reads as 1).
+    """
+    if node.isString():
+        what = f"the text {shown_cell(node.string())}"
+    elif node.isNone():
+        what = "nothing"
+    elif node.isSeq():
+        what = "a list"
+    elif node.isMap():
+        what = "a map"
+    elif node.isInt() or node.isReal():
+        token = written.get(name)
+        if not token or written_value(token[0]) is not None or token[0][:1] in "+-.0123456789":
+            return  # a number (one OpenCV reads otherwise is said by the checks as written)
+        what = shown_cell(token[0]).strip("'")  # JSON's true and false, which OpenCV reads as 1 and 0
+    else:
+        what = "no number"
+    raise CamrangeError(f"{path}: {name} must be a whole number of pixels, got {what}")
 
 
 def _yaml_written(written: dict[str, list[str]], name: str, value: float) -> str:
