@@ -20,7 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
-from camrange.paths import exists, is_folder
+from camrange.paths import exists, is_folder, look
 
 __all__ = [
     "check_out_file",
@@ -118,7 +118,7 @@ def check_out_file(
         raise CamrangeError(f"{option} {path}: is standard output; give a file name (e.g. {example})")
     if is_folder(path):
         raise CamrangeError(f"{option} {path}: is a folder; give the {what} to write (e.g. {path / example})")
-    mode = _own_mode(path) if replaced else None
+    mode = look(path, follow_links=False)[0] if replaced else None
     if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISLNK(mode):  # a device, FIFO or socket
         # renamed over, it would be replaced by a regular file (as root: /dev/null gone); a link
         # is replaced itself, and what it points to is left as it is
@@ -130,14 +130,6 @@ def check_out_file(
     if folder is not None and not is_folder(folder):
         raise CamrangeError(f"{option} {path}: {folder} exists and is not a folder")
     _check_writable(option, path, f"write the {what}", replaced=replaced)
-
-
-def _own_mode(path: Path) -> int | None:
-    """The ``st_mode`` of *path* itself (a link: the link's), None if it cannot be looked at."""
-    try:
-        return os.lstat(path).st_mode
-    except (OSError, ValueError):
-        return None
 
 
 def _kind(mode: int) -> str:

@@ -15,8 +15,15 @@ import stat
 __all__ = ["exists", "is_folder", "is_regular_file", "look"]
 
 
-def look(path: str | os.PathLike[str]) -> tuple[int | None, OSError | None]:
-    """The ``st_mode`` of *path* (a link: of its target), or None and why there is none.
+def look(path: str | os.PathLike[str], follow_links: bool = True) -> tuple[int | None, OSError | None]:
+    """The ``st_mode`` of *path* (a link: of its target, or its own), or None and why there is none.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    follow_links : bool
+        Look at what a link points to (``os.stat``), or at the link itself
+        (``os.lstat``: what a rename over *path* replaces).
 
     Returns
     -------
@@ -35,7 +42,7 @@ def look(path: str | os.PathLike[str]) -> tuple[int | None, OSError | None]:
     True
     """
     try:
-        return os.stat(path).st_mode, None
+        return (os.stat(path) if follow_links else os.lstat(path)).st_mode, None
     except (FileNotFoundError, NotADirectoryError, ValueError):  # ValueError: a NUL in the name
         return None, None
     except OSError as exc:

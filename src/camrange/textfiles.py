@@ -49,6 +49,7 @@ __all__ = [
     "read_text",
     "shown_cell",
     "shown_key",
+    "written_integer",
     "written_number",
 ]
 
@@ -226,7 +227,12 @@ def shown_cell(cell: str) -> str:
     """
     if len(cell) <= 20:
         return repr(cell)
-    return f"{cell[:16]!r}... ({len(cell)} characters)"
+    return _shortened(cell[:16], len(cell))
+
+
+def _shortened(head: str, n_characters: int) -> str:
+    """The shortened form of a long cell or number: its first characters, and how many it has."""
+    return f"{head!r}... ({n_characters} characters)"
 
 
 def written_number(text: str) -> str:
@@ -243,6 +249,32 @@ def written_number(text: str) -> str:
     """
     text = text.strip()
     return text if len(text) <= 20 else shown_cell(text)
+
+
+def written_integer(value: int) -> str:
+    """A Python integer as :func:`written_number` says its digits, without writing them all.
+
+    ``str()`` of an integer of more than 4300 digits raises ``ValueError``
+    (Python's limit): past it, the integer is said by its leading digits and
+    its length, which ``bit_length`` gives.
+
+    Examples
+    --------
+    >>> written_integer(10**400), written_integer(-(10**5000)), written_integer(-7)
+    ("'1000000000000000'... (401 characters)", "'-100000000000000'... (5002 characters)", '-7')
+    """
+    if value.bit_length() <= _STR_SAFE_BITS:
+        return written_number(str(value))
+    magnitude = abs(value)
+    size = math.floor((value.bit_length() - 1) * math.log10(2)) + 1  # its digits, or one fewer
+    if magnitude >= 10**size:
+        size += 1
+    sign = "-" if value < 0 else ""
+    return _shortened((sign + str(magnitude // 10 ** (size - 16)))[:16], size + len(sign))
+
+
+#: Bits of an integer that ``str()`` always converts (Python's limit is 4300 digits).
+_STR_SAFE_BITS = 14_000
 
 
 class LongInteger(float):

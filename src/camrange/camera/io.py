@@ -51,7 +51,15 @@ from camrange.camera.pinhole import Pinhole
 from camrange.camera.pose import Pose, PoseUncertainty
 from camrange.errors import CamrangeError
 from camrange.tables import is_plain_number, read_number, shown_cell
-from camrange.textfiles import LongFloat, LongInteger, field_name, loads_json, read_text, written_number
+from camrange.textfiles import (
+    LongFloat,
+    LongInteger,
+    field_name,
+    loads_json,
+    read_text,
+    written_integer,
+    written_number,
+)
 
 __all__ = [
     "FORMAT",
@@ -88,7 +96,7 @@ def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
     if isinstance(value, (LongInteger, LongFloat)):
         shown = written_number(value.text)
     elif isinstance(value, int) and abs(value) > sys.float_info.max:  # from the API (JSON: a LongInteger)
-        shown = _written_int(value)
+        shown = written_integer(value)
     if shown:
         raise CamrangeError(f"{where} {bound}, got {shown}")
     if not math.isfinite(value):
@@ -100,34 +108,6 @@ def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
             raise CamrangeError(f"{where} {bound}, got {written_number(str(int(value)))}")
         return int(value)
     return float(value)
-
-
-def _written_int(value: int) -> str:
-    """An integer beyond a float, as :func:`~camrange.textfiles.written_number` says it.
-
-    Past Python's digit limit for ``str()`` (4300 digits: a ``ValueError``) it
-    is said by its leading digits and its length, which ``bit_length`` gives.
-
-    Examples
-    --------
-    >>> _written_int(10**400)
-    "'1000000000000000'... (401 characters)"
-    >>> _written_int(-(10**5000))
-    "'-100000000000000'... (5002 characters)"
-    """
-    if value.bit_length() <= _STR_SAFE_BITS:
-        return written_number(str(value))
-    magnitude = abs(value)
-    size = math.floor((value.bit_length() - 1) * math.log10(2)) + 1  # its digits, or one fewer
-    if magnitude >= 10**size:
-        size += 1
-    lead = str(magnitude // 10 ** (size - 16))
-    sign = "-" if value < 0 else ""
-    return f"'{(sign + lead)[:16]}'... ({size + len(sign)} characters)"
-
-
-#: Bits of an integer that ``str()`` always converts (Python's limit is 4300 digits).
-_STR_SAFE_BITS = 14_000
 
 
 def _build(cls: type, where: str, values: Any) -> Any:

@@ -334,7 +334,7 @@ class _Video(FrameSource):
                     ok, image = cap.grab(), None
                 if ok:
                     if bad_from is not None:  # a corrupt stretch ends: said once, then on
-                        if any(i % self.stride == 0 for i in range(bad_from, index)):
+                        if _wants_any(bad_from, index, self.stride):
                             yield _undecodable(self.name, bad_from, index, clock)
                         clock.skip(index - bad_from)
                         bad_from = None
@@ -405,12 +405,23 @@ class _Video(FrameSource):
                         "(corrupt, or truncated video?)"
                     )
                     yield Frame(bad_from, clock.next_s(), f"{self.name}#{bad_from}", None, why)
-                elif any(i % self.stride == 0 for i in range(bad_from, present)):
+                elif _wants_any(bad_from, present, self.stride):
                     # the last frames were there but would not decode: corrupt, as in the middle
                     yield _undecodable(self.name, bad_from, present, clock)
                 return
         finally:
             cap.release()
+
+
+def _wants_any(first: int, end: int, stride: int) -> bool:
+    """Whether ``--stride`` measures any frame from ``first`` to ``end - 1`` (a multiple of *stride*).
+
+    Examples
+    --------
+    >>> _wants_any(5, 8, 4), _wants_any(5, 9, 4), _wants_any(8, 8, 4)
+    (False, True, False)
+    """
+    return -(-first // stride) * stride < end
 
 
 def _undecodable(name: str, first: int, end: int, clock: FrameClock) -> Frame:
