@@ -17,15 +17,13 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
-import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, camera_to_dict, load_camera, read_opencv_yaml
 from camrange.camera.io import read_camera_file
+from tests.fed_paths import fed, posix_only
 
 DATA = "[ {fx}, 0., 319.5, 0., 500., 239.5, 0., 0., 1. ]"
 YAML = (
@@ -162,47 +160,11 @@ def test_numbers_of_19_digits_or_fewer_are_read_as_before(tmp_path):
 # -- FIFOs and pipes --------------------------------------------------------------------
 
 
-posix_only = pytest.mark.skipif(not (hasattr(os, "mkfifo") and os.path.isdir("/dev/fd")), reason="POSIX")
-
-
-@contextlib.contextmanager
-def _fed(tmp_path: Path, data: bytes, how: str, name: str = "cam.yml") -> Iterator[Path]:
-    """A path that gives *data* once, from a writer thread: a FIFO *name* or a pipe at /dev/fd/N.
-
-    The pipe is what bash's process substitution ``<(cat cam.yml)`` gives the
-    command. A writer whose reader never came is let go when the test ends.
-    """
-    if how == "fifo":
-        path = tmp_path / name
-        os.mkfifo(path)
-        read_end = None
-    else:
-        read_end, write_end = os.pipe()
-        path = Path(f"/dev/fd/{read_end}")
-
-    def write() -> None:
-        with contextlib.suppress(BrokenPipeError):
-            if how == "fifo":
-                with open(path, "wb") as fifo:  # waits for a reader
-                    fifo.write(data)
-            else:
-                with os.fdopen(write_end, "wb") as pipe:
-                    pipe.write(data)
-
-    writer = threading.Thread(target=write, daemon=True)
-    writer.start()
-    try:
-        yield path
-    finally:
-        writer.join(timeout=2)
-        if writer.is_alive() and how == "fifo":  # never opened: open it, so that the writer's open returns
-            os.close(os.open(path, os.O_RDONLY | os.O_NONBLOCK))
-        if writer.is_alive() and read_end is not None:
-            os.close(read_end)
-            read_end = None
-        writer.join(timeout=10)
-        if read_end is not None:
-            os.close(read_end)
+def _fed(
+    tmp_path: Path, data: bytes, how: str, name: str = "cam.yml"
+) -> contextlib.AbstractContextManager[Path]:
+    """:func:`tests.fed_paths.fed`, a FIFO named as a calibration (``cam.yml``) unless told."""
+    return fed(tmp_path, data, how, name)
 
 
 def _json_camera() -> str:

@@ -17,10 +17,6 @@ to its end, as ``cat`` reads it.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import cv2
@@ -30,6 +26,8 @@ import pytest
 from camrange import imagefiles
 from camrange.camera import Camera, Equirectangular, Pose
 from camrange.synth import Corridor, render
+from tests.fed_paths import fed as _fed
+from tests.fed_paths import posix_only
 
 #: The reasons of camrange.imagefiles.why_unreadable, by the kind of bad file.
 REASONS = {
@@ -43,7 +41,6 @@ REASONS = {
 
 
 #: FIFOs, /dev/fd pipes and /dev/null: the POSIX systems'.
-posix_only = pytest.mark.skipif(not (hasattr(os, "mkfifo") and os.path.isdir("/dev/fd")), reason="POSIX")
 
 
 def _bad_file(folder: Path, kind: str) -> Path:
@@ -113,48 +110,6 @@ def test_why_unreadable_names_a_device_and_the_systems_reason(tmp_path):
     )
     with pytest.raises(ValueError, match=r"cannot read mask /dev/null: not a regular file"):
         imagefiles.read_image_file("/dev/null", "mask")  # a CamrangeError, which is a ValueError
-
-
-@contextlib.contextmanager
-def _fed(tmp_path: Path, data: bytes, how: str) -> Iterator[Path]:
-    """A path that gives *data* once, from a writer thread: a FIFO (``mkfifo``) or a pipe at /dev/fd/N.
-
-    The pipe is what bash's process substitution ``<(cat photo.jpg)`` gives
-    the command. A writer whose reader never came (the code under test did
-    not open the path) is let go when the test ends.
-    """
-    if how == "fifo":
-        path = tmp_path / "fifo"
-        os.mkfifo(path)
-        read_end = None
-    else:
-        read_end, write_end = os.pipe()
-        path = Path(f"/dev/fd/{read_end}")
-
-    def write() -> None:
-        with contextlib.suppress(BrokenPipeError):  # a reader that stopped early
-            if how == "fifo":
-                with open(path, "wb") as fifo:  # waits for a reader
-                    fifo.write(data)
-            else:
-                with os.fdopen(write_end, "wb") as pipe:
-                    pipe.write(data)
-
-    writer = threading.Thread(target=write, daemon=True)
-    writer.start()
-    try:
-        yield path
-    finally:
-        writer.join(timeout=2)
-        if writer.is_alive() and how == "fifo":  # never opened: open it, so that the writer's open returns
-            fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
-            os.close(fd)
-        if writer.is_alive() and read_end is not None:
-            os.close(read_end)
-            read_end = None
-        writer.join(timeout=10)
-        if read_end is not None:
-            os.close(read_end)
 
 
 @pytest.fixture(scope="module")
