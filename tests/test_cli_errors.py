@@ -40,6 +40,52 @@ def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path, monkeypatch, capfd):
     assert "Traceback" not in capfd.readouterr().err
 
 
+def _run_with_stdout(redirect: str, *args: object) -> subprocess.CompletedProcess[str]:
+    """``camrange ARGS`` in a real process whose stdout the shell sets up (``>&-`` closes it)."""
+    command = " ".join(["exec", '"$@"', redirect])
+    return subprocess.run(
+        ["sh", "-c", command, "sh", sys.executable, "-m", "camrange", *map(str, args)],
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+    )
+
+
+@pytest.mark.parametrize("out", [None, "-"], ids=["no --out", "--out -"])
+def test_a_camera_file_for_a_closed_stdout_is_an_error_not_lost(out):
+    # Python has no sys.stdout when fd 1 is closed: click's echo wrote nothing and the
+    # command ended with 0, saying `wrote standard output` for --out -
+    run = _run_with_stdout(">&-", *CAMERA_NEW, "--height-m", "1.5", *(("--out", out) if out else ()))
+    assert run.returncode == 2, run.stderr
+    assert run.stderr == "camrange: error: standard output: it is closed\n"
+
+
+def test_a_closed_stdout_keeps_the_file_written_before_it_is_said(tmp_path):
+    camera = tmp_path / "cam.json"
+    run = _run_with_stdout(">&-", *CAMERA_NEW, "--height-m", "1.5", "--out", camera)
+    assert run.returncode == 2 and run.stderr == "camrange: error: standard output: it is closed\n"
+    assert main(["camera", "show", str(camera)]) == 0  # the file was written whole first
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full (Linux's always-full device) here")
+@pytest.mark.parametrize("out", [None, "-"], ids=["no --out", "--out -"])
+def test_a_full_stdout_is_named_and_nothing_claims_it_was_written(out):
+    run = _run_with_stdout(">/dev/full", *CAMERA_NEW, "--height-m", "1.5", *(("--out", out) if out else ()))
+    assert run.returncode == 2, run.stderr
+    # it said `No space left on device` naming no file (and nothing of `wrote` follows now)
+    assert run.stderr == "camrange: error: standard output: No space left on device\n"
+
+
+def test_named_stdout_puts_the_stream_back_and_keeps_other_errors():
+    from camrange.cli._stdout import named_stdout
+
+    before = sys.stdout
+    with pytest.raises(OSError) as raised, named_stdout():
+        assert sys.stdout is not before
+        raise OSError(28, "No space left on device")  # not from stdout: unchanged
+    assert sys.stdout is before and raised.value.filename is None
+
+
 def test_library_warnings_stay_off_stderr_and_the_cli_names_the_problem(tmp_path):
     # a real process: FFmpeg reads its log level when the first capture opens
     video = write_cut_video(tmp_path / "v.avi", keep_bytes=1000)  # cut inside a frame

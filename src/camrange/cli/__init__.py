@@ -7,7 +7,9 @@ becomes one line on stderr and exit code 2, never a traceback; so does a file
 the system refuses (an ``OSError``: ``--out`` naming a file where a folder is
 needed, a full disk, no permission). A reader that closes the pipe early
 (``camrange measure DIR --json | head``) ends the run quietly with exit code 1
-(click's handling of ``EPIPE``; rows already in ``--out`` are kept).
+(click's handling of ``EPIPE``; rows already in ``--out`` are kept). Output on a
+closed or full stdout (``>&-``, ``> /dev/full``) is an error naming ``standard
+output``, exit code 2 (:mod:`camrange.cli._stdout`), never lost in silence.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import typer
 
 from camrange import __version__
 from camrange.cli._flags import apply_flag_conventions
+from camrange.cli._stdout import named_stdout
 from camrange.errors import EXIT_USER_ERROR, CamrangeError
 
 __all__ = ["app", "main"]
@@ -158,7 +161,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USER_ERROR
     _quiet_libraries()
     try:
-        result = app(args=args, prog_name="camrange", standalone_mode=False)
+        with named_stdout():  # a closed or full stdout is said as such, not lost with exit code 0
+            result = app(args=args, prog_name="camrange", standalone_mode=False)
     except CamrangeError as exc:
         typer.echo(f"camrange: error: {exc}", err=True)
         return EXIT_USER_ERROR
