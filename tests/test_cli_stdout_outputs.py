@@ -17,6 +17,9 @@ the file ``>`` sent stdout to) had the ``wrote ...`` line after the camera
 file on stdout, which no JSON reader takes; the line is now on stderr (and a
 picture there is refused: the command's report went into it). Elsewhere the
 ``wrote ...`` lines stay on stdout, as the README shows them.
+
+The same table checks one more way an output cannot be written: a relative
+one when the working folder has been removed.
 """
 
 from __future__ import annotations
@@ -360,3 +363,37 @@ def test_a_camera_file_to_the_null_device_stays_quiet(tmp_path):
     with open(os.devnull, "w") as stdout:
         run = _camrange(*CAMERA_NEW, "-o", os.devnull, stdout=stdout, cwd=tmp_path)
     assert run.returncode == 0 and run.stderr == ""  # nothing reads it: the line goes there, as before
+
+
+#: A relative name for each output of :data:`REFUSED`, by its example (None: a folder).
+_RELATIVE_NAME = {None: "made", "picture.png": "made.png", "model.onnx": "made.onnx"}
+
+
+@pytest.mark.parametrize("option", [*sorted(REFUSED), ("camera new", "-o")], ids=" ".join)
+def test_a_relative_output_in_a_removed_working_folder_is_refused_naming_the_option(cli, files, option):
+    # os.stat(".") still succeeds there: the writers failed late with `made: No such file or
+    # directory`, naming no option and no reason
+    if option == ("camera new", "-o"):
+        args, name = (*CAMERA_NEW, "-o", "-"), "made.json"
+    else:
+        args, _, example = REFUSED[option]
+        name = _RELATIVE_NAME[example]
+    given = list(args)
+    at = len(given) - 1 - given[::-1].index("-")  # the output's value
+    words = len(option[0].split())  # `eval kitti kitti`: the command's name is no path
+    paths = [
+        i for i, a in enumerate(given) if words <= i != at and ((files / a).exists() or a.endswith(".png"))
+    ]
+    given = [str(files / a) if i in paths else a for i, a in enumerate(given)]  # the others' own paths
+    given[at] = name
+    gone = files / "gone"
+    gone.mkdir()
+    os.chdir(gone)  # the fixture's monkeypatch.chdir puts the working folder back
+    gone.rmdir()
+    code, _, err = cli(*given)
+    flag = {"-o": "--out" if option[0] == "camera new" else "--output"}.get(option[1], option[1])
+    assert (code, err) == (
+        2,
+        f"camrange: error: {flag} {name}: the working folder has been removed; cd to a folder "
+        "that exists, or give a full path\n",
+    ), err

@@ -209,14 +209,32 @@ def _check_writable(
         Permission denied``, ``--out D/a/x: cannot create folder D/a:
         Permission denied``, or ``--out D/a/x: cannot write in D: Permission
         denied`` (D may not be searched: nothing in it can be seen);
-        ``Read-only file system`` on one.
+        ``Read-only file system`` on one; ``--out x.json: the working folder has
+        been removed; cd to a folder that exists, or give a full path`` for a
+        relative *path* there.
     """
+    if not path.is_absolute() and _working_folder_removed():
+        # os.stat(".") still succeeds in a removed folder, and writing said `cam.json: No such
+        # file or directory`, naming no option and no reason
+        raise CamrangeError(
+            f"{option} {path}: the working folder has been removed; cd to a folder that exists, "
+            "or give a full path"
+        )
     if os.path.islink(path) and not exists(path):  # a dangling link: its target is what gets written
         target = Path(os.path.realpath(path))
         if target != path:
             _walk_writable(option, path, doing, folder=folder, replaced=replaced, target=target)
             return
     _walk_writable(option, path, doing, folder=folder, replaced=replaced, target=path)
+
+
+def _working_folder_removed() -> bool:
+    """Whether the process's working folder has been removed (``rmdir`` of it from elsewhere)."""
+    try:
+        os.getcwd()
+    except FileNotFoundError:
+        return True
+    return False
 
 
 def _walk_writable(
