@@ -231,7 +231,13 @@ def kitti(
         try:
             check_kitti_calib(calib)
         except CamrangeError as exc:
-            raise CamrangeError(f"--calib {exc}") from exc
+            # as an output's refusal reads (`--out F: cannot write the camera file: ...`), not
+            # `--calib cannot read KITTI calib F: Permission denied`
+            unreadable = f"cannot read KITTI calib {calib}: "
+            said = str(exc)
+            if said.startswith(unreadable):
+                said = f"{calib}: cannot read the KITTI calib: {said[len(unreadable) :]}"
+            raise CamrangeError(f"--calib {said}") from exc
     if report is not None:
         check_out_folder("--report", report)
     head: dict[str, Any] = {
