@@ -34,11 +34,11 @@ def _video(path: Path, n_frames: int = N_FRAMES) -> Path:
     return path
 
 
-def _corrupt(clean: Path, path: Path, bad: tuple[int, ...]) -> Path:
+def _corrupt(clean: Path, path: Path, bad: tuple[int, ...], n_frames: int = N_FRAMES) -> Path:
     """A copy of *clean* whose frames *bad* lose their JPEG header and the start of their data."""
     data = bytearray(clean.read_bytes())
     starts = [i for i in range(len(data) - 2) if data[i : i + 3] == b"\xff\xd8\xff"]  # JPEG SOI
-    assert len(starts) == N_FRAMES
+    assert len(starts) == n_frames
     for k in bad:
         data[starts[k] : starts[k] + 600] = bytes(600)
     path.write_bytes(bytes(data))
@@ -177,15 +177,45 @@ def test_cli_measure_csv_stays_clean_and_the_corrupt_frame_is_reported(tmp_path,
     assert all(len(r) == len(rows[0]) for r in rows)
 
 
-def test_a_corrupt_stretch_longer_than_the_bound_is_said_as_either(tmp_path, monkeypatch, clean):
-    """Reads that give up within the claimed frames may have met a long corrupt stretch, not a cut."""
+def test_a_corrupt_stretch_longer_than_the_bound_is_read_through(tmp_path, monkeypatch, clean):
+    """Each corrupt MJPEG frame's data is held by the reader: the file goes on after the bound.
+
+    With the bound at 3 the four corrupt frames ended the run (``frames 4 to 6
+    of 12 could not be decoded (truncated video, or 3 corrupt frames in a
+    row?); stopping there``), frames 8 to 11 lost; so did 100 corrupt frames
+    at the real bound.
+    """
     from camrange.measure import sources
 
     monkeypatch.setattr(sources, "MAX_UNDECODABLE_FRAMES", 3)
     frames = list(open_source(_corrupt(clean, tmp_path / "v.avi", (4, 5, 6, 7))).frames())
+    assert [(f.index, f.error) for f in frames if f.image is None] == [
+        (4, "frames 4 to 7 could not be decoded (corrupt?)")
+    ]
+    assert [f.index for f in frames if f.image is not None] == [0, 1, 2, 3, 8, 9, 10, 11]
+
+
+def test_more_corrupt_frames_in_a_row_than_the_bound_at_its_real_value(tmp_path):
+    n, bad = MAX_UNDECODABLE_FRAMES + 30, range(5, MAX_UNDECODABLE_FRAMES + 25)
+    video = _corrupt(_video(tmp_path / "long.avi", n), tmp_path / "v.avi", tuple(bad), n)
+    frames = list(open_source(video).frames())
+    assert [(f.index, f.error) for f in frames if f.image is None] == [
+        (5, f"frames 5 to {bad[-1]} could not be decoded (corrupt?)")
+    ]
+    assert len([f for f in frames if f.image is not None]) == n - len(bad)  # the last 5 too
+
+
+def test_a_stretch_longer_than_the_bound_without_held_data_is_said_as_either(monkeypatch):
+    """Failed reads that hold no frame's data (a non-key frame's codec, a cut) still end the reads."""
+    from camrange.measure import sources
+
+    monkeypatch.setattr(sources, "MAX_UNDECODABLE_FRAMES", 3)
+    cap = _Capture(4, 0)  # 4 good frames, then reads that fail holding nothing
+    source = sources._Video("video", "x.avi", 12, 10.0, target="x.avi", opened=sources._Opened(cap))  # type: ignore[arg-type]
+    frames = list(source.frames())
     assert [f.index for f in frames] == [0, 1, 2, 3, 4]
     assert frames[-1].error == (
-        f"frames 4 to 6 of {N_FRAMES} could not be decoded (truncated video, or 3 corrupt frames "
+        "frames 4 to 6 of 12 could not be decoded (truncated video, or 3 corrupt frames "
         "in a row?); stopping there"
     )
 

@@ -234,6 +234,8 @@ STREAM_OPEN_TIMEOUT_MS = 10_000
 STREAM_READ_TIMEOUT_MS = 10_000
 #: A video file's reads that fail one after another before its end is believed: a corrupt
 #: frame fails its own read only (the next one goes on after it); at the end every read fails.
+#: Counted from the last failed read that held a frame's data within the claimed frames (an
+#: MJPEG frame's, :meth:`_Video.frames`): a longer corrupt stretch of such frames is read through.
 MAX_UNDECODABLE_FRAMES = 100
 #: Schemes of the live network streams ``camrange measure`` reads (through FFmpeg).
 STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp", "srt")
@@ -369,7 +371,14 @@ class _Video(FrameSource):
                 if cap.get(cv2.CAP_PROP_LRF_HAS_KEY_FRAME) > 0:
                     held_to = index
                 index += 1
-                if index - bad_from < MAX_UNDECODABLE_FRAMES:
+                # Held data within the claimed frames is the file going on: a corrupt stretch
+                # longer than the bound is read through (it ended the run), the bound counted
+                # from the last frame held. Past the count OpenCV 4 holds the last good packet
+                # on every read: not counted, so the reads still end.
+                last_held = (
+                    held_to if held_to is not None and claimed is not None and held_to < claimed else None
+                )
+                if index - (bad_from if last_held is None else last_held + 1) < MAX_UNDECODABLE_FRAMES:
                     continue
                 if clock.last_s is None:  # nothing at all: an empty or unreadable file
                     why = "no frame could be decoded (empty or unreadable?)"
