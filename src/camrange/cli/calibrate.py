@@ -123,15 +123,11 @@ def _table(rows: list[dict[str, Any]], keys: Sequence[str], digits: int = 3) -> 
 def markers(
     vertical: Annotated[
         Path | None,
-        typer.Option(
-            "--vertical", help="CSV: camera_height_m,blind_area_m (one row per reading).", readable=False
-        ),
+        typer.Option("--vertical", help="CSV: camera_height_m,blind_area_m (one row per reading)."),
     ] = None,
     horizontal: Annotated[
         Path | None,
-        typer.Option(
-            "--horizontal", help="CSV: camera_height_m,ground_distance_m,marker_span_m.", readable=False
-        ),
+        typer.Option("--horizontal", help="CSV: camera_height_m,ground_distance_m,marker_span_m."),
     ] = None,
     readings_pitch_deg: Annotated[
         float,
@@ -191,9 +187,7 @@ def markers(
 
 @app.command("focal")
 def focal(
-    readings: Annotated[
-        Path, typer.Argument(help="CSV: distance_m,object_height_px (one row per photo).", readable=False)
-    ],
+    readings: Annotated[Path, typer.Argument(help="CSV: distance_m,object_height_px (one row per photo).")],
     object_height_m: Annotated[
         float, typer.Option("--object-height-m", help="Real height of the object (m).")
     ],
@@ -266,7 +260,6 @@ def chessboard(
         list[Path],
         typer.Argument(
             help="Photos of the chessboard (all the same size), or folders of them.",
-            readable=False,  # an unreadable photo is a failed item of the batch, not Typer's abort
         ),
     ],
     board: Annotated[str, typer.Option("--board", help="Inner corners per row x per column.")] = "9x6",

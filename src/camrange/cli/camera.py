@@ -464,7 +464,7 @@ def new(
 
 @app.command("from-kitti")
 def from_kitti(
-    calib: Annotated[Path, typer.Argument(help="KITTI calib .txt file (P0..P3 lines).", readable=False)],
+    calib: Annotated[Path, typer.Argument(help="KITTI calib .txt file (P0..P3 lines).")],
     size: Annotated[
         str, typer.Option("--size", help="Image size WxH (px); KITTI frames are about 1242x375.")
     ],
@@ -505,9 +505,7 @@ def from_kitti(
 def from_opencv(
     calibration: Annotated[
         Path,
-        typer.Argument(
-            help="OpenCV calibration file (.yml, .yaml, .xml, .json: camera_matrix, ...).", readable=False
-        ),
+        typer.Argument(help="OpenCV calibration file (.yml, .yaml, .xml, .json: camera_matrix, ...)."),
     ],
     height_m: Annotated[float, typer.Option("--height-m", help="Camera height above the ground (m).")],
     pitch_deg: Annotated[float, typer.Option("--pitch-deg", help="Downward tilt (deg).")] = 0.0,
@@ -615,9 +613,7 @@ def format_description(doc: dict[str, Any]) -> str:
 def show(
     path: Annotated[
         Path,
-        typer.Argument(
-            help="Camera file (camrange JSON) or OpenCV calibration (YAML, XML or JSON).", readable=False
-        ),
+        typer.Argument(help="Camera file (camrange JSON) or OpenCV calibration (YAML, XML or JSON)."),
     ],
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON document.")] = False,
     height_m: Annotated[

@@ -309,7 +309,7 @@ def _write(path: Path, img: np.ndarray) -> None:
 
 
 def convert(
-    image: Annotated[Path, typer.Argument(help="Input image (or label mask with --mask).", readable=False)],
+    image: Annotated[Path, typer.Argument(help="Input image (or label mask with --mask).")],
     output: Annotated[Path, typer.Option("--output", "-o", help="Output image file.")],
     from_: Annotated[ImageFormat, typer.Option("--from", help="What the input is.")] = "equirect",
     to: Annotated[ImageFormat, typer.Option("--to", help="What to make.")] = "fisheye",
@@ -328,9 +328,7 @@ def convert(
     ] = None,
     from_camera: Annotated[
         Path | None,
-        typer.Option(
-            help="Camera file with the input's intrinsics (fisheye or perspective).", readable=False
-        ),
+        typer.Option(help="Camera file with the input's intrinsics (fisheye or perspective)."),
     ] = None,
     yaw_deg: Annotated[float, typer.Option(help="Yaw (deg), + right.")] = 0.0,
     pitch_deg: Annotated[float, typer.Option(help="Pitch (deg), + down (-90 looks at the zenith).")] = 0.0,

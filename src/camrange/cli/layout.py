@@ -128,7 +128,7 @@ BOUNDARY_SOURCES: dict[str, Callable[[np.ndarray, Path, Path, int], Boundaries]]
 
 
 def layout(
-    pano: Annotated[Path, typer.Argument(help="Equirectangular panorama (2:1).", readable=False)],
+    pano: Annotated[Path, typer.Argument(help="Equirectangular panorama (2:1).")],
     camera_height_m: Annotated[
         float | None, typer.Option("--camera-height-m", help="Camera above the floor (m).")
     ] = None,
@@ -138,12 +138,10 @@ def layout(
             "--room-height-m", help="Floor-to-ceiling height (m), to solve the camera height instead."
         ),
     ] = None,
-    mask: Annotated[
-        Path | None, typer.Option("--mask", help="Label mask PNG (LABEL_IDS).", readable=False)
-    ] = None,
+    mask: Annotated[Path | None, typer.Option("--mask", help="Label mask PNG (LABEL_IDS).")] = None,
     corners: Annotated[
         Path | None,
-        typer.Option("--corners", help="LayoutMP3D/PanoAnnotator .json or u,v,kind .csv.", readable=False),
+        typer.Option("--corners", help="LayoutMP3D/PanoAnnotator .json or u,v,kind .csv."),
     ] = None,
     auto: Annotated[bool, typer.Option("--auto", help="Find the boundaries in the image (default).")] = False,
     tilt: Annotated[

@@ -51,7 +51,6 @@ def measure(
         typer.Option(
             "--camera",
             help="Camera file (camrange JSON, or an OpenCV calibration: YAML, XML or JSON).",
-            readable=False,
         ),
     ],
     detector: Annotated[

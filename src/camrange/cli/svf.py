@@ -300,14 +300,11 @@ def svf(
         Path | None,
         typer.Argument(
             help="Hemispherical photo (classified unless --mask is given), or a folder of them.",
-            readable=False,  # camrange's reader says "cannot read image F: Permission denied"
         ),
     ] = None,
     mask: Annotated[
         Path | None,
-        typer.Option(
-            "--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255.", readable=False
-        ),
+        typer.Option("--mask", help="Sky mask: label ids (camrange.semantic) or binary 0/255."),
     ] = None,
     mask_kind: Annotated[
         MaskKindChoice,
