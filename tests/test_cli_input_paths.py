@@ -234,13 +234,14 @@ INPUTS: dict[tuple[str, str], tuple[tuple[str, ...], str, int, str]] = {
         ("models", "convert", "{denied}", "tiny.weights", "--names", "tiny.names", "-o", "{onnx}"),
         "tiny.cfg",
         2,
-        "camrange: error: {denied}: cannot read Darknet cfg (Permission denied)",
+        # was "F: cannot read Darknet cfg (Permission denied)"
+        "camrange: error: cannot read Darknet cfg {denied}: Permission denied",
     ),
     ("models convert", "weights"): (
         ("models", "convert", "tiny.cfg", "{denied}", "--names", "tiny.names", "-o", "{onnx}"),
         "tiny.weights",
         2,
-        "camrange: error: {denied}: cannot read Darknet weights (Permission denied)",
+        "camrange: error: cannot read Darknet weights {denied}: Permission denied",
     ),
     ("models convert", "--names"): (
         ("models", "convert", "tiny.cfg", "tiny.weights", "--names", "{denied}", "-o", "{onnx}"),

@@ -65,3 +65,18 @@ def test_a_cfg_in_utf16_without_its_mark_is_said_as_other_text_files(tmp_path):
         parse_cfg(path)
     said = "UTF-16 without a byte-order mark? save it as UTF-8"
     assert str(refused.value) == f"{path}: not a Darknet cfg ({said})"
+
+
+@pytest.mark.parametrize("kind", ["cfg", "weights"])
+@pytest.mark.parametrize(("make", "reason"), [(None, "no such file"), ("folder", "a folder, not a file")])
+def test_a_missing_or_folder_input_is_said_as_every_unreadable_input(tmp_path, kind, make, reason):
+    from camrange.detect.darknet_cfg import read_weights
+
+    path = tmp_path / f"tiny.{kind}"
+    if make == "folder":
+        path.mkdir()
+    read = parse_cfg if kind == "cfg" else read_weights
+    with pytest.raises(CamrangeError) as refused:
+        read(path)
+    # was "F: cannot read Darknet cfg (No such file or directory)", "(Is a directory)"
+    assert str(refused.value) == f"cannot read Darknet {kind} {path}: {reason}"

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from camrange.errors import CamrangeError
-from camrange.textfiles import NotTextError, decode_text
+from camrange.paths import is_folder
+from camrange.textfiles import NotTextError, decode_text, os_reason
 
 __all__ = [
     "ACTIVATIONS",
@@ -176,7 +177,7 @@ def parse_cfg(path: str | Path) -> list[Section]:
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise CamrangeError(f"{path}: cannot read Darknet cfg ({exc.strerror or exc})") from exc
+        raise _unreadable(path, "Darknet cfg", exc) from exc
     try:
         lines = decode_text(data).splitlines()  # as every text file: UTF-16 after its byte-order mark too
     except UnicodeDecodeError as exc:
@@ -211,13 +212,23 @@ def parse_cfg(path: str | Path) -> list[Section]:
     return sections
 
 
+def _unreadable(path: Path, what: str, exc: OSError) -> CamrangeError:
+    """``cannot read Darknet cfg F: no such file``, as every input that cannot be read is said.
+
+    A folder is ``a folder, not a file`` (its ``read_bytes`` says ``Is a
+    directory``, or ``Permission denied`` where it may not be opened).
+    """
+    folder = isinstance(exc, IsADirectoryError) or (isinstance(exc, PermissionError) and is_folder(path))
+    return CamrangeError(f"cannot read {what} {path}: {'a folder, not a file' if folder else os_reason(exc)}")
+
+
 def read_weights(path: str | Path) -> tuple[WeightsHeader, np.ndarray]:
     """Read a ``.weights`` file: the header and all parameters as one float32 array."""
     path = Path(path)
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise CamrangeError(f"{path}: cannot read Darknet weights ({exc.strerror or exc})") from exc
+        raise _unreadable(path, "Darknet weights", exc) from exc
     if len(data) < 16:
         raise CamrangeError(f"{path}: too short for a Darknet weights file ({len(data)} bytes)")
     major, minor, revision = (int(v) for v in np.frombuffer(data, "<i4", 3))
