@@ -17,11 +17,14 @@ JSON documents (:func:`loads_json`): a key given twice in one object (json
 keeps the last copy in silence) and an integer beyond a float's range (a field
 of thousands of digits: Python's refusal of the whole document, ``ValueError``
 advising ``sys.set_int_max_str_digits``, or an ``OverflowError`` where it is
-used) are refused naming the field, by its path in the document
+used), a float beyond a float's range (``1e999``, which json reads as inf) and
+one too small to be told from 0 (``1e-400``, which json reads as 0.0) are
+refused naming the field, by its path in the document
 (``annotations[3].bbox``), for every JSON input camrange reads. A number is
 said as written up to 20 characters (``1e999``), else as tables say a cell
-(:func:`shown_cell`: ``'1000000000000000'... (401 characters)``), never as the
-``inf`` a float makes of it (:func:`written_number`).
+(:func:`shown_cell`: ``'1000000000000000'... (401 characters)``, with its
+exponent kept in view: ``'1.00000000000000'...'e999' (26 characters)``),
+never as the ``inf`` or the ``0.0`` a float makes of it (:func:`written_number`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ import codecs
 import errno
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -37,9 +41,11 @@ from camrange.errors import CamrangeError
 from camrange.paths import is_folder
 
 __all__ = [
+    "MAX_WHOLE",
     "LongFloat",
     "LongInteger",
     "NotTextError",
+    "TinyFloat",
     "decode_text",
     "field_name",
     "json_float",
@@ -49,6 +55,7 @@ __all__ = [
     "read_text",
     "shown_cell",
     "shown_key",
+    "underflows",
     "written_integer",
     "written_number",
 ]
@@ -217,35 +224,63 @@ def os_reason(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
+#: The largest whole number camrange reads where one is counted or numbered (a flag, a KITTI
+#: tracking label's frame): a signed 64-bit integer's, 2^63 - 1, what numpy's integer arrays
+#: and the JSON readers of typed languages hold.
+MAX_WHOLE = 2**63 - 1
+
+#: A number written with an exponent (``1.000e999``): group 1 is the exponent.
+_WITH_EXPONENT = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)", re.ASCII)
+
+#: Characters of a long cell shown at its start (and, for a number's exponent, at most at its end).
+_SHOWN = 16
+
+
 def shown_cell(cell: str) -> str:
     """*cell* quoted for a message, shortened past 20 characters (``'1.0xx...' (3000 characters)``).
+
+    A number whose exponent begins after the first 16 characters keeps it in
+    view after them (``'1.00000000000000'...'e999' (26 characters)``): what
+    makes it too large or too small is there; an exponent of more than 16
+    characters is said by its last 16. Other cells (text, a number without
+    an exponent or with its ``e`` among the first 16 characters) are said by
+    their first 16 characters and their length.
 
     Examples
     --------
     >>> shown_cell("abc"), shown_cell("9" * 400)
     ("'abc'", "'9999999999999999'... (400 characters)")
+    >>> shown_cell("1." + "0" * 22 + "e999"), shown_cell("-1" + "0" * 30 + "E-400")
+    ("'1.00000000000000'...'e999' (28 characters)", "'-100000000000000'...'E-400' (37 characters)")
     """
     if len(cell) <= 20:
         return repr(cell)
-    return _shortened(cell[:16], len(cell))
+    number = _WITH_EXPONENT.fullmatch(cell)
+    if number is None or number.start(1) < _SHOWN:  # no exponent, or its e among the first characters
+        return _shortened(cell[:_SHOWN], len(cell))
+    return _shortened(cell[:_SHOWN], len(cell), number.group(1)[-_SHOWN:])
 
 
-def _shortened(head: str, n_characters: int) -> str:
-    """The shortened form of a long cell or number: its first characters, and how many it has."""
-    return f"{head!r}... ({n_characters} characters)"
+def _shortened(head: str, n_characters: int, tail: str = "") -> str:
+    """The shortened form of a long cell or number: its first characters (and last), and how many it has."""
+    shown_tail = repr(tail) if tail else ""
+    return f"{head!r}...{shown_tail} ({n_characters} characters)"
 
 
 def written_number(text: str) -> str:
     """A number as the user wrote it, for a message: up to 20 characters as is, else as :func:`shown_cell`.
 
-    One wording for a number too large, in every file and flag (``got 1e999``,
-    ``got '9999999999999999'... (400 characters)``): never the ``inf`` a float
-    makes of it, never thousands of digits.
+    One wording for a number too large or too small, in every file and flag
+    (``got 1e999``, ``got 1e-400``, ``got '9999999999999999'... (400
+    characters)``, ``got '1.00000000000000'...'e999' (26 characters)``): never
+    the ``inf`` or the ``0.0`` a float makes of it, never thousands of digits.
 
     Examples
     --------
     >>> written_number("1e999"), written_number(" 9223372036854775808 "), written_number("9" * 400 + ".0")
     ('1e999', '9223372036854775808', "'9999999999999999'... (402 characters)")
+    >>> written_number("1." + "0" * 20 + "e999")
+    "'1.00000000000000'...'e999' (26 characters)"
     """
     text = text.strip()
     return text if len(text) <= 20 else shown_cell(text)
@@ -290,6 +325,28 @@ class LongFloat(float):
     text: str
 
 
+class TinyFloat(float):
+    """A JSON number not 0 as written but too small to be told from 0 (``1e-400``): 0.0, its text kept."""
+
+    text: str
+
+
+def underflows(text: str) -> bool:
+    """Whether the number *text* is not 0 as written but is 0 as a float (too small to be told from 0).
+
+    The smallest float other than 0 is +-5e-324 (a subnormal one): ``1e-400``,
+    ``2e-324`` and a fraction of 400 zeros before its 1 are 0.0 to Python,
+    ``3e-324`` is 5e-324. *text* is a number Python's ``float`` reads.
+
+    Examples
+    --------
+    >>> [underflows(t) for t in ("1e-400", "-2E-324", "0." + "0" * 400 + "1", "5e-324", "0e-400", "0.0", "1")]
+    [True, True, True, False, False, False, False]
+    """
+    mantissa = text.lower().partition("e")[0]
+    return float(text) == 0 and any(c in "123456789" for c in mantissa)
+
+
 def json_integer(text: str) -> int | float:
     """``parse_int`` of camrange's JSON readers: an integer beyond a float's range is a :class:`LongInteger`.
 
@@ -315,19 +372,44 @@ def json_integer(text: str) -> int | float:
 
 
 def json_float(text: str) -> float:
-    """``parse_float`` of :func:`loads_json` keeping long numbers: ``1e999`` is a :class:`LongFloat`, not inf.
+    """``parse_float`` of :func:`loads_json`: ``1e999`` a :class:`LongFloat`, ``1e-400`` a :class:`TinyFloat`.
+
+    Not the inf and the 0.0 Python makes of them: each keeps its text, to be
+    said as written (``got 1e-400``, not ``got 0.0``).
 
     Examples
     --------
-    >>> json_float("2.5"), json_float("-1e999").text
-    (2.5, '-1e999')
+    >>> json_float("2.5"), json_float("-1e999").text, json_float("1e-400").text, json_float("5e-324")
+    (2.5, '-1e999', '1e-400', 5e-324)
     """
     value = float(text)
-    if math.isfinite(value):
+    kept: LongFloat | TinyFloat
+    if not math.isfinite(value):  # JSON has no inf: only a number beyond a float's range is read as one
+        kept = LongFloat(value)
+    elif value == 0 and underflows(text):
+        kept = TinyFloat(value)
+    else:
         return value
-    long = LongFloat(value)
-    long.text = text
-    return long
+    kept.text = text
+    return kept
+
+
+#: A document's bytes with each digit read as 0 and an exponent's E as e (its sign is dropped).
+_DIGITS_AS_ZEROS = bytes.maketrans(b"123456789E", b"000000000e")
+
+
+def _may_hold_beyond_float(text: str) -> bool:
+    """Whether JSON *text* may hold a float beyond a float's range or too small for one (1e999, 1e-400).
+
+    Such a float has an exponent of three digits or more, or a run of 200
+    digits: floats reach 1.8e308 and 5e-324, and an exponent of two digits
+    leaves more than 200 digits to write. Without either, json reads the
+    floats itself: Python's ``parse_float`` for each made a COCO file of a
+    million floats twice as slow to read, a regex took a third of json's time,
+    this a twentieth.
+    """
+    shape = text.encode("utf-8", "surrogatepass").translate(_DIGITS_AS_ZEROS, b"+-")
+    return b"e000" in shape or b"0" * 200 in shape
 
 
 class _Repeated(dict[str, Any]):
@@ -374,14 +456,19 @@ def field_name(parent: str, key: str | int) -> str:
 
 
 def _first_problem(doc: Any, long_numbers: bool) -> str | None:
-    """What is wrong first in *doc*: a key given twice (or a :class:`LongInteger`, with *long_numbers*)."""
+    """What is wrong first in *doc*: a key given twice, or (with *long_numbers*) a number a float cannot hold.
+
+    A :class:`LongInteger` or :class:`LongFloat` is out of range, a
+    :class:`TinyFloat` too small to be told from 0.
+    """
     stack: list[tuple[Any, str]] = [(doc, "")]
     while stack:  # no recursion: a document may nest nearly as deep as the parser goes
         value, field = stack.pop()
         if isinstance(value, _Repeated):
             return f"{field_name(field, value.key)} is given more than once"
-        if long_numbers and isinstance(value, LongInteger):
-            return f"{field or 'the document'} is out of range, got {written_number(value.text)}"
+        if long_numbers and isinstance(value, (LongInteger, LongFloat, TinyFloat)):
+            said = "too small to be told from 0" if isinstance(value, TinyFloat) else "out of range"
+            return f"{field or 'the document'} is {said}, got {written_number(value.text)}"
         if isinstance(value, dict):
             stack.extend((v, field_name(field, k)) for k, v in reversed(value.items()))
         elif isinstance(value, list):
@@ -390,7 +477,7 @@ def _first_problem(doc: Any, long_numbers: bool) -> str | None:
 
 
 def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"] = "refuse") -> Any:
-    """Parse the JSON document *text*; a key given twice or an integer beyond a float is refused by its field.
+    """Parse the JSON document *text*; a key given twice or a number beyond a float is refused by its field.
 
     Parameters
     ----------
@@ -399,8 +486,12 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
     where : str
         The file, for the message.
     long_numbers : {"refuse", "keep"}
-        ``"keep"``: a number beyond a float's range is left in the document, a
-        :class:`LongInteger` (``9999...``) or a :class:`LongFloat` (``1e999``),
+        ``"refuse"`` (the default): a number a float cannot hold is refused,
+        named by its field: an integer or a float beyond a float's range
+        (``9999...`` of 5000 digits, ``1e999``: Python reads the float as
+        inf), or a float not 0 as written that is 0 as one (``1e-400``,
+        :func:`underflows`). ``"keep"``: each is left in the document, a
+        :class:`LongInteger`, a :class:`LongFloat` or a :class:`TinyFloat`,
         for a caller that checks every number against its field's own bounds
         and says the number as written (:func:`written_number`; camera files:
         ``intrinsics.width must be from 1 to 65536 px, got 1e999``).
@@ -408,15 +499,18 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
     Returns
     -------
     object
-        As :func:`json.loads`; every integer in it fits a float unless kept.
+        As :func:`json.loads`; every number in it is a finite float (or an int
+        that fits one) that is 0 only where written so, unless kept. JSON's
+        ``NaN`` and ``Infinity``, which Python's json reads, are left to the caller.
 
     Raises
     ------
     CamrangeError
         ``F: annotations[3].bbox is given more than once`` for a key given twice
-        in one object (json keeps the last copy: which is meant?), or ``F:
+        in one object (json keeps the last copy: which is meant?), ``F:
         annotations[0].bbox[2] is out of range, got '9999999999999999'... (5000
-        characters)`` (:func:`written_number`), for the first of them in document order.
+        characters)`` or ``got 1e999``, or ``F: a[1] is too small to be told from
+        0, got 1e-400`` (:func:`written_number`), for the first of them in document order.
     json.JSONDecodeError, RecursionError
         Not JSON, or nested deeper than Python's parser goes: left to the
         caller, which knows what the file should be.
@@ -429,18 +523,28 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
     Traceback (most recent call last):
     ...
     camrange.errors.CamrangeError: f.json: a[1] is out of range, got '9999999999999999'... (5000 characters)
+    >>> loads_json('{"a": [1, 1e999]}', "f.json")
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: f.json: a[1] is out of range, got 1e999
     >>> loads_json('{"a": [{"b": 1, "b": 2}]}', "f.json")
     Traceback (most recent call last):
     ...
     camrange.errors.CamrangeError: f.json: a[0].b is given more than once
     """
     refuse = long_numbers == "refuse"
-    found = False  # a key given twice or an integer refused: the document is walked to say where
+    found = False  # a key given twice or a number refused: the document is walked to say where
 
     def parse_int(digits: str) -> int | float:
         nonlocal found
         value = json_integer(digits)
         found = found or (refuse and isinstance(value, LongInteger))
+        return value
+
+    def parse_float(number: str) -> float:
+        nonlocal found
+        value = json_float(number)  # 1e999 and 1e-400 said as written, not as inf and 0.0
+        found = found or (refuse and isinstance(value, (LongFloat, TinyFloat)))
         return value
 
     def parse_object(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -449,8 +553,8 @@ def loads_json(text: str, where: str, *, long_numbers: Literal["refuse", "keep"]
         found = found or isinstance(obj, _Repeated)
         return obj
 
-    parse_float = None if refuse else json_float  # kept: 1e999 said as written, not as inf
-    doc = json.loads(text, parse_int=parse_int, parse_float=parse_float, object_pairs_hook=parse_object)
+    floats = parse_float if _may_hold_beyond_float(text) else None
+    doc = json.loads(text, parse_int=parse_int, parse_float=floats, object_pairs_hook=parse_object)
     problem = _first_problem(doc, refuse) if found else None
     if problem is not None:
         raise CamrangeError(f"{where}: {problem}")

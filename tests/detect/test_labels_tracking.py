@@ -107,7 +107,9 @@ ROW_AFTER_FRAME = " 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 
         ("1e3", "'1e3'"),  # a whole number, not in digits: it was "frame '1e3' is not a whole number"
         ("0x10", "'0x10'"),
         ("1.0", "'1.0'"),
-        ("1" * 30 + "e3", "'1111111111111111'... (32 characters)"),  # as tables show a cell
+        ("1" * 30 + "e3", "'1111111111111111'...'e3' (32 characters)"),  # as tables show a number
+        ("+1", "'+1'"),
+        ("--1", "'--1'"),
     ],
 )
 def test_a_tracking_frame_not_in_digits_is_said_as_the_whole_number_flags_say_it(tmp_path, frame, shown):
@@ -119,11 +121,47 @@ def test_a_tracking_frame_not_in_digits_is_said_as_the_whole_number_flags_say_it
     assert str(info.value) == f"{path}:5: frame must be a whole number in digits, got {shown}"
 
 
-def test_a_tracking_frame_of_5000_digits_is_said_as_every_reader_says_a_long_number(tmp_path):
-    """``camrange.textfiles.written_number``: it was ``got a number of 5000 digits``."""
+#: The largest frame: a signed 64-bit integer's, 2^63 - 1 (camrange.textfiles.MAX_WHOLE, as the
+#: whole-number flags bound --frames and --seed; numpy's int64 and typed languages' JSON hold it).
+INT64_MAX = "9223372036854775807"
+
+
+@pytest.mark.parametrize(
+    ("frame", "message"),
+    [
+        # said as every reader says a long number (camrange.textfiles.written_number)
+        (
+            "9" * 5000,
+            "frame must be at most 9223372036854775807, got '9999999999999999'... (5000 characters)",
+        ),
+        # 4000 digits Python converts: it was accepted, an 8000-character line skipped later
+        (
+            "1" * 4000,
+            "frame must be at most 9223372036854775807, got '1111111111111111'... (4000 characters)",
+        ),
+        ("9223372036854775808", "frame must be at most 9223372036854775807, got 9223372036854775808"),
+        (
+            "0" * 30 + "9223372036854775808",
+            f"frame must be at most {INT64_MAX}, got '0000000000000000'... (49 characters)",
+        ),
+        # was "frame must be a whole number in digits, got '-1'": it is one
+        ("-1", "frame must be 0 or more, got -1"),
+        ("-" + "9" * 5000, "frame must be 0 or more, got '-999999999999999'... (5001 characters)"),
+    ],
+)
+def test_a_tracking_frame_no_frame_index_can_be_is_said_as_such(tmp_path, frame, message):
     from camrange.detect.labels.kitti import read_kitti_tracking_label
 
-    path = _sequence(tmp_path, "9" * 5000 + ROW_AFTER_FRAME)
+    path = _sequence(tmp_path, SEQUENCE + frame + ROW_AFTER_FRAME)
     with pytest.raises(CamrangeError) as info:
         read_kitti_tracking_label(path)
-    assert str(info.value) == f"{path}:1: frame is out of range, got '9999999999999999'... (5000 characters)"
+    assert str(info.value) == f"{path}:5: {message}"
+
+
+@pytest.mark.parametrize(("frame", "index"), [(INT64_MAX, 2**63 - 1), ("007", 7), ("-0", 0), ("000", 0)])
+def test_a_tracking_frame_up_to_the_bound_is_read(tmp_path, frame, index):
+    """``-0`` is 0, as a whole-number flag reads it; leading zeros as KITTI writes frames in names."""
+    from camrange.detect.labels.kitti import read_kitti_tracking_label
+
+    frames = read_kitti_tracking_label(_sequence(tmp_path, frame + ROW_AFTER_FRAME))
+    assert list(frames) == [index] and list(frames[index].detections.class_name) == ["Car"]

@@ -453,20 +453,24 @@ def test_a_frame_without_objects_with_three_p2_counts_three_times_among_the_fram
 # --- tracking frame numbers: ASCII digits only (sweep 12, finding 4) --------------------
 
 
-@pytest.mark.parametrize("frame", ["1_0", "\u0661", "-1", "+1", "1.0"])
-def test_a_tracking_frame_number_must_be_ascii_digits(cli, tmp_path, frame):
+@pytest.mark.parametrize(
+    ("frame", "problem"),
+    [
+        ("1_0", "must be a whole number in digits, got '1_0'"),
+        ("\u0661", "must be a whole number in digits, got '\u0661'"),
+        ("-1", "must be 0 or more, got -1"),  # was said as not in digits
+        ("+1", "must be a whole number in digits, got '+1'"),
+        ("1.0", "must be a whole number in digits, got '1.0'"),
+    ],
+)
+def test_a_tracking_frame_number_must_be_ascii_digits(cli, tmp_path, frame, problem):
     trk = _tracking_folder(tmp_path / "trk", first_field=frame)
     code, out, err = cli("eval", "kitti", trk, "--json")
     assert code == 1  # the sequence is skipped, said once
     (skipped,) = json.loads(out)["skipped"]
     label = trk / "label_2" / "0001.txt"
-    assert skipped == {
-        "frame": "0001/*",
-        "reason": f"{label}:2: frame must be a whole number in digits, got {frame!r}",
-    }
-    assert (
-        err == f"camrange: skipped 0001/*: {label}:2: frame must be a whole number in digits, got {frame!r}\n"
-    )
+    assert skipped == {"frame": "0001/*", "reason": f"{label}:2: frame {problem}"}
+    assert err == f"camrange: skipped 0001/*: {label}:2: frame {problem}\n"
 
 
 def test_a_tracking_frame_number_of_5000_digits_is_one_line(cli, tmp_path):
@@ -474,7 +478,8 @@ def test_a_tracking_frame_number_of_5000_digits_is_one_line(cli, tmp_path):
     code, _, err = cli("eval", "kitti", trk)
     assert code == 1
     label = trk / "label_2" / "0001.txt"
-    said = "frame is out of range, got '9999999999999999'... (5000 characters)"
+    # the bound named, as for 4000 digits (was "frame is out of range, got ...")
+    said = "frame must be at most 9223372036854775807, got '9999999999999999'... (5000 characters)"
     assert err == f"camrange: skipped 0001/*: {label}:2: {said}\n"
 
 

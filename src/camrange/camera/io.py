@@ -19,8 +19,10 @@ ones may be left out). Loading validates everything and raises
 :class:`~camrange.errors.CamrangeError` with one line naming the file and field.
 A key given twice is refused (JSON and OpenCV files alike, at any depth), and a
 number beyond a float's range is said as written
-(:func:`~camrange.textfiles.written_number`). A file is read once, to its end:
-a FIFO, or bash's ``<(cat cam.yml)``, reads as a regular file
+(:func:`~camrange.textfiles.written_number`), as is one not 0 as written that
+is too small to be told from 0 (``"fx": 1e-400``, which a float makes 0.0:
+``intrinsics.fx is too small to be told from 0, got 1e-400``). A file is read
+once, to its end: a FIFO, or bash's ``<(cat cam.yml)``, reads as a regular file
 (:func:`read_camera_file`). An OpenCV ``FileStorage`` calibration is read in
 any of its three formats, a JSON one told from a camera file by its
 ``"type_id": "opencv-matrix"`` (:func:`read_camera_file`).
@@ -54,9 +56,11 @@ from camrange.tables import is_plain_number, read_number, shown_cell
 from camrange.textfiles import (
     LongFloat,
     LongInteger,
+    TinyFloat,
     field_name,
     loads_json,
     read_text,
+    underflows,
     written_integer,
     written_number,
 )
@@ -99,6 +103,9 @@ def _number(where: str, value: Any, *, integer: bool = False) -> float | int:
         shown = written_integer(value)
     if shown:
         raise CamrangeError(f"{where} {bound}, got {shown}")
+    if isinstance(value, TinyFloat):  # 1e-400: not the 0.0 a float makes of it
+        tiny = bound if integer else "is too small to be told from 0"
+        raise CamrangeError(f"{where} {tiny}, got {written_number(value.text)}")
     if not math.isfinite(value):
         raise CamrangeError(f"{where} must be finite, got {value}")
     if integer:
@@ -630,18 +637,26 @@ def _refuse_not_as_written(
 
 
 def _refuse_overflow(values: np.ndarray, written: list[str] | None, path: Path, name: str) -> None:
-    """Refuse an entry of matrix *name* that is inf because the number *written* is beyond a float.
+    """Refuse an entry of matrix *name* that is inf or 0 because the number *written* is beyond a float.
 
-    OpenCV reads ``1e999`` or 400 digits as inf: it is said as written, as camera
-    files say it (``camera_matrix[0, 0] is out of range, got 1e999``); ``.inf``
-    is left to be refused as not finite.
+    OpenCV reads ``1e999`` or 400 digits as inf, and ``1e-400`` as 0: each is
+    said as written, as camera files say it (``camera_matrix[0, 0] is out of
+    range, got 1e999``, ``... is too small to be told from 0, got 1e-400``);
+    ``.inf`` is left to be refused as not finite.
     """
-    if np.all(np.isfinite(values)) or written is None or len(written) != values.size:
+    if written is None or len(written) != values.size:
+        return
+    if np.all(np.isfinite(values)) and np.all(values != 0):
         return
     for flat, (value, token) in enumerate(zip(values.ravel(), written, strict=True)):
         if math.isinf(value) and any(c.isdigit() for c in token):
-            at = ", ".join(str(int(i)) for i in np.unravel_index(flat, values.shape))
-            raise CamrangeError(f"{path}: {name}[{at}] is out of range, got {written_number(token)}")
+            said = "is out of range"
+        elif value == 0 and is_plain_number(token) and underflows(token):
+            said = "is too small to be told from 0"
+        else:
+            continue
+        at = ", ".join(str(int(i)) for i in np.unravel_index(flat, values.shape))
+        raise CamrangeError(f"{path}: {name}[{at}] {said}, got {written_number(token)}")
 
 
 #: What a file named neither way (a pipe) is refused as when it is no JSON object and no
@@ -869,6 +884,8 @@ def read_kitti_calib(
         if math.isinf(value) and is_plain_number(token) and "inf" not in token.lower():
             # 1e999 or 400 digits: too large for a float, not the inf the user never wrote
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is out of range, got {shown}")
+        if value == 0 and is_plain_number(token) and underflows(token):  # 1e-400: not the 0 it became
+            raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is too small to be told from 0, got {shown}")
         if not math.isfinite(value):  # nan, inf, and MSVC's 1.#INF, -1.#IND, as tables refuse them
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] must be finite, got {shown}")
     k = p[:, :3]

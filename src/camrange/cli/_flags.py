@@ -9,9 +9,11 @@ Every number flag (``--height-m``, ``--fx``, each of ``--circle X Y R``) is
 read by :func:`number_flag`: a number as tables write one (ASCII digits, a
 point, an exponent, ``inf``, ``nan``), and one beyond a float's range
 (``1e999``, a thousand digits) refused as written, never as the ``inf`` a
-float makes of it. Every whole-number flag (``--frames``, ``--seed``,
-``--rings``) is read by :func:`whole_flag`: ASCII digits with a sign if
-wanted, within a 64-bit integer's range, refused as written beyond it. A
+float makes of it, as is one not 0 as written that is too small to be told
+from 0 (``1e-400``: never ``got 0.0``). Every whole-number flag
+(``--frames``, ``--seed``, ``--rings``) is read by :func:`whole_flag`: ASCII
+digits with a sign if wanted, within a 64-bit integer's range, refused as
+written beyond it. A
 ``-0`` is 0 for both (no float flag gives a negative zero): refused, and
 written to files, exactly as ``0`` is. No path
 is checked by Typer for readability: each command's reader says an input it
@@ -35,6 +37,7 @@ from typer.models import ParameterInfo
 
 from camrange.errors import CamrangeError
 from camrange.tables import is_plain_number, shown_cell
+from camrange.textfiles import MAX_WHOLE, underflows
 
 __all__ = [
     "MAX_WHOLE",
@@ -96,20 +99,26 @@ def number_flag(text: Any) -> float:
     ------
     typer.BadParameter
         Not a number as a table writes one (:func:`camrange.tables.is_plain_number`:
-        ``1_0``, ``0x10`` and other scripts' digits are not), or one beyond a
-        float's range, shown as written (:func:`camrange.tables.shown_cell`).
+        ``1_0``, ``0x10`` and other scripts' digits are not), one beyond a
+        float's range, or one not 0 as written that a float cannot tell from 0
+        (:func:`camrange.textfiles.underflows`: ``1e-400``, which the command's
+        check said as ``got 0.0``; ``5e-324``, a float, is read), each shown as
+        written (:func:`camrange.tables.shown_cell`).
 
     Examples
     --------
     >>> number_flag("1.5"), number_flag("-2e-3"), number_flag("inf"), number_flag(4), number_flag("-0")
     (1.5, -0.002, inf, 4.0, 0.0)
-    >>> for text in ("1" + "0" * 400, "1e999", "1_0"):
+    >>> number_flag("5e-324"), number_flag("0e-400")
+    (5e-324, 0.0)
+    >>> for text in ("1" + "0" * 400, "1e999", "1e-400", "1_0"):
     ...     try:
     ...         number_flag(text)
     ...     except typer.BadParameter as exc:
     ...         print(exc.message)
     '1000000000000000'... (401 characters) is out of range (a number must be within +-1.797e308)
     '1e999' is out of range (a number must be within +-1.797e308)
+    '1e-400' is too small to be told from 0 (the smallest number other than 0 is +-5e-324)
     '1_0' is not a number
     """
     if not isinstance(text, str):  # a default
@@ -121,15 +130,19 @@ def number_flag(text: Any) -> float:
         raise typer.BadParameter(
             f"{shown_cell(text)} is out of range (a number must be within {_FLOAT_RANGE})"
         )
+    if value == 0 and underflows(text):  # 1e-400 is 0.0: refused as "got 0.0", which it is not
+        raise typer.BadParameter(
+            f"{shown_cell(text)} is too small to be told from 0 "
+            f"(the smallest number other than 0 is {_FLOAT_TINY})"
+        )
     return 0.0 if value == 0 else value  # -0 is 0 ("got -0.0" where --rings -0 said "got 0")
 
 
 _FLOAT_RANGE = "+-1.797e308"  # sys.float_info.max, 1.7976931348623157e308 (1.8e308 is beyond it)
+_FLOAT_TINY = "+-5e-324"  # the smallest subnormal float, 2^-1074 (4.94e-324; 2e-324 rounds to 0)
 
-#: The largest whole-number flag (a signed 64-bit integer's, 2^63 - 1): what numpy's integer
-#: arrays and the JSON readers of typed languages hold; ``--seed`` is written in file names and
-#: documents, counts go into numpy (``--rings`` of 2^64 overflowed there).
-MAX_WHOLE = 2**63 - 1
+# MAX_WHOLE, the largest whole-number flag (camrange.textfiles): ``--seed`` is written in file
+# names and documents, counts go into numpy (``--rings`` of 2^64 overflowed there).
 
 
 def whole_flag(text: Any) -> int:

@@ -124,9 +124,10 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     Raises
     ------
     CamrangeError
-        Naming the file and the line (invalid JSON), the field (an integer
-        beyond a float's range, ``annotations[0].bbox[2]``) or the annotation
-        index (missing key, bad box, unknown image or category).
+        Naming the file and the line (invalid JSON), the field (a number
+        beyond a float's range, ``annotations[0].bbox[2] is out of range, got
+        1e999``, or too small to be told from 0, ``got 1e-400``) or the
+        annotation index (missing key, bad box, unknown image or category).
 
     Examples
     --------
@@ -142,7 +143,7 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     path = Path(path)
     text = read_text(path, "COCO JSON file")  # a UTF-8 byte-order mark dropped
     try:
-        doc = loads_json(text, str(path))  # a number of 5000 digits is named by its field
+        doc = loads_json(text, str(path))  # a number of 5000 digits, or 1e999, is named by its field
     except json.JSONDecodeError as exc:
         raise CamrangeError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from exc
     except RecursionError:  # nesting deeper than Python's parser goes

@@ -22,7 +22,7 @@ import numpy as np
 from camrange.detect.detections import Detections
 from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
-from camrange.textfiles import read_text, shown_cell, written_number
+from camrange.textfiles import MAX_WHOLE, read_text, shown_cell, written_number
 
 __all__ = [
     "KITTI_CLASSES",
@@ -193,7 +193,12 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
     Raises
     ------
     CamrangeError
-        Naming the file and line of a malformed row or an unknown class.
+        Naming the file and line of a malformed row or an unknown class, or
+        of a frame that is no frame number: not in ASCII digits (``1e3``,
+        ``0x10``), negative (``frame must be 0 or more, got -1``), or beyond
+        a 64-bit integer (``frame must be at most 9223372036854775807, got
+        ...``, :data:`~camrange.textfiles.MAX_WHOLE`, as the whole-number
+        flags; said as :func:`~camrange.textfiles.written_number` says a number).
     """
     path = Path(path)
     frames: dict[int, tuple[list[int], list[list[float]]]] = {}
@@ -203,23 +208,29 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
                 f"{path}:{number}: expected 17 fields (18 with a score) in a KITTI tracking label, "
                 f"got {len(fields)}"
             )
-        if not (fields[0].isascii() and fields[0].isdigit()):  # int() takes '1_0' and '١'
-            # not "'1e3' is not a whole number": it is one, not written in digits (as the flags say)
-            raise CamrangeError(
-                f"{path}:{number}: frame must be a whole number in digits, got {shown_cell(fields[0])}"
-            )
-        try:
-            frame = int(fields[0])
-        except ValueError:  # more digits than Python converts
-            raise CamrangeError(
-                f"{path}:{number}: frame is out of range, got {written_number(fields[0])}"
-            ) from None
+        frame = _frame(path, number, fields[0])
         parsed = _object_row(path, number, fields[2:], include_dontcare)
         if parsed is not None:
             ids, rows = frames.setdefault(frame, ([], []))
             ids.append(parsed[0])
             rows.append(parsed[1])
     return {frame: _labels(ids, rows) for frame, (ids, rows) in frames.items()}
+
+
+def _frame(path: Path, number: int, text: str) -> int:
+    """The frame number *text* of line *number*: ASCII digits, from 0 to :data:`MAX_WHOLE`."""
+    digits = text.removeprefix("-")
+    if not (digits.isascii() and digits.isdigit()):  # int() takes '1_0' and '١'
+        # not "'1e3' is not a whole number": it is one, not written in digits (as the flags say)
+        raise CamrangeError(
+            f"{path}:{number}: frame must be a whole number in digits, got {shown_cell(text)}"
+        )
+    digits = digits.lstrip("0")
+    if digits and text.startswith("-"):  # -1, not "not a whole number in digits"; -0 is 0, as flags read it
+        raise CamrangeError(f"{path}:{number}: frame must be 0 or more, got {written_number(text)}")
+    if len(digits) > len(str(MAX_WHOLE)) or int(digits or "0") > MAX_WHOLE:  # never int() of 4000 digits
+        raise CamrangeError(f"{path}:{number}: frame must be at most {MAX_WHOLE}, got {written_number(text)}")
+    return int(digits or "0")
 
 
 def _lines(path: Path, what: str) -> list[tuple[int, list[str]]]:
