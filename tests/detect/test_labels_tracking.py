@@ -52,6 +52,18 @@ def test_images_not_named_by_frame_number_are_said_once(tmp_path):
     assert "1 of 1 images have no frame number as their name (e.g. frame number 'left'" in line
 
 
+def test_an_image_stem_of_other_digits_or_beyond_any_frame_is_no_frame_of_the_file(tmp_path):
+    # '٠' (Arabic-Indic zero) was read as frame 0 (str.isdigit, int); 5000 digits were a
+    # traceback (int() past Python's 4300-digit limit)
+    detector = LabelsDetector(_sequence(tmp_path))
+    image = np.zeros((375, 1242, 3), np.uint8)
+    assert len(detector(image, "\u0660.png")) == 0
+    assert len(detector(image, "0" * 30 + "2.png")) == 1  # leading zeros: frame 2
+    assert len(detector(image, "1" * 5000 + ".png")) == 0  # a number, but no frame of the file
+    (line,) = detector.run_warnings()
+    assert "1 of 3 images have no frame number as their name (e.g. frame number '\u0660'" in line
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [

@@ -261,12 +261,14 @@ class LabelsDetector:
         """A KITTI tracking sequence's objects of one frame: numbered by the image stem or the video index."""
         frame = _VIDEO_FRAME.fullmatch(name.name)
         key = frame["index"] if frame is not None else name.stem
-        if not key.isdigit():
+        if not (key.isascii() and key.isdigit()):  # '٠' (Arabic-Indic zero) was frame 0, as int() reads it
             self._n_unnumbered += 1
             self._missing(f"frame number {name.stem!r}")
             return Detections.empty(KITTI_CLASSES)
         assert self._tracking is not None
-        found = self._tracking.get(int(key))
+        # past 19 digits no frame of the file (at most 2^63 - 1) is meant; int() of 5000 digits
+        # was a traceback (Python's 4300-digit limit)
+        found = self._tracking.get(int(key)) if len(key.lstrip("0")) <= 19 else None
         return found if found is not None else Detections.empty(KITTI_CLASSES)  # a frame without objects
 
     def _missing(self, looked_for: str) -> None:
