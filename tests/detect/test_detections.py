@@ -105,3 +105,60 @@ def test_mask_keeps_rows_parallel(mask):
     assert np.array_equal(sub.xyxy, d.xyxy[m])
     assert np.array_equal(sub.confidence, d.confidence[m])
     assert np.array_equal(sub.class_id, d.class_id[m])
+
+
+@pytest.mark.parametrize(
+    ("names", "match"),
+    [
+        ("person", "class_names: expected a sequence of class names, got a single str 'person'"),
+        (None, "NoneType"),
+    ],
+)
+def test_class_names_must_be_a_sequence(names, match):
+    with pytest.raises(TypeError, match=match):
+        Detections([[10, 20, 30, 60]], [0.9], [0], names)
+    with pytest.raises(TypeError, match="class_names"):
+        Detections.empty(names)
+
+
+@pytest.mark.parametrize(
+    ("cls", "error", "match"),
+    [
+        (
+            [1e20],
+            ValueError,
+            r"class_id: expected values in \[0, 3\) for 3 class names, got range \[1e\+20, 1e\+20\]",
+        ),
+        (np.array([2**63 + 1], np.uint64), ValueError, r"got range \[9223372036854775809, "),
+        ([np.nan], ValueError, "class_id: expected integers, got nan"),
+        (["1"], TypeError, "class_id: expected integers, got an array of <U1"),
+    ],
+)
+def test_class_ids_are_checked_before_the_cast(cls, error, match):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning of a float -> int64 overflow
+        with pytest.raises(error, match=match):
+            Detections([[10, 20, 30, 60]], [0.9], cls, NAMES)
+
+
+def test_out_of_range_scores_are_kept_as_written():
+    """Confidence is documented as a finite score: other tools' files are not rewritten."""
+    assert Detections([[0, 0, 1, 1]], [1.5], [0], NAMES).confidence.tolist() == [1.5]
+
+
+def test_concat_takes_any_iterable():
+    parts = (make(2)[i] for i in range(2))
+    assert len(Detections.concat(parts)) == 2
+    assert len(Detections.concat(iter([]))) == 0
+
+
+def test_a_bool_is_not_an_index():
+    with pytest.raises(TypeError, match=r"index: expected a row number.*got the bool True"):
+        make()[True]
+
+
+def test_filter_classes_refuses_a_single_str():
+    with pytest.raises(TypeError, match="names: expected a sequence of class names, got a single str 'car'"):
+        make().filter_classes("car")

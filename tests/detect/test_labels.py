@@ -191,3 +191,37 @@ def test_missing_or_binary_label_files_are_one_line_naming_the_file(tmp_path, re
     cp1252.write_bytes("0 0.5 0.5 0.1 0.1 # caf\u00e9\n".encode("cp1252"))
     with pytest.raises(CamrangeError, match=rf"cp1252\.txt: not a {what} \(not UTF-8 text"):
         read(cp1252)
+
+
+def test_yolo_class_names_must_be_a_sequence(tmp_path):
+    p = tmp_path / "a.txt"
+    p.write_text("0 0.5 0.5 0.1 0.1\n")
+    with pytest.raises(
+        TypeError, match="class_names: expected a sequence of class names, got a single str 'abc'"
+    ):
+        read_yolo_txt(p, (640, 480), "abc")
+
+
+@pytest.mark.parametrize(
+    ("size", "match"),
+    [
+        ((0, 480), "image_size_wh: expected two positive numbers"),
+        ((-640, 480), "image_size_wh"),
+        ((float("nan"), 480), "image_size_wh"),
+        ((640, 480, 3), r"image_size_wh: expected \(width, height\), got \(640, 480, 3\)"),
+        (640, r"image_size_wh: expected \(width, height\)"),
+    ],
+)
+def test_yolo_image_size_is_checked(tmp_path, size, match):
+    p = tmp_path / "a.txt"
+    p.write_text("0 0.5 0.5 0.2 0.2 0.77\n")
+    with pytest.raises(ValueError, match=match):
+        read_yolo_txt(p, size)
+
+
+@pytest.mark.parametrize("conf", ["1.5", "-3"])
+def test_yolo_confidence_is_a_probability(tmp_path, conf):
+    p = tmp_path / "a.txt"
+    p.write_text(f"0 0.5 0.5 0.2 0.2 0.5\n0 0.5 0.5 0.2 0.2 {conf}\n")
+    with pytest.raises(CamrangeError, match=rf"a\.txt:2: confidence must be in \[0, 1\], got {conf}"):
+        read_yolo_txt(p, (640, 480))

@@ -272,3 +272,45 @@ def test_blind_area_of_a_camera_rolled_90_deg_closed_form() -> None:
     # a roll too small to move the line's exit from the bottom row gives the level figure
     level = _sweep_camera(0.0).blind_area_m()
     assert _sweep_camera(1e-9).blind_area_m() == pytest.approx(level, rel=1e-9)
+
+
+LEVEL = Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5))
+
+
+@pytest.mark.parametrize(
+    "call, error, match",
+    [
+        (
+            lambda: pixel_shift_error_m(LEVEL, 10.0, 0.0),
+            ValueError,
+            "pixel_error_px must be a positive number",
+        ),
+        (lambda: pixel_shift_error_m(LEVEL, 10.0, -1.0), ValueError, "pixel_error_px"),
+        (lambda: pixel_shift_error_m(LEVEL, 10.0, math.nan), ValueError, "pixel_error_px"),
+        (lambda: poi_error_fraction(1.42, -1.0), ValueError, "distance_m must be > 0"),
+        (lambda: poi_error_fraction(1.42, 0.0), ValueError, "distance_m"),
+        (lambda: poi_error_fraction(-1.42, 2.5), ValueError, "width_m"),
+        (lambda: paper_pixel_error_m(1.2, 53.07, 0, [0]), ValueError, "rows must be a positive integer"),
+        (lambda: paper_pixel_error_m(1.2, 53.07, 416.5, [0]), ValueError, "rows"),
+        (lambda: paper_pixel_error_m(0.0, 53.07, 416, [0]), ValueError, "height_m"),
+        (lambda: paper_pixel_error_m(1.2, 180.0, 416, [0]), ValueError, "vertical_fov_deg"),
+        (
+            lambda: effective_range_m(LEVEL, True),
+            TypeError,
+            "max_error_pct must be a positive number, got bool",
+        ),
+        (lambda: effective_range_m(LEVEL, "5"), TypeError, "max_error_pct .* got str '5'"),
+        (lambda: camera_effective_range_m(LEVEL, "5"), TypeError, "max_error_pct .* got str '5'"),
+        (lambda: camera_effective_range_m(LEVEL, 0.0), ValueError, "max_error_pct"),
+        (lambda: effective_range_m(LEVEL, 5.0, "1"), TypeError, "pixel_error_px"),
+    ],
+)
+def test_bad_arguments_are_refused_naming_the_parameter(call, error, match) -> None:
+    with pytest.raises(error, match=match):
+        call()
+
+
+def test_nan_input_distances_stay_nan() -> None:
+    """eq. 12 with the paper's long fence (w = 1.42 m at 2.5 m: 0.0395); NaN stays NaN."""
+    out = poi_error_fraction(1.42, [2.5, math.nan])
+    assert round(float(out[0]), 4) == 0.0395 and math.isnan(out[1])

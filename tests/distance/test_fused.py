@@ -119,3 +119,54 @@ def test_flat_ground_camera_trusts_position_more_far_away() -> None:
     assert flat.distance_m[0] == pytest.approx(d)
     s_g = d * d * math.tan(math.radians(GROUND_SLOPE_DEG)) / 1.6
     assert road.sigma_m[0] ** 2 - flat.sigma_m[0] ** 2 == pytest.approx(s_g**2, rel=1e-6)
+
+
+def test_a_zero_sigma_wins_outright() -> None:
+    """The limit of the inverse-variance weights as one sigma goes to 0 (module docs of estimate)."""
+    a = np.array
+    # exact size estimate, position 10 +- 1 (chi = 2 <= 3): the size estimate, sigma 0 * chi = 0
+    d, s = fuse(a([10.0]), a([1.0]), a([12.0]), a([0.0]))
+    assert d[0] == 12.0 and s[0] == 0.0
+    # a sigma whose 1/s^2 overflows: the same, not (nan, nan); sigma 1e-300 * chi (chi = 2)
+    d, s = fuse(a([10.0]), a([1.0]), a([12.0]), a([1e-300]))
+    assert d[0] == 12.0 and s[0] == pytest.approx(2e-300)
+    # exact position, size 12 +- 0.5 (chi = 4 > 3, outlier guard at s_min = 0): position, sigma 2 / 2
+    d, s = fuse(a([10.0]), a([0.0]), a([12.0]), a([0.5]))
+    assert d[0] == 10.0 and s[0] == 1.0
+    # exact position, nothing else (size missing or infinitely uncertain): position, sigma 0
+    d, s = fuse(a([10.0, 10.0]), a([0.0, 0.0]), a([np.nan, 12.0]), a([np.nan, np.inf]))
+    np.testing.assert_array_equal(d, [10.0, 10.0])
+    np.testing.assert_array_equal(s, [0.0, 0.0])
+    # both exact: their mean, with a sigma covering both (0 when they agree)
+    d, s = fuse(a([10.0, 11.0]), a([0.0, 0.0]), a([12.0, 11.0]), a([0.0, 0.0]))
+    np.testing.assert_array_equal(d, [11.0, 11.0])
+    np.testing.assert_array_equal(s, [1.0, 0.0])
+    # the fixed-point fusion agrees
+    d, s = fuse_at_estimate(a([10.0, 10.0]), a([1.0, 1.0]), a([12.0, 12.0]), a([0.0, 1e-300]))
+    np.testing.assert_array_equal(d, [12.0, 12.0])
+    assert s[0] == 0.0 and 0.0 < s[1] < 1e-299
+
+
+@pytest.mark.parametrize("n", [1, 9])  # the scalar few-box engine, and the vectorised one
+def test_zero_sigma_through_the_engine(n) -> None:
+    """A class prior with sd 0 and exact box edges: the size estimate is exact and is the answer.
+
+    Size reference, eq. 11 of the navigation-aid paper on a level pinhole: D = f H / h_px =
+    500 * 1.7 / 85 = 10.0 m (the box centre is 0.5 px off the principal column: 1e-6 rel).
+    Position: 1.5 m * 500 / 50 px = 15.0 m (bottom edge 50 px below cy).
+    """
+    p0 = Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480)
+    box = [[300.5, 205.0, 340.5, 290.0]] * n
+    cam = Camera(p0, Pose(1.5), PoseUncertainty(box_px=0.0), {"pole": (1.7, 0.0)})
+    r = estimate_distances(cam, box, ["pole"] * n)
+    assert r.sigma_size_m[0] == 0.0 and r.sigma_position_m[0] > 0
+    assert r.distance_m[0] == pytest.approx(10.0, rel=1e-5) and r.sigma_m[0] == 0.0
+    assert r.distance_m[0] == r.distance_size_m[0] and str(r.status[0]) == "ok"
+    # every uncertainty 0: the position estimate is exact; with an unknown class it is the answer
+    exact = Camera(p0, Pose(1.5), PoseUncertainty(0.0, 0.0, 0.0, 0.0), {"pole": (1.7, 0.0)})
+    r = estimate_distances(exact, box, ["thing"] * n)
+    assert r.distance_m[0] == pytest.approx(15.0, rel=1e-5) and r.sigma_m[0] == 0.0
+    # both exact and 5 m apart: their mean, sigma half the gap
+    r = estimate_distances(exact, box, ["pole"] * n)
+    assert r.distance_m[0] == pytest.approx(12.5, rel=1e-5)
+    assert r.sigma_m[0] == pytest.approx(2.5, rel=1e-5)

@@ -172,3 +172,20 @@ def test_a_start_beyond_the_search_bounds_starts_on_them_and_a_fit_there_is_flag
     assert abs(estimate_pitch(steep, boxes, ["person"] * 4).pitch_deg) <= 89.0
     person = [[600.0, 300.0, 640.0, 420.0]]
     assert estimate_pitch(cam.with_pose(Pose(1.6)), person, ["person"]).at_bound == ()
+
+
+@pytest.mark.parametrize(
+    "xyxy, names, error, match",
+    [
+        ([600.0, 300.0, 640.0, 420.0], ["person"], ValueError, r"xyxy: expected shape \(N, 4\), got \(4,\)"),
+        ([[600.0, 300.0, 640.0, 420.0] * 2], ["person"] * 2, ValueError, r"xyxy: expected shape"),
+        ([[600.0, 300.0, 640.0, 420.0]], "person", TypeError, "class_names: expected a sequence"),
+        ([[600.0, 300.0, 640.0, 420.0]], ["person", "car"], ValueError, "class_names: expected 1 names"),
+    ],
+)
+def test_estimate_pitch_refuses_what_estimate_distances_refuses(xyxy, names, error, match):
+    cam = Camera(PIN, Pose(1.6))
+    with pytest.raises(error, match=match):
+        estimate_pitch(cam, xyxy, names)
+    with pytest.raises(error, match=match):
+        estimate_distances(cam, xyxy, names)

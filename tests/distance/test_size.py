@@ -83,7 +83,10 @@ def test_priors_table_aliases_and_user_override() -> None:
     r = estimate_distances(cam, [box, box, box], ["CAR", "kerb", "zebra"], method="size")
     np.testing.assert_allclose(r.distance_size_m[:2], [700 * 2.0 / 100, 700 * 0.15 / 100])
     assert np.isnan(r.distance_size_m[2]) and np.isnan(r.distance_m[2])
-    assert str(r.status[2]) == "ok"  # an unknown class is not a bad box
+    # no size estimate for the asked method: not "ok", which promises a finite distance_m
+    assert str(r.status[2]) == "invalid_box"
+    fused = estimate_distances(cam, [box], ["zebra"])  # fused falls back on the position estimate
+    assert str(fused.status[0]) == "ok" and np.isfinite(fused.distance_m[0])
 
 
 def test_size_sigma_closed_form() -> None:

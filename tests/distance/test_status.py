@@ -124,3 +124,111 @@ def test_random_boxes_give_valid_rows(boxes, cam_index, method, model, poi) -> N
     assert np.all(np.isnan(r.sigma_m) | (r.sigma_m >= 0))
     assert np.all(~r.in_range | np.isfinite(r.distance_m))
     assert np.all(np.isnan(r.distance_m[r.status == "invalid_box"]))
+
+
+P0 = Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480)
+PERSON_15M = [300.5, 205.0, 340.5, 290.0]  # bottom 50 px below cy: 1.5 m * 500 / 50 = 15 m
+
+
+@pytest.mark.parametrize("n", [1, 6, 9])  # scalar few-box engine, vectorised engine
+def test_a_single_str_is_not_a_list_of_class_names(n) -> None:
+    cam = Camera(P0, Pose(1.5))
+    with pytest.raises(TypeError, match="class_names: expected a sequence of class names, got a single str"):
+        estimate_distances(cam, [PERSON_15M] * n, "person")
+    with pytest.raises(TypeError, match="class_names"):
+        estimate_distances(cam, [PERSON_15M] * n, None)  # type: ignore[arg-type]
+    assert len(estimate_distances(cam, [PERSON_15M] * n, ("person",) * n)) == n  # a tuple is fine
+
+
+@pytest.mark.parametrize(
+    "xyxy",
+    [[[0.0, 0.0, 2.0, 2.0, 1.0, 1.0, 3.0, 3.0]], np.zeros((2, 3, 4)), np.zeros((2, 5))],
+)
+def test_other_shapes_are_refused_naming_xyxy(xyxy) -> None:
+    with pytest.raises(ValueError, match=r"^xyxy: expected shape"):
+        estimate_distances(CAM, xyxy, ["a"] * len(xyxy))
+
+
+@pytest.mark.parametrize("n", [1, 9])
+@pytest.mark.parametrize(
+    "box",
+    [
+        [300.5, 205.0, 340.5, 1e300],  # bottom far below the image: its ground point would be 0 m
+        [-1e300, 205.0, 340.5, 290.0],  # left edge far outside: lateral 1.5e298 m
+        [300.5, -1e300, 340.5, 290.0],
+        [300.5, 205.0, 1e300, 290.0],
+        [300.5, 205.0, 340.5, 2 * 480.0 + 1.0],  # just over one image height below the border
+    ],
+)
+def test_absurd_boxes_are_invalid_never_zero(box, n) -> None:
+    cam = Camera(P0, Pose(1.5))
+    for method in ("position", "size", "fused"):
+        r = estimate_distances(cam, [box] * n, ["person"] * n, method=method)
+        assert str(r.status[0]) == "invalid_box"
+        assert all(np.isnan(getattr(r, k)[0]) for k in ROW_KEYS if k not in ("status", "in_range"))
+
+
+def test_a_box_partly_outside_the_image_is_still_measured() -> None:
+    """Up to one image height beyond the border: bottom edge 960 (row 959.5, 720 px below cy).
+
+    Reference: the level pinhole's ground distance h f / (v - cy) = 1.5 * 500 / 720 m.
+    """
+    cam = Camera(P0, Pose(1.5))
+    r = estimate_distances(cam, [[300.5, 205.0, 340.5, 960.0]], ["person"], method="position")
+    assert str(r.status[0]) == "touches_border"
+    assert r.distance_m[0] == pytest.approx(1.5 * 500 / 720, rel=1e-6)
+
+
+# boxes whose size estimate fails for a known class (the survey: 66 of 3,000 random fisheye boxes)
+NO_SIZE = [
+    # a fisheye box whose top-left corner is outside the image circle
+    (
+        Camera(Fisheye.from_fov("equidistant", 190.0, 640, 640), Pose(1.5, pitch_deg=20.0)),
+        [387.62156504, 582.23795793, 514.365113, 593.15881099],
+    ),
+    # a camera pitched 90 deg (looking straight down): no vertical extent to measure
+    (
+        Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(10.0, pitch_deg=90.0)),
+        [325.30896681, 257.6674228, 394.61665765, 269.16081108],
+    ),
+]
+
+
+@pytest.mark.parametrize("n", [1, 9])
+@pytest.mark.parametrize("camera, box", NO_SIZE)
+def test_ok_means_a_distance_for_the_method_asked(camera, box, n) -> None:
+    size = estimate_distances(camera, [box] * n, ["car"] * n, method="size")
+    assert str(size.status[0]) == "invalid_box" and np.isnan(size.distance_m[0])
+    for method in ("position", "fused"):  # these still measure the box, on the ground
+        r = estimate_distances(camera, [box] * n, ["car"] * n, method=method)
+        assert str(r.status[0]) == "ok" and np.isfinite(r.distance_m[0]) and r.distance_m[0] > 0
+
+
+# boxes mostly in the image: corner -100..1400 px, size up to 700 px
+corners = arrays(np.float64, st.tuples(st.integers(1, 12), st.just(2)), elements=st.floats(-100.0, 1400.0))
+sizes = arrays(np.float64, st.tuples(st.just(12), st.just(2)), elements=st.floats(0.01, 700.0))
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    corner=corners,
+    size=sizes,
+    cam_index=st.integers(0, len(CAMERAS) - 1),
+    method=st.sampled_from(["position", "size", "fused"]),
+    model=st.sampled_from(["exact", "paper"]),
+)
+def test_ok_and_touches_border_always_carry_a_positive_distance(
+    corner, size, cam_index, method, model
+) -> None:
+    boxes = np.hstack([corner, corner + size[: len(corner)]])
+    names = ["zebra", "person", "car"] * 4
+    r = estimate_distances(
+        CAMERAS[cam_index], boxes, names[: len(boxes)], method=method, position_model=model
+    )
+    measured = np.isin(r.status, ["ok", "touches_border"])
+    assert np.all(np.isfinite(r.distance_m[measured]) & (r.distance_m[measured] > 0))
+
+
+def test_upright_roll_must_be_a_number() -> None:
+    with pytest.raises(TypeError, match="upright_roll_deg must be a number or None, got str '5'"):
+        estimate_distances(CAM, [[600.0, 300.0, 680.0, 500.0]], ["person"], upright_roll_deg="5")  # type: ignore[arg-type]

@@ -90,6 +90,15 @@ def test_bad_input_raises_naming_the_parameter(truth, estimate, match):
 def test_bad_range():
     with pytest.raises(ValueError, match="range_m"):
         distance_metrics([1.0], [1.0], range_m=(10, 0))
+    with pytest.raises(ValueError, match=r"range_m: expected two numbers \(lo, hi\), got \(0, 10, 20\)"):
+        distance_metrics([1.0], [1.0], range_m=(0, 10, 20))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="range_m: expected two numbers"):
+        distance_metrics([1.0], [1.0], range_m=5)  # type: ignore[arg-type]
+
+
+def test_length_mismatch_says_what_was_found():
+    with pytest.raises(ValueError, match=r"^estimate_m: expected 2 values \(one per truth_m\), got 1$"):
+        distance_metrics([2.0, 4.0], [2.2])
 
 
 distances = st.floats(0.5, 200.0, allow_nan=False)

@@ -239,3 +239,61 @@ def test_a_still_object_closes_at_zero_not_negative_zero():
     s = f.update(12.0, 0.5, 0.1)
     assert s.closing_speed_m_s == 0.0 and math.copysign(1.0, s.closing_speed_m_s) == 1.0
     assert s.time_to_contact_s == math.inf
+
+
+def test_an_infinite_sigma_carries_no_weight():
+    """sigma = inf (the engine's for a point one box_px from the horizon): the prediction is kept."""
+    f = DistanceFilter()
+    assert math.isnan(f.update(20.0, math.inf, 0.1).distance_m)  # no state from a weightless start
+    s = f.update(10.0, 0.1, 0.1)  # the first real measurement starts the filter
+    assert s.distance_m == 10.0 and s.closing_speed_m_s == 0.0 and s.time_to_contact_s == math.inf
+    steady = DistanceFilter()
+    for _ in range(10):
+        before = steady.update(10.0, 0.5, 0.1)
+    after = steady.update(75000.0, math.inf, 0.1)  # as a NaN measurement: prediction only
+    reference = DistanceFilter()
+    for _ in range(10):
+        reference.update(10.0, 0.5, 0.1)
+    assert after == reference.update(math.nan, 0.5, 0.1)
+    assert after.distance_m == pytest.approx(before.distance_m, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "a, b",
+    [
+        ([[0, 0, 2, 2, 1, 1, 3, 3]], [[0, 0, 2, 2]]),  # one row of 8 values is not two boxes
+        (np.zeros((2, 3, 4)), [[0, 0, 1, 1]]),
+        ([[0, 0, 2, 2]], [0, 0, 2, 2]),  # a flat box, refused as estimate_distances does
+        ([[0, 0, 2]], [[0, 0, 2, 2]]),
+    ],
+)
+def test_iou_matrix_refuses_other_shapes(a, b):
+    with pytest.raises(ValueError, match=r"^(a|b): expected shape"):
+        iou_matrix(a, b)
+
+
+@pytest.mark.parametrize(
+    "xyxy, class_id, error, match",
+    [
+        ([[0, 0, 1, 1, 2, 2, 3, 3]], [0, 0], ValueError, r"xyxy: expected shape \(\.\.\., 4\), got \(1, 8\)"),
+        ([[0, 0, 1, 1], [5, 5, 6, 6]], [0], ValueError, "class_id: expected one per box, got 2 boxes and 1"),
+        ([[0, 0, 1, 1]], [np.nan], ValueError, "class_id: expected integers, got nan"),
+        ([[0, 0, 1, 1]], [0.7], ValueError, "class_id: expected integers, got 0.7"),
+        ([[0, 0, 1, 1]], ["1"], TypeError, "class_id: expected integers"),
+    ],
+)
+def test_tracker_update_refuses_bad_input(xyxy, class_id, error, match):
+    tracker = BoxTracker()
+    with pytest.raises(error, match=match):
+        tracker.update(xyxy, class_id)
+    assert tracker.tracks == []  # nothing half-done
+
+
+def test_tracker_accepts_integer_valued_float_ids():
+    assert BoxTracker().update([[0, 0, 1, 1]], [2.0]).tolist() == [1]
+
+
+@pytest.mark.parametrize("kwargs", [{"max_age": 2.5}, {"max_age": -1}, {"min_hits": "1"}, {"max_age": True}])
+def test_tracker_refuses_bad_settings(kwargs):
+    with pytest.raises(ValueError, match=next(iter(kwargs))):
+        BoxTracker(**kwargs)

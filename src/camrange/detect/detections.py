@@ -35,17 +35,25 @@ class Detections:
         at the top-left corner of the top-left pixel). NaN is allowed: a box
         the detector could not place; the distance engine gives it a status.
     confidence : array_like, shape (N,), float64
-        Score in ``[0, 1]`` (1 for ground-truth labels). Must be finite.
+        Score, finite: in ``[0, 1]`` from camrange's detectors (a sigmoid
+        probability, or the colour keys' filled fraction) and 1 for ground-truth
+        labels. Scores of other tools' files (a COCO results ``score``) are kept as
+        written, not checked against ``[0, 1]``: thresholds only compare them.
     class_id : array_like, shape (N,), int64
-        Index into *class_names*; ``0 <= class_id < len(class_names)``.
-    class_names : tuple of str
-        Name of each class id (``class_names[k]`` is class ``k``).
+        Index into *class_names*; ``0 <= class_id < len(class_names)``. Integers,
+        or floats with integer values (``1.0``); bool counts as 0/1.
+    class_names : sequence of str
+        Name of each class id (``class_names[k]`` is class ``k``); stored as a
+        tuple. A single str is refused, not split into characters.
 
     Raises
     ------
     ValueError
         On a shape mismatch (naming the parameter), a non-finite confidence,
-        or a class id outside *class_names*.
+        a class id that is not an integer or is outside *class_names*.
+    TypeError
+        If *class_names* is a single str or not a sequence, or *class_id* is not
+        numeric (str ids).
 
     Examples
     --------
@@ -66,14 +74,11 @@ class Detections:
         if xyxy.size == 0:
             xyxy = xyxy.reshape(0, 4)
         confidence = np.asarray(self.confidence, dtype=np.float64).reshape(-1)
-        class_id_raw = np.asarray(self.class_id)
-        if class_id_raw.size and not np.issubdtype(class_id_raw.dtype, np.integer):
-            if not np.all(np.isfinite(class_id_raw)) or np.any(class_id_raw % 1 != 0):
-                raise ValueError("class_id: expected integers")
-        class_id = class_id_raw.astype(np.int64).reshape(-1)
+        names = _class_names(self.class_names)
+        class_id = _class_ids(self.class_id, len(names))
         if xyxy.ndim != 2:
             raise ValueError(f"xyxy: expected shape (N, 4), got {xyxy.shape}")
-        check_shape("xyxy", xyxy, (None, 4))
+        check_shape("xyxy", xyxy, (4,))
         n = xyxy.shape[0]
         if confidence.shape != (n,):
             raise ValueError(f"confidence: expected shape ({n},), got {confidence.shape}")
@@ -83,12 +88,6 @@ class Detections:
             raise ValueError("xyxy: boxes must be finite or NaN, got inf")
         if not np.isfinite(confidence).all():
             raise ValueError("confidence: expected finite values")
-        names = tuple(map(str, self.class_names))
-        if n and (class_id.min() < 0 or class_id.max() >= len(names)):
-            raise ValueError(
-                f"class_id: expected values in [0, {len(names)}) for {len(names)} class names, "
-                f"got range [{class_id.min()}, {class_id.max()}]"
-            )
         object.__setattr__(self, "xyxy", _frozen(xyxy))
         object.__setattr__(self, "confidence", _frozen(confidence))
         object.__setattr__(self, "class_id", _frozen(class_id))
@@ -103,7 +102,7 @@ class Detections:
         >>> Detections.empty(("car",)).xyxy.shape
         (0, 4)
         """
-        return cls(np.zeros((0, 4)), np.zeros(0), np.zeros(0, np.int64), tuple(class_names))
+        return cls(np.zeros((0, 4)), np.zeros(0), np.zeros(0, np.int64), _class_names(class_names))
 
     @classmethod
     def _of_valid(
@@ -136,6 +135,11 @@ class Detections:
 
         An integer gives a :class:`Detections` of length one, never a scalar row.
         """
+        if isinstance(index, (bool, np.bool_)):
+            raise TypeError(
+                f"index: expected a row number, a slice or a boolean mask of shape ({len(self)},), "
+                f"got the bool {bool(index)}"
+            )
         if isinstance(index, (int, np.integer)):
             index = np.array([index])
         elif not isinstance(index, slice):
@@ -190,8 +194,8 @@ class Detections:
         return self[np.isin(self.class_id, ids)]
 
     @staticmethod
-    def concat(items: Sequence[Detections]) -> Detections:
-        """Stack several :class:`Detections` into one.
+    def concat(items: Iterable[Detections]) -> Detections:
+        """Stack several :class:`Detections` into one (any iterable: a list, a generator).
 
         Class ids are remapped onto the union of the class names, in order of
         first appearance, so inputs with different name lists combine safely.
@@ -204,6 +208,7 @@ class Detections:
         >>> c.class_names, c.class_id.tolist()
         (('car', 'person'), [0, 1])
         """
+        items = list(items)
         if not items:
             return Detections.empty()
         names: list[str] = []
@@ -227,6 +232,45 @@ class Detections:
         )
 
 
+def _class_names(class_names: object) -> tuple[str, ...]:
+    """*class_names* as a tuple of str; a single str or a non-sequence is a TypeError."""
+    if isinstance(class_names, (str, bytes)):
+        raise TypeError(
+            f"class_names: expected a sequence of class names, got a single {type(class_names).__name__} "
+            f"{class_names!r} (write ({class_names!r},))"
+        )
+    try:
+        return tuple(map(str, class_names))  # type: ignore[call-overload]
+    except TypeError:
+        raise TypeError(
+            f"class_names: expected a sequence of class names, got {type(class_names).__name__}"
+        ) from None
+
+
+def _class_ids(class_id: object, n_names: int) -> np.ndarray:
+    """*class_id* as int64 ``(N,)``, each an integer in ``[0, n_names)``, checked before the cast.
+
+    Checking the values as given (not after ``astype``) keeps 1e20 or a huge uint64
+    from wrapping round to a negative id, and 0.7 from becoming class 0.
+    """
+    raw = np.asarray(class_id)
+    if raw.dtype.kind not in "biuf":
+        raise TypeError(f"class_id: expected integers, got an array of {raw.dtype}")
+    flat = raw.reshape(-1)
+    if flat.size:
+        if raw.dtype.kind == "f":
+            bad = ~np.isfinite(flat) | (flat % 1 != 0)
+            if bad.any():
+                raise ValueError(f"class_id: expected integers, got {flat[np.argmax(bad)]}")
+        lo, hi = flat.min().item(), flat.max().item()
+        if lo < 0 or hi >= n_names:
+            raise ValueError(
+                f"class_id: expected values in [0, {n_names}) for {n_names} class names, "
+                f"got range [{lo}, {hi}]"
+            )
+    return flat.astype(np.int64)
+
+
 def class_ids_for(names: Iterable[str], class_names: Sequence[str]) -> np.ndarray:
     """Class ids of *names* in *class_names*, shape ``(K,)`` int64.
 
@@ -234,7 +278,11 @@ def class_ids_for(names: Iterable[str], class_names: Sequence[str]) -> np.ndarra
     ------
     CamrangeError
         Naming the unknown classes and a few of the known ones.
+    TypeError
+        If *names* is a single str (``"car"`` would be the classes ``'c', 'a', 'r'``).
     """
+    if isinstance(names, (str, bytes)):
+        raise TypeError(f"names: expected a sequence of class names, got a single str {names!r}")
     wanted = [str(n).strip() for n in names]
     lookup = {n: i for i, n in enumerate(class_names)}
     unknown = [n for n in wanted if n not in lookup]

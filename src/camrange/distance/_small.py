@@ -61,25 +61,33 @@ def _ground(rot: Sequence[Sequence[float]], x: float, y: float, h: float) -> tup
     return (h / down if down > _TINY else _NAN), gx, gy
 
 
+def _position_weight(s_p: float, s_s: float) -> float:
+    """``estimate._position_weight`` for one box: ``1 / (1 + (s_p / s_s)^2)``."""
+    ratio = s_p / s_s if s_s > 0 else _INF
+    return 1.0 / (1.0 + ratio * ratio)
+
+
 def _fuse(d_p: float, s_p: float, d_s: float, s_s: float) -> tuple[float, float]:
     """:func:`~camrange.distance.estimate.fuse` for one box."""
-    has_p = math.isfinite(d_p) and s_p > 0
-    has_s = math.isfinite(d_s) and s_s > 0
+    has_p = math.isfinite(d_p) and s_p >= 0
+    has_s = math.isfinite(d_s) and s_s >= 0
     if has_p and has_s:
-        w_p, w_s = 1.0 / (s_p * s_p), 1.0 / (s_s * s_s)
-        w = w_p + w_s
-        if w == 0:  # both sigmas infinite: the size estimate (no horizon issue)
+        if s_p == _INF and s_s == _INF:  # both sigmas infinite: the size estimate (no horizon issue)
             return d_s, _INF
-        d_out = (d_p * w_p + d_s * w_s) / w
-        s_out = 1.0 / math.sqrt(w)
         diff = abs(d_p - d_s)
+        if s_p == 0 and s_s == 0:  # both exact: their mean, with a sigma that covers both
+            return 0.5 * d_p + 0.5 * d_s, diff / 2.0
+        a = _position_weight(s_p, s_s)
+        d_out = a * d_p + (1.0 - a) * d_s
+        s_lo, s_hi = min(s_p, s_s), max(s_p, s_s)
+        q = s_lo / s_hi
+        s_out = s_lo / math.sqrt(1.0 + q * q)
         chi = diff / math.hypot(s_p, s_s) if math.isfinite(s_p) and math.isfinite(s_s) else 0.0
         if chi > 1.0:
             s_out = s_out * chi
         if chi > _est.OUTLIER_CHI:
-            pick_p = s_p <= s_s
-            d_out = d_p if pick_p else d_s
-            s_out = math.hypot(s_p if pick_p else s_s, diff / 2.0)
+            d_out = d_p if s_p <= s_s else d_s
+            s_out = math.hypot(s_lo, diff / 2.0)
     elif has_p:
         d_out, s_out = d_p, s_p
     elif has_s:
@@ -94,14 +102,12 @@ def _fuse_at_estimate(d_p: float, s_p: float, d_s: float, s_s: float) -> tuple[f
     n_iter = _est.FUSE_ITERATIONS
     finite = math.isfinite(d_p) and math.isfinite(d_s) and math.isfinite(s_p) and math.isfinite(s_s)
     if n_iter > 0 and finite and s_p > 0 and s_s > 0:
-        w_p, w_s = 1.0 / (s_p * s_p), 1.0 / (s_s * s_s)
-        ref = (d_p * w_p + d_s * w_s) / (w_p + w_s)
+        a = _position_weight(s_p, s_s)
+        ref = a * d_p + (1.0 - a) * d_s
         for _ in range(n_iter):
             r = ref / d_p
-            a = s_p * (r * r)
-            b = s_s * (ref / d_s)
-            w_p, w_s = 1.0 / (a * a), 1.0 / (b * b)
-            ref = (d_p * w_p + d_s * w_s) / (w_p + w_s)
+            a = _position_weight(s_p * (r * r), s_s * (ref / d_s))
+            ref = a * d_p + (1.0 - a) * d_s
         r = ref / d_p
         s_p, s_s = s_p * (r * r), s_s * (ref / d_s)
     return _fuse(d_p, s_p, d_s, s_s)
@@ -171,7 +177,9 @@ def engine(
     in_range: list[bool] = []
     for (x1, y1, x2, y2), name in zip(boxes.tolist(), names, strict=True):
         finite = math.isfinite(x1) and math.isfinite(y1) and math.isfinite(x2) and math.isfinite(y2)
-        if not (finite and x2 > x1 and y2 > y1 and x2 > 0 and x1 < w_img and y2 > 0 and y1 < h_img):
+        inside = x2 > 0 and x1 < w_img and y2 > 0 and y1 < h_img
+        bounded = x1 >= -w_img and x2 <= 2.0 * w_img and y1 >= -h_img and y2 <= 2.0 * h_img
+        if not (finite and x2 > x1 and y2 > y1 and inside and bounded):
             values.append(_NAN_ROW)
             status.append("invalid_box")
             in_range.append(False)
@@ -261,6 +269,11 @@ def engine(
             beyond = math.isnan(d_p)
         else:  # distance.position.ground_points: the POI's ground point exists
             beyond = math.isnan(t0) or math.isnan(math.hypot(t0 * gx, t0 * gy))
+        if not beyond and not math.isfinite(dist):  # estimate._vectorised_engine: no distance, not "ok"
+            values.append(_NAN_ROW)
+            status.append("invalid_box")
+            in_range.append(False)
+            continue
         if beyond:
             status.append("beyond_horizon")
         elif cut_top or cut_bottom or cut_side:

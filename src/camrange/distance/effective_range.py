@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from collections.abc import Hashable
 from typing import cast
 
@@ -45,6 +46,18 @@ __all__ = [
 ]
 
 _SAMPLES = 2048
+
+
+def _positive(name: str, value: object) -> float:
+    """*value* as a float, > 0 and finite; else TypeError (not a number) or ValueError naming *name*."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a positive number, got {type(value).__name__} {value!r}")
+    number = float(value)
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"{name} must be a positive number, got {value}")
+    return number
+
+
 _TANGENT_STEP_RAD = 1e-7
 
 
@@ -93,6 +106,11 @@ def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: f
         width - 0.5, widened to the principal column; rows -0.5 to the last row's
         centre, height - 1, where the blind area is measured).
 
+    Raises
+    ------
+    ValueError, TypeError
+        If *pixel_error_px* is not a positive finite number.
+
     Examples
     --------
     >>> from camrange.camera import FovLinear, Pose
@@ -100,6 +118,7 @@ def pixel_shift_error_m(camera: Camera, distance_m: ArrayLike, pixel_error_px: f
     >>> round(float(pixel_shift_error_m(cam, cam.blind_area_m())), 4)  # eq. 14 with n - 1
     0.0135
     """
+    pixel_error_px = _positive("pixel_error_px", pixel_error_px)
     d = np.asarray(distance_m, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         dep = np.where(d >= 0, np.arctan2(camera.pose.height_m, d), np.nan)
@@ -140,6 +159,8 @@ def effective_range_m(
     ------
     ValueError
         If *max_error_pct* or *pixel_error_px* is not positive and finite.
+    TypeError
+        If one of them is not a number (a str, a bool).
 
     Examples
     --------
@@ -149,9 +170,8 @@ def effective_range_m(
     >>> round(near, 2), round(far, 1)  # the paper's 2.4 m blind area; paper: 2.4-10 m
     (2.4, 10.1)
     """
-    for name, value in (("max_error_pct", max_error_pct), ("pixel_error_px", pixel_error_px)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive number, got {value}")
+    max_error_pct = _positive("max_error_pct", max_error_pct)
+    pixel_error_px = _positive("pixel_error_px", pixel_error_px)
     tol = max_error_pct / 100.0
     view = ahead_in_view(camera)
     if view is None:
@@ -200,12 +220,18 @@ def camera_effective_range_m(camera: Camera, max_error_pct: float = 5.0) -> tupl
     -------
     (float, float)
         Near and far limits (m).
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`effective_range_m` for *max_error_pct*.
     """
+    max_error_pct = _positive("max_error_pct", max_error_pct)
     box_px = float(camera.uncertainty.box_px)
     try:
-        return _camera_range(cast(Hashable, camera.model), camera.pose, float(max_error_pct), box_px)
+        return _camera_range(cast(Hashable, camera.model), camera.pose, max_error_pct, box_px)
     except TypeError:  # an unhashable user-defined model
-        return _camera_range.__wrapped__(camera.model, camera.pose, float(max_error_pct), box_px)
+        return _camera_range.__wrapped__(camera.model, camera.pose, max_error_pct, box_px)
 
 
 @functools.lru_cache(maxsize=64)
@@ -247,11 +273,27 @@ def paper_pixel_error_m(
     numpy.ndarray
         Distance change (m).
 
+    Raises
+    ------
+    ValueError, TypeError
+        If *height_m* or *pixel_error_px* is not a positive number, *vertical_fov_deg*
+        not in ``(0, 180)``, *rows* not a positive integer or *pitch_deg* not finite.
+
     Examples
     --------
     >>> paper_pixel_error_m(1.2, 53.07, 416, [0, 155]).round(3).tolist()  # eq. 14, eq. 15
     [0.013, 0.196]
     """
+    height_m = _positive("height_m", height_m)
+    pixel_error_px = _positive("pixel_error_px", pixel_error_px)
+    if not _positive("vertical_fov_deg", vertical_fov_deg) < 180.0:
+        raise ValueError(f"vertical_fov_deg must be in (0, 180), got {vertical_fov_deg}")
+    if isinstance(rows, (bool, np.bool_)) or not isinstance(rows, numbers.Integral) or rows < 1:
+        raise ValueError(f"rows must be a positive integer, got {rows!r}")
+    if isinstance(pitch_deg, (bool, np.bool_)) or not isinstance(pitch_deg, numbers.Real):
+        raise TypeError(f"pitch_deg must be a number, got {type(pitch_deg).__name__} {pitch_deg!r}")
+    if not math.isfinite(pitch_deg):
+        raise ValueError(f"pitch_deg must be finite, got {pitch_deg}")
     alpha = math.radians(vertical_fov_deg) / 2.0
     beta = math.pi / 2.0 - alpha - math.radians(pitch_deg)
     k = np.asarray(row_from_bottom, dtype=np.float64)
@@ -272,7 +314,12 @@ def poi_error_fraction(width_m: ArrayLike, distance_m: ArrayLike) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        The fraction (0.04 is 4 %).
+        The fraction (0.04 is 4 %); NaN where an input is NaN.
+
+    Raises
+    ------
+    ValueError
+        If a width is negative or infinite, or a distance zero, negative or infinite.
 
     Examples
     --------
@@ -281,5 +328,12 @@ def poi_error_fraction(width_m: ArrayLike, distance_m: ArrayLike) -> np.ndarray:
     """
     w = np.asarray(width_m, dtype=np.float64)
     d = np.asarray(distance_m, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        bad_w = np.isinf(w) | (w < 0)
+        if bad_w.any():
+            raise ValueError(f"width_m must be >= 0 and finite (NaN: unknown), got {w[bad_w].flat[0]}")
+        bad_d = np.isinf(d) | (d <= 0)
+        if bad_d.any():
+            raise ValueError(f"distance_m must be > 0 and finite (NaN: unknown), got {d[bad_d].flat[0]}")
     with np.errstate(invalid="ignore", divide="ignore"):
         return (np.sqrt((w / 2.0) ** 2 + d**2) - d) / d

@@ -56,12 +56,16 @@ short because the ground falls away would otherwise carry a sigma that is too sm
 (it grows like ``D^2``) and pull the result. On the KITTI frames of shared/data this
 takes the fused AbsRel of the visible objects from 0.064 to 0.058.
 
-Where only one estimate exists (unknown class, beyond the horizon) it is used.
+Where only one estimate exists (unknown class, beyond the horizon) it is used. A sigma
+of 0 (a model whose uncertainties are all set to 0, such as a class prior with
+``sd_m = 0`` and ``box_px = 0``) takes all the weight; two of them give their mean
+with sigma ``|D_p - D_s| / 2`` (:func:`fuse`).
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable, Sequence
 from typing import Literal
 
@@ -74,10 +78,11 @@ from camrange.camera.pose import rotation_ground_from_camera
 from camrange.distance import _small
 from camrange.distance.effective_range import camera_effective_range_m
 from camrange.distance.position import PositionModel, camera_rays, linear_angles
-from camrange.distance.priors import lookup_priors
+from camrange.distance.priors import class_name_list, lookup_priors
 from camrange.distance.result import STATUS, DistanceResult
 from camrange.distance.size import size_distances
 from camrange.distance.tilt import object_rows
+from camrange.errors import check_shape
 
 __all__ = [
     "BORDER_SIGMA_FACTOR",
@@ -105,13 +110,33 @@ BORDER_TOL_PX = 1.0
 _POIS = ("bottom_center", "nearest_corner")
 
 
+def _position_weight(s_p: np.ndarray, s_s: np.ndarray) -> np.ndarray:
+    """The inverse-variance weight of the position estimate, ``1 / (1 + (s_p / s_s)^2)``.
+
+    ``s_s^2 / (s_p^2 + s_s^2)`` written as one ratio, so that a zero sigma (or one
+    whose ``1 / s^2`` overflows) takes all the weight instead of giving ``inf / inf``.
+    """
+    ratio = s_p / s_s
+    return 1.0 / (1.0 + ratio * ratio)
+
+
 def fuse(d_p: np.ndarray, s_p: np.ndarray, d_s: np.ndarray, s_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverse-variance fusion with the Birge scaling and outlier guard (module docs).
+
+    A sigma of 0 (an exact estimate: every uncertainty of its model set to 0) takes
+    all the weight, the limit of the inverse-variance mean: the fused distance is
+    that estimate with sigma 0, or with ``|D_p - D_s| / 2`` where the other estimate
+    lies beyond :data:`OUTLIER_CHI` of its own sigma (the outlier guard at
+    ``s_min = 0``). Two exact estimates give their mean with sigma ``|D_p - D_s| / 2``:
+    0 where they agree, and where they do not, a spread that covers both rather than
+    a certainty that neither alone supports (the limit of two vanishing sigmas depends
+    on their ratio, so it picks no side).
 
     Parameters
     ----------
     d_p, s_p, d_s, s_s : numpy.ndarray, shape (N,)
-        Position and size estimates and their sigmas (m); NaN estimates are missing.
+        Position and size estimates and their sigmas (m); NaN estimates, and NaN or
+        negative sigmas, are missing.
 
     Returns
     -------
@@ -122,32 +147,39 @@ def fuse(d_p: np.ndarray, s_p: np.ndarray, d_s: np.ndarray, s_s: np.ndarray) -> 
     >>> d, s = fuse(np.array([10.0]), np.array([1.0]), np.array([12.0]), np.array([1.0]))
     >>> round(float(d[0]), 3), round(float(s[0]), 3)  # chi = 1.414: sigma scaled
     (11.0, 1.0)
+    >>> fuse(np.array([10.0]), np.array([1.0]), np.array([12.0]), np.array([0.0]))  # exact size estimate
+    (array([12.]), array([0.]))
     """
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        has_p = np.isfinite(d_p) & (s_p > 0)
-        has_s = np.isfinite(d_s) & (s_s > 0)
-        w_p = np.where(has_p, 1.0 / s_p**2, 0.0)
-        w_s = np.where(has_s, 1.0 / s_s**2, 0.0)
-        w = w_p + w_s
-        mean = (np.where(has_p, d_p, 0.0) * w_p + np.where(has_s, d_s, 0.0) * w_s) / w
-        sigma = 1.0 / np.sqrt(w)
-        both = has_p & has_s & np.isfinite(s_p) & np.isfinite(s_s)
+        has_p = np.isfinite(d_p) & (s_p >= 0)
+        has_s = np.isfinite(d_s) & (s_s >= 0)
+        sp = np.where(has_p, s_p, np.inf)  # a missing estimate is an infinitely uncertain one
+        ss = np.where(has_s, s_s, np.inf)
+        a = _position_weight(sp, ss)
+        mean = a * np.where(has_p, d_p, 0.0) + (1.0 - a) * np.where(has_s, d_s, 0.0)
+        s_lo, s_hi = np.minimum(sp, ss), np.maximum(sp, ss)
+        q = s_lo / s_hi
+        sigma = s_lo / np.sqrt(1.0 + q * q)  # (1/s_p^2 + 1/s_s^2)^-1/2
+        both = has_p & has_s & np.isfinite(sp) & np.isfinite(ss)
         diff = np.abs(d_p - d_s)
-        chi = np.where(both, diff / np.hypot(s_p, s_s), 0.0)
+        chi = np.where(both, diff / np.hypot(sp, ss), 0.0)
         sigma = np.where(chi > 1.0, sigma * chi, sigma)
         outlier = chi > OUTLIER_CHI
-        pick_p = s_p <= s_s
+        pick_p = sp <= ss
         d_out = np.where(outlier, np.where(pick_p, d_p, d_s), mean)
-        s_min = np.where(pick_p, s_p, s_s)
-        s_out = np.where(outlier, np.hypot(s_min, diff / 2.0), sigma)
+        s_out = np.where(outlier, np.hypot(s_lo, diff / 2.0), sigma)
         # a single estimate (the other missing, or infinitely uncertain)
         only_p = has_p & ~has_s
         only_s = has_s & ~has_p
         d_out = np.where(only_p, d_p, np.where(only_s, d_s, d_out))
         s_out = np.where(only_p, s_p, np.where(only_s, s_s, s_out))
         none = ~has_p & ~has_s
+        # both exact: their mean, with a sigma that covers both
+        both_zero = has_p & has_s & (sp == 0) & (ss == 0)
+        d_out = np.where(both_zero, 0.5 * d_p + 0.5 * d_s, d_out)
+        s_out = np.where(both_zero, diff / 2.0, s_out)
         # both present but both sigmas infinite: keep the size estimate (no horizon issue)
-        both_inf = has_p & has_s & (w == 0)
+        both_inf = has_p & has_s & np.isinf(sp) & np.isinf(ss)
         d_out = np.where(both_inf, d_s, np.where(none, np.where(np.isfinite(d_p), d_p, d_s), d_out))
         s_out = np.where(both_inf | none, np.inf, s_out)
         s_out = np.where(np.isfinite(d_out), s_out, np.nan)
@@ -205,12 +237,11 @@ def fuse_at_estimate(
             return fuse(d_p, s_p, d_s, s_s)
         # the iteration needs only the weighted mean; the full fusion (Birge scaling,
         # outlier guard) runs once at the end on the rescaled sigmas
-        w_p, w_s = 1.0 / s_p**2, 1.0 / s_s**2
-        ref = (d_p * w_p + d_s * w_s) / (w_p + w_s)
+        a = _position_weight(s_p, s_s)
+        ref = a * d_p + (1.0 - a) * d_s
         for _ in range(n_iter):
-            w_p = 1.0 / (s_p * (ref / d_p) ** 2) ** 2
-            w_s = 1.0 / (s_s * (ref / d_s)) ** 2
-            ref = (d_p * w_p + d_s * w_s) / (w_p + w_s)
+            a = _position_weight(s_p * (ref / d_p) ** 2, s_s * (ref / d_s))
+            ref = a * d_p + (1.0 - a) * d_s
         s_p = np.where(both, s_p * (ref / d_p) ** 2, s_p)
         s_s = np.where(both, s_s * (ref / d_s), s_s)
     return fuse(d_p, s_p, d_s, s_s)
@@ -313,8 +344,9 @@ def estimate_distances(
         convention); converted to the camera models' pixel-centre coordinates by
         subtracting 0.5. ``(0, 4)`` gives an empty result.
     class_names : sequence of str, length N
-        Class of each box; priors from :data:`~camrange.distance.CLASS_HEIGHTS_M`
-        and ``camera.class_heights_m`` (case-insensitive). Unknown: no size estimate.
+        Class of each box (a list or tuple, not a single str); priors from
+        :data:`~camrange.distance.CLASS_HEIGHTS_M` and ``camera.class_heights_m``
+        (case-insensitive). Unknown: no size estimate.
     method : {"position", "size", "fused"}
         Which estimate becomes ``distance_m`` (see :data:`DISTANCE_METHODS`).
     position_model : {"exact", "paper"}
@@ -340,15 +372,23 @@ def estimate_distances(
     -------
     DistanceResult
         Statuses per box (:data:`STATUS`); never raises for a bad box. An invalid
-        box has NaN everywhere. A box beyond the horizon has no position estimate;
-        ``distance_m`` then comes from the size model for ``method="size"``/``"fused"``
-        and is NaN for ``"position"``. Reported distances are positive or NaN.
+        box has NaN everywhere; so has, for ``method="size"``, a box below the horizon
+        without a size estimate (an unknown class, or rows without a positive angular
+        extent), with status ``"invalid_box"``: ``"ok"`` and ``"touches_border"`` always
+        come with a finite ``distance_m``. A box beyond the horizon has no position
+        estimate; ``distance_m`` then comes from the size model for
+        ``method="size"``/``"fused"`` and is NaN for ``"position"``. Reported distances
+        are positive or NaN.
 
     Raises
     ------
     ValueError
-        If *xyxy* is not (N, 4), *class_names* has another length, or an argument
-        is not one of its choices.
+        If *xyxy* is not (N, 4), *class_names* has another length, an argument
+        is not one of its choices, *max_error_pct* is not positive or
+        *upright_roll_deg* not within +-90.
+    TypeError
+        If *class_names* is a single str, or *max_error_pct* or *upright_roll_deg*
+        is not a number.
 
     Examples
     --------
@@ -364,20 +404,42 @@ def estimate_distances(
         raise ValueError(f"position_model must be 'exact' or 'paper', got {position_model!r}")
     if poi not in _POIS:
         raise ValueError(f"poi must be one of {', '.join(_POIS)}, got {poi!r}")
-    boxes = np.asarray(xyxy, dtype=np.float64)
-    if boxes.size == 0 and boxes.ndim <= 2:
-        boxes = boxes.reshape(0, 4)
-    if boxes.ndim != 2 or boxes.shape[1] != 4:
-        raise ValueError(f"xyxy: expected shape (N, 4), got {boxes.shape}")
-    n = boxes.shape[0]
-    names = list(class_names)
-    if len(names) != n:
-        raise ValueError(f"class_names: expected {n} names (one per box), got {len(names)}")
+    boxes, names = boxes_and_names(xyxy, class_names)
+    if upright_roll_deg is not None and (
+        isinstance(upright_roll_deg, (bool, np.bool_)) or not isinstance(upright_roll_deg, numbers.Real)
+    ):
+        kind = type(upright_roll_deg).__name__
+        raise TypeError(f"upright_roll_deg must be a number or None, got {kind} {upright_roll_deg!r}")
     if upright_roll_deg is not None and not abs(upright_roll_deg) <= 90.0:  # NaN too, as Pose.roll_deg
         raise ValueError(f"upright_roll_deg must be within +-90 degrees, got {upright_roll_deg}")
     return DISTANCE_METHODS[method](
         camera, boxes, names, position_model, poi, max_error_pct, upright_roll_deg
     )
+
+
+def boxes_and_names(xyxy: ArrayLike, class_names: Sequence[str]) -> tuple[np.ndarray, list[str]]:
+    """Boxes as float64 ``(N, 4)`` and their class names as a list of N, checked.
+
+    An empty input of at most two axes (``[]``, ``(0,)``, ``(0, 4)``) is ``(0, 4)``.
+
+    Raises
+    ------
+    ValueError
+        If *xyxy* is not ``(N, 4)`` (a flat ``(4,)`` box, a row of 8 values, a
+        3-D array) or *class_names* has another length than N.
+    TypeError
+        If *class_names* is a single str (:func:`~camrange.distance.priors.class_name_list`).
+    """
+    boxes = np.asarray(xyxy, dtype=np.float64)
+    if boxes.size == 0 and boxes.ndim <= 2:
+        boxes = boxes.reshape(0, 4)
+    if boxes.ndim != 2:
+        raise ValueError(f"xyxy: expected shape (N, 4), got {boxes.shape}")
+    check_shape("xyxy", boxes, (4,))
+    names = class_name_list(class_names)
+    if len(names) != len(boxes):
+        raise ValueError(f"class_names: expected {len(boxes)} names (one per box), got {len(names)}")
+    return boxes, names
 
 
 def _engine(
@@ -425,6 +487,8 @@ def _vectorised_engine(
         valid = (
             np.isfinite(boxes).all(axis=1) & (x2 > x1) & (y2 > y1) & (x2 > 0) & (x1 < w) & (y2 > 0) & (y1 < h)
         )
+        # an edge more than one image size beyond the border: no detector's box (1e300 would give 0 m)
+        valid &= (x1 >= -w) & (x2 <= 2.0 * w) & (y1 >= -h) & (y2 <= 2.0 * h)
         cut_top = y1 <= BORDER_TOL_PX
         cut_bottom = y2 >= h - BORDER_TOL_PX
         cut_side = (x1 <= BORDER_TOL_PX) | (x2 >= w - BORDER_TOL_PX)
@@ -475,6 +539,9 @@ def _vectorised_engine(
         dist, sigma = fuse_at_estimate(d_p, s_p, d_s, s_s)
 
     beyond = valid & np.isnan(_horizon_test(camera, uv_poi, position_model, d_p, method))
+    # below the horizon but no distance by the asked method (size: an unknown class, or no
+    # positive angular extent): not "ok", which promises a finite distance (result.STATUS)
+    valid &= beyond | np.isfinite(dist)
     status = np.full(n, STATUS[0], dtype="<U14")
     status[valid & (cut_top | cut_bottom | cut_side)] = "touches_border"
     status[beyond] = "beyond_horizon"

@@ -44,7 +44,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-__all__ = ["CLASS_HEIGHTS_M", "ClassPrior", "class_priors", "lookup_priors"]
+__all__ = ["CLASS_HEIGHTS_M", "ClassPrior", "class_name_list", "class_priors", "lookup_priors"]
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,39 @@ def _priors_table(user: tuple[tuple[str, float, float], ...]) -> Mapping[str, Cl
     return MappingProxyType(class_priors({k: (m, sd) for k, m, sd in user}))
 
 
+def class_name_list(class_names: object, name: str = "class_names") -> list[str]:
+    """The class names of a sequence as a list, refusing a single str.
+
+    A str is a sequence of characters: ``list("person")`` would be six classes
+    ``'p', 'e', ...``, so one name where one per box is expected is refused.
+
+    Raises
+    ------
+    TypeError
+        If *class_names* is a str or bytes, or not iterable.
+
+    Examples
+    --------
+    >>> class_name_list(("person", "car"))
+    ['person', 'car']
+    >>> class_name_list("person")
+    Traceback (most recent call last):
+    ...
+    TypeError: class_names: expected a sequence of class names, got a single str 'person' (write ['person'])
+    """
+    if isinstance(class_names, (str, bytes)):
+        raise TypeError(
+            f"{name}: expected a sequence of class names, got a single {type(class_names).__name__} "
+            f"{class_names!r} (write [{class_names!r}])"
+        )
+    try:
+        return list(class_names)  # type: ignore[call-overload]
+    except TypeError:
+        raise TypeError(
+            f"{name}: expected a sequence of class names, got {type(class_names).__name__}"
+        ) from None
+
+
 def lookup_priors(
     class_names: Sequence[str], user: Mapping[str, tuple[float, float]] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -154,6 +187,7 @@ def lookup_priors(
     Parameters
     ----------
     class_names : sequence of str, length N
+        Not a single str (:func:`class_name_list`).
     user : mapping, optional
         See :func:`class_priors`.
 
@@ -162,6 +196,7 @@ def lookup_priors(
     (numpy.ndarray, numpy.ndarray), shape (N,)
         Means and standard deviations (m).
     """
+    class_names = class_name_list(class_names)
     table = _priors_table(_user_key(user))
     unique = list(dict.fromkeys(class_names))
     index = {name: i for i, name in enumerate(unique)}

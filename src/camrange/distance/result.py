@@ -9,12 +9,16 @@ import numpy as np
 
 __all__ = ["ROW_KEYS", "STATUS", "DistanceResult"]
 
-#: Per-box status values, in the order they are checked (the first problem found wins;
-#: ``"ok"`` when none). ``"invalid_box"``: NaN/inf coordinate, zero or negative width or
-#: height, or a box entirely outside the image. ``"beyond_horizon"``: the point of interest
-#: is at or above the horizon, so the position model has no ground point.
-#: ``"touches_border"``: an edge lies within one pixel of the image border (the object is
-#: probably truncated; the affected estimate's sigma is inflated).
+#: Per-box status values (the gravest problem found wins; ``"ok"`` when none).
+#: ``"invalid_box"``: NaN/inf coordinate, zero or negative width or height, a box entirely
+#: outside the image or with an edge more than one image width or height beyond its border;
+#: or a box below the horizon that the asked method cannot measure (``method="size"``: an
+#: unknown class, or top and bottom rows without a positive angular extent, such as a
+#: fisheye box reaching outside the image circle); everything NaN. ``"beyond_horizon"``:
+#: the point of interest is at or above the horizon, so the position model has no ground
+#: point. ``"touches_border"``: an edge lies within one pixel of the image border (the object
+#: is probably truncated; the affected estimate's sigma is inflated). ``"ok"`` and
+#: ``"touches_border"`` always come with a finite positive ``distance_m``.
 STATUS: tuple[str, ...] = ("ok", "beyond_horizon", "touches_border", "invalid_box")
 
 #: The keys of :meth:`DistanceResult.rows` (one name per concept, as in CSV/JSON outputs).

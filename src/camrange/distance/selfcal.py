@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 
 from camrange.camera import Camera
 from camrange.camera.pose import rotation_ground_from_camera
-from camrange.distance.estimate import BORDER_TOL_PX
+from camrange.distance.estimate import BORDER_TOL_PX, boxes_and_names
 from camrange.distance.position import camera_rays
 from camrange.distance.priors import lookup_priors
 from camrange.distance.size import size_distances
@@ -145,7 +145,7 @@ def estimate_pitch(
         Boxes (Detections convention), from one frame or many frames concatenated
         (the pose must be the same).
     class_names : sequence of str, length N
-        Their classes; boxes of classes without a height prior are ignored.
+        Their classes (not a single str); boxes of classes without a height prior are ignored.
     fit_height : bool
         Also fit the camera height (needs boxes at several distances).
     fit_roll : bool
@@ -164,6 +164,9 @@ def estimate_pitch(
     CamrangeError
         If fewer usable boxes remain than parameters are fitted (one for the
         pitch, one more for each of roll and height).
+    ValueError, TypeError
+        As :func:`~camrange.distance.estimate_distances` for *xyxy* not ``(N, 4)``,
+        *class_names* of another length, or a single str.
 
     Examples
     --------
@@ -179,10 +182,7 @@ def estimate_pitch(
     """
     if selfcal_roll not in SELFCAL_ROLLS:
         raise ValueError(f"selfcal_roll: expected one of {', '.join(SELFCAL_ROLLS)}, got {selfcal_roll!r}")
-    boxes = np.asarray(xyxy, dtype=np.float64).reshape(-1, 4)
-    names = list(class_names)
-    if len(names) != len(boxes):
-        raise ValueError(f"class_names: expected {len(boxes)} names (one per box), got {len(names)}")
+    boxes, names = boxes_and_names(xyxy, class_names)
     mean, sd = lookup_priors(names, camera.class_heights_m)
     w, h_img = camera.width, camera.height
     x1, y1, x2, y2 = boxes.T

@@ -29,8 +29,6 @@ from typing import Any
 
 import numpy as np
 
-from camrange.errors import check_shape
-
 __all__ = [
     "DELTA_BASE",
     "RANGE_BINS_M",
@@ -111,9 +109,9 @@ def bin_label(lo_m: float, hi_m: float) -> str:
 
 def _arrays(truth_m: Any, estimate_m: Any) -> tuple[np.ndarray, np.ndarray]:
     t = np.asarray(truth_m, dtype=np.float64).reshape(-1)
-    e = np.asarray(estimate_m, dtype=np.float64)
-    check_shape("estimate_m", e.reshape(-1), (t.size,))
-    e = e.reshape(-1)
+    e = np.asarray(estimate_m, dtype=np.float64).reshape(-1)
+    if e.size != t.size:
+        raise ValueError(f"estimate_m: expected {t.size} values (one per truth_m), got {e.size}")
     if np.any(np.isinf(t)) or np.any(t[np.isfinite(t)] <= 0):
         raise ValueError("truth_m: true distances must be positive and finite (NaN = no object)")
     if np.any(np.isinf(e)) or np.any(e[np.isfinite(e)] <= 0):
@@ -159,7 +157,10 @@ def distance_metrics(
     """
     t, e = _arrays(truth_m, estimate_m)
     if range_m is not None:
-        lo, hi = float(range_m[0]), float(range_m[1])
+        try:
+            lo, hi = (float(v) for v in range_m)
+        except (TypeError, ValueError):
+            raise ValueError(f"range_m: expected two numbers (lo, hi), got {range_m!r}") from None
         if not lo < hi:
             raise ValueError(f"range_m: expected lo < hi, got {range_m}")
         where = np.where(np.isfinite(t), t, e)

@@ -86,10 +86,22 @@ class DistanceFilter:
         distance_m : float
             This frame's distance estimate (m), NaN if none.
         sigma_m : float
-            Its standard deviation (m); NaN or <= 0 -> 10 % of the distance.
+            Its standard deviation (m); NaN or <= 0 -> 10 % of the distance. An
+            infinite sigma (the engine's for a point one sigma from the horizon)
+            carries no weight: the correction is skipped and the state is the
+            prediction, as for a NaN distance (before the first measurement: no state).
         dt_s : float
             Time since the previous frame (s).
+
+        Examples
+        --------
+        >>> f = DistanceFilter()
+        >>> _ = f.update(10.0, 0.1, 0.1)
+        >>> f.update(20.0, float("inf"), 0.1).distance_m  # no weight: the prediction
+        10.0
         """
+        if sigma_m == math.inf:
+            distance_m = math.nan
         if not math.isfinite(sigma_m) or sigma_m <= 0:
             sigma_m = 0.1 * distance_m if math.isfinite(distance_m) else 1.0
         if self._x is None:

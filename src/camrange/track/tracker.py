@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from camrange.errors import check_shape
+
 __all__ = ["BoxTracker", "TrackState", "iou_matrix"]
 
 
@@ -36,13 +38,18 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (N, M)
         IoU in [0, 1]; 0 for degenerate or NaN boxes.
 
+    Raises
+    ------
+    ValueError
+        If *a* or *b* is not ``(N, 4)`` (a row of 8 values is not two boxes).
+
     Examples
     --------
     >>> iou_matrix(np.array([[0, 0, 2, 2.0]]), np.array([[1, 0, 3, 2.0]])).round(4).tolist()
     [[0.3333]]
     """
-    a = np.asarray(a, dtype=np.float64).reshape(-1, 4)
-    b = np.asarray(b, dtype=np.float64).reshape(-1, 4)
+    a = _boxes("a", a)
+    b = _boxes("b", b)
     if len(a) * len(b) <= _SMALL_PAIRS:
         small = _iou_small(a.tolist(), b.tolist())
         if small is not None:
@@ -57,6 +64,34 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         iou = np.where(union > 0, inter / union, 0.0)
     iou[np.isnan(iou)] = 0.0
     return iou
+
+
+def _boxes(name: str, xyxy: object) -> np.ndarray:
+    """*xyxy* as float64 ``(N, 4)``, refused as the distance engine does (empty: ``(0, 4)``)."""
+    boxes = np.asarray(xyxy, dtype=np.float64)
+    if boxes.size == 0 and boxes.ndim <= 2:
+        return boxes.reshape(0, 4)
+    if boxes.ndim != 2:
+        raise ValueError(f"{name}: expected shape (N, 4), got {boxes.shape}")
+    check_shape(name, boxes, (4,))
+    return boxes
+
+
+def _class_ids(class_id: object, n: int) -> np.ndarray:
+    """*class_id* as int64 ``(n,)``: one integer per box, refusing NaN and fractions."""
+    raw = np.asarray(class_id)
+    if raw.dtype.kind not in "biuf":
+        raise TypeError(f"class_id: expected integers, got an array of {raw.dtype}")
+    flat = raw.reshape(-1)
+    if flat.shape != (n,):
+        raise ValueError(f"class_id: expected one per box, got {n} boxes and {flat.size} class ids")
+    if raw.dtype.kind == "f":
+        bad = ~np.isfinite(flat) | (flat % 1 != 0) | (np.abs(flat) > 2.0**62)
+        if bad.any():
+            raise ValueError(f"class_id: expected integers, got {flat[np.argmax(bad)]}")
+    elif raw.dtype.kind == "u" and flat.size and flat.max() > 2**62:
+        raise ValueError(f"class_id: expected integers of int64, got {flat.max()}")
+    return flat.astype(np.int64)
 
 
 #: Up to this many pairs, :func:`iou_matrix` loops over Python floats (a video frame's few
@@ -171,9 +206,15 @@ class BoxTracker:
     iou_threshold : float
         Minimum IoU between a detection and a predicted track to match them.
     max_age : int
-        Frames a track survives without a match.
+        Frames a track survives without a match, >= 0.
     min_hits : int
-        Matches before a track is confirmed (reported with an id).
+        Matches before a track is confirmed (reported with an id), >= 0.
+
+    Raises
+    ------
+    ValueError
+        If *iou_threshold* is outside ``[0, 1]`` or *max_age* or *min_hits* is not
+        an integer >= 0.
 
     Examples
     --------
@@ -187,6 +228,9 @@ class BoxTracker:
     def __init__(self, iou_threshold: float = 0.3, max_age: int = 5, min_hits: int = 1) -> None:
         if not 0.0 <= iou_threshold <= 1.0:
             raise ValueError(f"iou_threshold must be in [0, 1], got {iou_threshold}")
+        for name, value in (("max_age", max_age), ("min_hits", min_hits)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         self.iou_threshold = iou_threshold
         self.max_age = max_age
         self.min_hits = min_hits
@@ -201,15 +245,23 @@ class BoxTracker:
         xyxy : numpy.ndarray, shape (N, 4)
             Detection boxes (px); rows with NaN are never matched.
         class_id : numpy.ndarray, shape (N,)
-            Detections only match tracks of the same class.
+            Integer class of each box (floats only with integer values); detections
+            only match tracks of the same class.
 
         Returns
         -------
         numpy.ndarray, shape (N,), int64
             Track id per detection (0 while a track is unconfirmed or for an invalid box).
+
+        Raises
+        ------
+        ValueError
+            If *xyxy* is not ``(N, 4)``, or *class_id* is not N integers.
+        TypeError
+            If *class_id* is not numeric.
         """
-        xyxy = np.asarray(xyxy, dtype=np.float64).reshape(-1, 4)
-        class_id = np.asarray(class_id, dtype=np.int64).reshape(-1)
+        xyxy = _boxes("xyxy", xyxy)
+        class_id = _class_ids(class_id, len(xyxy))
         for track in self.tracks:
             track.predict()
         ids = np.zeros(len(xyxy), dtype=np.int64)

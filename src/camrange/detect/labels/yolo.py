@@ -7,12 +7,14 @@ is the confidence (the format of ``yolo predict --save-txt --save-conf``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+import numbers
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from camrange.detect.detections import Detections
+from camrange.detect.detections import Detections, _class_names
 from camrange.detect.labels._fields import parse_fields
 from camrange.errors import CamrangeError
 from camrange.textfiles import read_text
@@ -50,9 +52,10 @@ def read_yolo_txt(
         The label file (UTF-8, a byte-order mark accepted). A missing file is an
         error; an empty file is zero boxes.
     image_size_wh : (int, int)
-        Image width and height in pixels, to undo the normalisation.
+        Image width and height in pixels (positive, finite), to undo the normalisation.
     class_names : sequence of str, optional
         Names of the class ids; by default ``"0", "1", ...`` up to the largest id.
+        Not a single str.
 
     Returns
     -------
@@ -63,8 +66,13 @@ def read_yolo_txt(
     ------
     CamrangeError
         Naming the file and line of a malformed row (and the field: ``cx
-        'abc' is not a number``), a negative width or height, or a class id
+        'abc' is not a number``), a negative width or height, a confidence
+        outside ``[0, 1]`` (the column is a probability), or a class id
         outside *class_names*.
+    ValueError
+        If *image_size_wh* is not two positive finite numbers.
+    TypeError
+        If *class_names* is a single str.
 
     Examples
     --------
@@ -77,7 +85,8 @@ def read_yolo_txt(
     [[50.0, 25.0, 150.0, 75.0]]
     """
     path = Path(path)
-    width, height = image_size_wh
+    width, height = _image_size(image_size_wh)
+    names_given = None if class_names is None else _class_names(class_names)
     lines = read_text(path, "YOLO label file").splitlines()
     rows: list[list[float]] = []
     for number, line in enumerate(lines, start=1):
@@ -95,13 +104,15 @@ def read_yolo_txt(
             raise CamrangeError(f"{path}:{number}: w and h must be >= 0, got {fields[3]} {fields[4]}")
         if len(values) == 5:
             values.append(1.0)
+        elif not 0.0 <= values[5] <= 1.0:
+            raise CamrangeError(f"{path}:{number}: confidence must be in [0, 1], got {fields[5]}")
         rows.append(values)
     table = np.array(rows, dtype=np.float64).reshape(-1, 6)
     class_id = table[:, 0].astype(np.int64)
-    if class_names is None:
+    if names_given is None:
         names = tuple(str(i) for i in range(int(class_id.max()) + 1 if len(class_id) else 0))
     else:
-        names = tuple(class_names)
+        names = names_given
         bad = np.flatnonzero(class_id >= len(names))
         if bad.size:
             raise CamrangeError(
@@ -112,6 +123,19 @@ def read_yolo_txt(
     half = table[:, 3:5] * (width, height) / 2.0
     xyxy = np.concatenate([centre - half, centre + half], axis=1)
     return Detections(xyxy, table[:, 5], class_id, names)
+
+
+def _image_size(image_size_wh: object) -> tuple[float, float]:
+    """``(width, height)`` of *image_size_wh*, two positive finite numbers, else ValueError."""
+    values = tuple(image_size_wh) if isinstance(image_size_wh, Iterable) else ()
+    if len(values) != 2:
+        raise ValueError(f"image_size_wh: expected (width, height), got {image_size_wh!r}")
+    sizes = []
+    for value in values:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < float(value) < math.inf:
+            raise ValueError(f"image_size_wh: expected two positive numbers, got {image_size_wh!r}")
+        sizes.append(float(value))
+    return sizes[0], sizes[1]
 
 
 def _line_of(lines: list[str], row: int) -> int:
