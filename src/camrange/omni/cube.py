@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import numbers
 import os
 import threading
 from collections.abc import Callable, Mapping
@@ -37,6 +38,7 @@ from camrange.errors import CamrangeError
 from camrange.omni.project import (
     Interpolation,
     SamplingMaps,
+    _check_fill,
     _equirect_of,
     sampling_maps,
     to_equirect,
@@ -91,6 +93,21 @@ _FACE_R = _face_rotations()  # (6, 3, 3): face camera -> cube frame
 _FACE_OF_AXIS = {(2, 1): 0, (0, 1): 1, (2, -1): 2, (0, -1): 3, (1, -1): 4, (1, 1): 5}
 
 
+def _check_face_w(face_w: object) -> int:
+    """*face_w* as an int: a positive whole number of pixels (not a bool or a string)."""
+    if isinstance(face_w, numbers.Real) and not isinstance(face_w, bool):
+        v = float(face_w)
+        if math.isfinite(v) and v == int(v) and v >= 1:
+            return int(v)
+    raise CamrangeError(f"face_w must be a positive whole number of pixels, got {face_w!r}")
+
+
+def _check_face_fov(face_fov_deg: float) -> None:
+    """Faces of at least 90 deg cover the sphere, so that the cube converts back (:class:`CubeMap`)."""
+    if not math.isfinite(face_fov_deg) or not 90.0 <= face_fov_deg < 180.0:
+        raise CamrangeError(f"face_fov_deg must be in [90, 180), got {face_fov_deg}")
+
+
 def cube_face_camera(face_w: int, face_fov_deg: float = 90.0) -> Pinhole:
     """The perspective camera of one cube face.
 
@@ -138,10 +155,8 @@ class CubeMap:
     face_fov_deg: float = 90.0
 
     def __post_init__(self) -> None:
-        if int(self.face_w) != self.face_w or self.face_w <= 0:
-            raise ValueError(f"face_w must be a positive whole number of pixels, got {self.face_w}")
-        if not math.isfinite(self.face_fov_deg) or not 90.0 <= self.face_fov_deg < 180.0:
-            raise ValueError(f"face_fov_deg must be in [90, 180), got {self.face_fov_deg}")
+        object.__setattr__(self, "face_w", _check_face_w(self.face_w))
+        _check_face_fov(self.face_fov_deg)
 
     @property
     def width(self) -> int:
@@ -267,11 +282,19 @@ def split_cube(
         if not isinstance(cube, Mapping) or set(cube) != set(CUBE_FACES):
             raise CamrangeError(f"cube: a dict layout needs the faces {', '.join(CUBE_FACES)}")
         shapes = {np.shape(f) for f in cube.values()}
+        if any(len(shape) not in (2, 3) for shape in shapes):
+            raise CamrangeError(
+                f"cube: faces must be (w, w) or (w, w, C) images, got shapes {sorted(shapes)}"
+            )
         if len(shapes) != 1 or next(iter(shapes))[0] != next(iter(shapes))[1]:
             raise CamrangeError(f"cube: faces must be square and of one size, got shapes {sorted(shapes)}")
         return {k: np.asarray(cube[k]) for k in CUBE_FACES}
     if not isinstance(cube, np.ndarray):
         raise CamrangeError(f"cube: a {layout} layout needs an image array")
+    if cube.ndim not in (2, 3):
+        raise CamrangeError(
+            f"cube: a {layout} cube map must be an (H, W) or (H, W, C) image, got {cube.shape}"
+        )
     h, w = cube.shape[:2]
     if layout == "strip":
         if w != 6 * h:
@@ -301,7 +324,7 @@ def join_cube(
         return np.concatenate([faces[k] for k in CUBE_FACES], axis=1)
     if layout != "dice":
         raise CamrangeError(f"cube layout must be one of {', '.join(CUBE_LAYOUTS)}, got {layout!r}")
-    out = np.full((3 * s, 4 * s, *first.shape[2:]), fill, dtype=first.dtype)
+    out = np.full((3 * s, 4 * s, *first.shape[2:]), _check_fill(fill, first), dtype=first.dtype)
     for k, (c, r) in CUBE_DICE_CELLS.items():
         out[r * s : (r + 1) * s, c * s : (c + 1) * s] = faces[k]
     return out
@@ -329,7 +352,10 @@ def equirect_to_cube(
         Face side (px).
     layout : {"dice", "strip", "dict"}
     face_fov_deg : float
-        Face field of view between outer pixel edges (deg), see :func:`cube_face_camera`.
+        Face field of view between outer pixel edges (deg), in [90, 180) as
+        :class:`CubeMap` takes it (narrower faces leave gaps, and
+        :func:`cube_to_equirect` could not convert the cube back), see
+        :func:`cube_face_camera`.
     yaw_deg, pitch_deg, roll_deg : float
         Orientation of the cube in the panorama (face F's view).
     interpolation, fill, mask
@@ -350,10 +376,12 @@ def equirect_to_cube(
     if layout not in CUBE_LAYOUTS:
         raise CamrangeError(f"cube layout must be one of {', '.join(CUBE_LAYOUTS)}, got {layout!r}")
     src = _equirect_of(pano)
+    s = _check_face_w(face_w)
+    _check_face_fov(face_fov_deg)
+    fill_value = _check_fill(fill, pano)
     interpolation = "nearest" if mask else interpolation
-    camera = cube_face_camera(int(face_w), face_fov_deg)
+    camera = cube_face_camera(s, face_fov_deg)
     r = view_rotation(yaw_deg, pitch_deg, roll_deg)
-    s = int(face_w)
     maps = [sampling_maps(src, camera, r @ face_r, interpolation) for face_r in _FACE_R]
     shape = {"dice": (3 * s, 4 * s), "strip": (s, 6 * s), "dict": (s, s)}[layout]
     if layout == "dict":
@@ -362,9 +390,9 @@ def equirect_to_cube(
         canvas = np.zeros((*shape, *pano.shape[2:]), pano.dtype)
         cells = [CUBE_DICE_CELLS[k] if layout == "dice" else (i, 0) for i, k in enumerate(CUBE_FACES)]
         faces = [canvas[row * s : (row + 1) * s, c * s : (c + 1) * s] for c, row in cells]
-        if layout == "dice" and np.any(np.asarray(fill) != 0):
+        if layout == "dice" and np.any(fill_value != 0):
             for c, row in set(itertools.product(range(4), range(3))) - set(cells):
-                canvas[row * s : (row + 1) * s, c * s : (c + 1) * s] = fill
+                canvas[row * s : (row + 1) * s, c * s : (c + 1) * s] = fill_value
     # The faces are cut into bands of rows, resampled concurrently (see _band_rows and
     # _run_concurrently): same output as one cv2.remap per face, about 15% faster on 2 cores
     # (the six faces' unequal costs and a core busy elsewhere no longer leave a thread idle).
@@ -373,7 +401,7 @@ def equirect_to_cube(
     def band(task: tuple[int, int]) -> None:
         k, r0 = task
         r1 = min(s, r0 + rows)
-        _rows_of(maps[k], r0, r1).apply(pano, interpolation, fill, out=faces[k][r0:r1])
+        _rows_of(maps[k], r0, r1).apply(pano, interpolation, fill_value, out=faces[k][r0:r1])
 
     _run_concurrently(band, [(k, r0) for k in range(len(faces)) for r0 in range(0, s, rows)])
     return dict(zip(CUBE_FACES, faces, strict=True)) if layout == "dict" else canvas

@@ -49,13 +49,14 @@ distance (:func:`estimate_layout` with ``room_height_m``).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from camrange.camera import Equirectangular, Pose
-from camrange.camera.pose import rotation_ground_from_camera
-from camrange.errors import CamrangeError
+from camrange.camera.pose import MAX_HEIGHT_M, rotation_ground_from_camera
+from camrange.errors import CamrangeError, check_shape
 
 __all__ = ["Boundaries", "RoomLayout", "Wall", "estimate_layout", "floor_points_m", "predicted_boundaries"]
 
@@ -71,8 +72,9 @@ class Boundaries:
     ----------
     floor_uv : numpy.ndarray, shape (N, 2)
         Pixels ``(u, v)`` on the floor-wall boundary (px, pixel centres at integers).
+        Stored as a read-only float64 copy; an empty array of any shape is ``(0, 2)``.
     ceiling_uv : numpy.ndarray, shape (M, 2)
-        Pixels on the ceiling-wall boundary; may be empty (no height then).
+        Pixels on the ceiling-wall boundary; may be empty (no height then). Copied likewise.
     width, height : int
         Panorama size (px), 2:1.
     source : str
@@ -83,6 +85,13 @@ class Boundaries:
         then the polygon edges instead of a fit.
     confidence : float
         The source's own confidence in [0, 1] (1 for annotations and masks).
+
+    Raises
+    ------
+    ValueError
+        A point array not of shape ``(N, 2)`` (naming it), a confidence outside [0, 1].
+    CamrangeError
+        A panorama size not 2:1, corners without one ceiling corner per floor corner.
     """
 
     floor_uv: np.ndarray
@@ -95,7 +104,13 @@ class Boundaries:
 
     def __post_init__(self) -> None:
         for name in ("floor_uv", "ceiling_uv"):
-            a = np.asarray(getattr(self, name), dtype=np.float64).reshape(-1, 2)
+            a = np.array(getattr(self, name), dtype=np.float64, order="C")  # a copy: never alias the caller's
+            if a.size == 0:
+                a = a.reshape(0, 2)
+            if a.ndim != 2:
+                raise ValueError(f"{name}: expected shape (N, 2), got {a.shape}")
+            check_shape(name, a, (None, 2))
+            a.setflags(write=False)
             object.__setattr__(self, name, a)
         if self.width != 2 * self.height or self.height <= 0:
             raise CamrangeError(f"an equirectangular panorama must be 2:1, got {self.width}x{self.height}")
@@ -190,20 +205,33 @@ class RoomLayout:
         return tuple(w.distance_m for w in self.walls)
 
     def to_dict(self) -> dict[str, object]:
-        """The JSON keys of ``camrange layout --json``."""
+        """The JSON keys of ``camrange layout --json``, as plain JSON values.
+
+        A quantity not measured (NaN: no ceiling points, no pair of opposite
+        walls) is ``None``, so that ``json.dumps(layout.to_dict())`` is strict JSON.
+        """
         return {
-            "width_m": self.width_m,
-            "height_m": self.height_m,
-            "length_m": self.length_m,
-            "wall_distances_m": list(self.wall_distances_m),
-            "camera_height_m": self.camera_height_m,
-            "camera_ceiling_m": self.camera_ceiling_m,
-            "confidence": self.confidence,
-            "pitch_deg": self.pitch_deg,
-            "roll_deg": self.roll_deg,
-            "yaw_deg": self.yaw_deg,
-            "walls": [vars(w).copy() for w in self.walls],
+            "width_m": _json_float(self.width_m),
+            "height_m": _json_float(self.height_m),
+            "length_m": _json_float(self.length_m),
+            "wall_distances_m": [_json_float(d) for d in self.wall_distances_m],
+            "camera_height_m": _json_float(self.camera_height_m),
+            "camera_ceiling_m": _json_float(self.camera_ceiling_m),
+            "confidence": _json_float(self.confidence),
+            "pitch_deg": _json_float(self.pitch_deg),
+            "roll_deg": _json_float(self.roll_deg),
+            "yaw_deg": _json_float(self.yaw_deg),
+            "walls": [
+                {k: v if isinstance(v, int) else _json_float(v) for k, v in vars(w).items()}
+                for w in self.walls
+            ],
         }
+
+
+def _json_float(value: float) -> float | None:
+    """A finite float as itself, NaN and infinities as ``None`` (JSON null)."""
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 # --------------------------------------------------------------------------- geometry
@@ -653,6 +681,17 @@ def _corner_layout(
     return walls, yaw, np.ones(p.shape[0], bool), inl, k, float(min(ext)), float(max(ext)), p
 
 
+def _check_height(name: str, value: object) -> None:
+    """The heights :class:`~camrange.camera.Pose` holds: a number in (0, MAX_HEIGHT_M] metres."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise CamrangeError(f"{name} must be a number of metres, got {value!r}")
+    value = float(value)
+    if not (math.isfinite(value) and 0 < value <= MAX_HEIGHT_M):
+        raise CamrangeError(
+            f"{name} must be a positive number of metres, at most {MAX_HEIGHT_M:g}, got {value:g}"
+        )
+
+
 def estimate_layout(
     boundaries: Boundaries,
     camera_height_m: float | None = None,
@@ -668,9 +707,10 @@ def estimate_layout(
         Floor-wall (and ceiling-wall) boundary pixels from a mask, an
         annotation, a CSV, the automatic finder or any other tool.
     camera_height_m : float, optional
-        Camera above the floor (m). Give this or ``room_height_m``.
+        Camera above the floor (m), in (0, :data:`~camrange.camera.pose.MAX_HEIGHT_M`]
+        as a :class:`~camrange.camera.Pose` holds it. Give this or ``room_height_m``.
     room_height_m : float, optional
-        Floor-to-ceiling height (m), for the inverse problem: the camera height
+        Floor-to-ceiling height (m), in the same range, for the inverse problem: the camera height
         is then ``H / (1 + k)``, ``k`` the camera-ceiling distance per metre of
         camera height seen in the image. Needs ceiling points.
     estimate_tilt : bool
@@ -684,8 +724,9 @@ def estimate_layout(
     Raises
     ------
     CamrangeError
-        No usable floor points, a non-positive or non-finite height, neither
-        or both heights given, or ``room_height_m`` without ceiling points.
+        No usable floor points; a height that is not a number (``True``, a
+        string), not positive, not finite or above ``MAX_HEIGHT_M`` (10 km);
+        neither or both heights given; ``room_height_m`` without ceiling points.
 
     Examples
     --------
@@ -703,8 +744,8 @@ def estimate_layout(
     """
     b = boundaries
     for name, value in (("camera_height_m", camera_height_m), ("room_height_m", room_height_m)):
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise CamrangeError(f"{name} must be a positive number of metres, got {value}")
+        if value is not None:
+            _check_height(name, value)
     if (camera_height_m is None) == (room_height_m is None):
         raise CamrangeError("give exactly one of camera_height_m and room_height_m")
     if b.floor_uv.shape[0] == 0:

@@ -45,8 +45,10 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 import threading
 from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -86,6 +88,7 @@ _RAYS_CACHE_PX = 1 << 21  # destinations up to this size keep their pixel rays (
 _FIXED_POINT_LIMIT = 32000  # int16 fixed-point maps address sources up to this size
 #: Byte budget of the sampling-map cache.
 MAPS_CACHE_BYTES = 768 * 2**20
+_CV_MAX_CHANNELS = 128  # the most channels one cv2.remap call takes (OpenCV's Python binding)
 
 
 def _finite(name: str, value: float) -> float:
@@ -263,7 +266,7 @@ class SamplingMaps:
         self,
         image: np.ndarray,
         interpolation: Interpolation = "bilinear",
-        fill: float = 0,
+        fill: float | Sequence[float] | np.ndarray = 0,
         out: np.ndarray | None = None,
     ) -> np.ndarray:
         """Resample *image* (the source) to the destination.
@@ -276,7 +279,8 @@ class SamplingMaps:
         interpolation : {"nearest", "bilinear", "bicubic"}
             Must be "nearest" if the maps were built for nearest sampling.
         fill : float or sequence of float
-            Value of destination pixels the source does not see.
+            Value of destination pixels the source does not see: one number, or one
+            per channel of an ``(H, W, C)`` image.
         out : numpy.ndarray, optional
             Where to write the result, ``(h, w[, C])`` of the image's dtype (a view
             into a larger canvas is fine); a new array by default.
@@ -289,12 +293,23 @@ class SamplingMaps:
         w, h = self.src_size_wh
         if image.ndim not in (2, 3) or image.shape[:2] != (h, w):
             raise CamrangeError(f"image: expected {w}x{h} pixels for this camera, got shape {image.shape}")
+        if image.ndim == 3 and image.shape[2] == 0:
+            raise CamrangeError(f"image: needs at least one channel, got shape {image.shape}")
+        fill_value = _check_fill(fill, image)
         if self.nearest != (interpolation == "nearest"):
             raise ValueError("these maps were built for another interpolation family")
         dw, dh = self.dst_size_wh
         want = (dh, dw, *image.shape[2:])
         if out is not None and (out.shape != want or out.dtype != image.dtype):
             raise ValueError(f"out must be {want} {image.dtype}, got {out.shape} {out.dtype}")
+        if image.ndim == 3 and image.shape[2] > _CV_MAX_CHANNELS:  # more than one cv2.remap takes
+            res = np.empty(want, image.dtype) if out is None else out
+            per_channel = np.broadcast_to(fill_value, (image.shape[2],))
+            for c0 in range(0, image.shape[2], _CV_MAX_CHANNELS):
+                c1 = min(image.shape[2], c0 + _CV_MAX_CHANNELS)
+                part = self.apply(image[..., c0:c1], interpolation, per_channel[c0:c1], None)
+                res[..., c0:c1] = part
+            return res
         dtype = image.dtype
         work = image.view(np.uint8) if dtype == np.bool_ else image
         if work.dtype.type in (np.uint8, np.uint16, np.int16, np.float32, np.float64) or (
@@ -315,7 +330,7 @@ class SamplingMaps:
             res = out
         if self.invalid_index.size:
             rows, cols = np.divmod(self.invalid_index, dw)
-            res[rows, cols] = _fill_value(fill, res.dtype)
+            res[rows, cols] = fill_value
         return res
 
     def _gather(self, image: np.ndarray) -> np.ndarray:
@@ -330,9 +345,33 @@ class SamplingMaps:
         return image[np.clip(y, 0, h - 1), x]
 
 
-def _fill_value(fill: float, dtype: np.dtype) -> np.ndarray:
-    """*fill* in *dtype*, refusing values the dtype cannot hold (NaN in an integer image, 300 in uint8)."""
-    value = np.asarray(fill, dtype=np.float64)
+def _check_fill(fill: float | Sequence[float] | np.ndarray, image: np.ndarray) -> np.ndarray:
+    """*fill* as values of *image*'s dtype: one number, or one per channel of an ``(H, W, C)`` image.
+
+    Raises
+    ------
+    CamrangeError
+        A fill that is not numbers, has another count than 1 or ``C``, or holds a value
+        the dtype cannot (NaN in an integer image, 300 in uint8).
+
+    Examples
+    --------
+    >>> _check_fill((1, 2, 3), np.zeros((2, 2, 3), np.uint8)).tolist()
+    [1, 2, 3]
+    """
+    channels = image.shape[2] if image.ndim == 3 else 1
+    try:
+        value = np.asarray(fill, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise CamrangeError(f"fill must be a number or one number per channel, got {fill!r}") from None
+    if value.ndim > 1 or (value.ndim == 1 and value.size not in (1, channels)):
+        got = f"{value.size} values" if value.ndim == 1 else f"shape {value.shape}"
+        raise CamrangeError(f"fill must be one number or {channels} (one per channel), got {got}")
+    return _fill_value(value, image.dtype, fill)
+
+
+def _fill_value(value: np.ndarray, dtype: np.dtype, fill: object) -> np.ndarray:
+    """*value* (*fill* as given) in *dtype*, refusing what it cannot hold (NaN in uint8, 300 in uint8)."""
     if np.issubdtype(dtype, np.integer) or dtype == np.bool_:
         info = np.iinfo(dtype) if dtype != np.bool_ else np.iinfo(np.uint8)
         if not np.isfinite(value).all() or (value < info.min).any() or (value > info.max).any():
@@ -468,7 +507,8 @@ def remap(
         Destination-frame rays to the source frame (see :func:`remap_maps`).
     interpolation : {"nearest", "bilinear", "bicubic"}
     fill : float or sequence of float
-        Value where the source does not see the destination pixel's ray.
+        Value where the source does not see the destination pixel's ray: one
+        number, or one per channel of an ``(H, W, C)`` image.
     mask : bool
         The image is a label mask: sampled nearest whatever *interpolation* says.
 
@@ -497,7 +537,14 @@ def valid_mask(src: CameraModel, dst: CameraModel, rotation: np.ndarray | None =
 
 
 def _equirect_of(image: np.ndarray, what: str = "panorama") -> Equirectangular:
-    h, w = image.shape[:2]
+    shape = np.shape(image)
+    if len(shape) not in (2, 3):
+        raise CamrangeError(f"{what}: expected an (H, 2H) or (H, 2H, C) image, got shape {shape}")
+    if len(shape) == 3 and shape[2] == 0:
+        raise CamrangeError(f"{what}: an image needs at least one channel, got shape {shape}")
+    h, w = shape[:2]
+    if h == 0:
+        raise CamrangeError(f"{what}: an equirectangular image must be 2:1 and not empty, got {w}x{h}")
     if w != 2 * h:
         raise CamrangeError(f"{what}: an equirectangular image must be 2:1, got {w}x{h}")
     return Equirectangular(w, h)
@@ -534,10 +581,37 @@ def from_equirect(
     Raises
     ------
     CamrangeError
-        The panorama is not 2:1, or an angle is not finite.
+        The panorama is not an ``(H, 2H)`` or ``(H, 2H, C)`` image with ``C >= 1``,
+        an angle is not finite, or *fill* is not one number or one per channel.
     """
     r = view_rotation(yaw_deg, pitch_deg, roll_deg)
     return remap(pano, _equirect_of(pano), dst, r, interpolation=interpolation, fill=fill, mask=mask)
+
+
+def _check_size_wh(size_wh: Sequence[int], name: str = "size_wh") -> tuple[int, int]:
+    """``(width, height)`` as two positive whole numbers of pixels, or :class:`CamrangeError`.
+
+    Examples
+    --------
+    >>> _check_size_wh((256.0, 128))
+    (256, 128)
+    """
+    try:
+        values = list(size_wh)
+    except TypeError:
+        raise CamrangeError(f"{name} must be (width, height) in pixels, got {size_wh!r}") from None
+    if len(values) != 2:
+        raise CamrangeError(f"{name} must be two numbers (width, height), got {len(values)}: {size_wh!r}")
+    for v in values:
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, numbers.Real)
+            or not math.isfinite(v)
+            or v != int(v)
+            or v < 1
+        ):
+            raise CamrangeError(f"{name} must be positive whole numbers of pixels, got {size_wh!r}")
+    return int(values[0]), int(values[1])
 
 
 def to_equirect(
@@ -559,7 +633,7 @@ def to_equirect(
     image : numpy.ndarray, shape (src.height, src.width[, C])
     src : camera model
     size_wh : (int, int), optional
-        Panorama size, 2:1; by default the height is ``round(pi * src.fx)`` (the
+        Panorama size, 2:1, in whole pixels; by default the height is ``round(pi * src.fx)`` (the
         source's resolution at its centre).
     yaw_deg, pitch_deg, roll_deg : float
         Orientation of the *src* camera in the panorama (:func:`view_rotation`).
@@ -573,8 +647,8 @@ def to_equirect(
     if size_wh is None:
         h = max(1, round(math.pi * src.fx))
         size_wh = (2 * h, h)
-    w, h = int(size_wh[0]), int(size_wh[1])
-    if w != 2 * h or h <= 0:
+    w, h = _check_size_wh(size_wh)
+    if w != 2 * h:
         raise CamrangeError(f"size_wh: an equirectangular image must be 2:1, got {w}x{h}")
     r = view_rotation(yaw_deg, pitch_deg, roll_deg).T
     return remap(image, src, Equirectangular(w, h), r, interpolation=interpolation, fill=fill, mask=mask)

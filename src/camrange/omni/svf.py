@@ -72,6 +72,7 @@ edge), sectors right-closed (``lo < a <= hi``, the first including 0).
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
@@ -125,6 +126,10 @@ class HemisphereGeometry:
         ``integral of cos(theta) dOmega`` over each pixel (sr), ditto.
     shape : (int, int)
         Image ``(H, W)``.
+    circle : ImageCircle
+        The image circle the directions were computed for.
+    lens : Lens
+        The lens mapping they were computed with.
     """
 
     index: np.ndarray
@@ -136,11 +141,41 @@ class HemisphereGeometry:
     solid_angle_sr: np.ndarray
     projected_solid_angle_sr: np.ndarray
     shape: tuple[int, int]
+    circle: ImageCircle
+    lens: Lens
+
+    def check_matches(self, shape: tuple[int, ...], circle: ImageCircle, lens: Lens) -> None:
+        """Raise :class:`CamrangeError` unless this geometry was computed for *shape*, *circle*, *lens*.
+
+        Lenses match by their mapping (projection, ``max_zenith_deg``,
+        coefficients); the :attr:`Lens.name` label does not matter.
+        """
+        if self.shape != tuple(shape):
+            raise CamrangeError(f"geometry is for a {self.shape} image, the mask is {tuple(shape)}")
+        if self.circle != circle:
+            raise CamrangeError(
+                f"geometry is for the image circle {self.circle.as_tuple()}, "
+                f"not the circle given, {circle.as_tuple()}: "
+                "compute it with hemisphere_geometry for that circle"
+            )
+        if _mapping(self.lens) != _mapping(lens):
+            raise CamrangeError(
+                f"geometry is for the lens {_describe(self.lens)}, not the lens given, {_describe(lens)}: "
+                "compute it with hemisphere_geometry for that lens"
+            )
 
     @property
     def above_horizon(self) -> np.ndarray:
         """(N,) bool: a direction with zenith <= 90 degrees."""
         return np.nan_to_num(self.zenith, nan=np.inf) <= _HALF_PI + 1e-12
+
+
+def _mapping(lens: Lens) -> tuple[str, float, tuple[float, ...]]:
+    return (lens.projection, float(lens.max_zenith_deg), tuple(float(a) for a in lens.coefficients))
+
+
+def _describe(lens: Lens) -> str:
+    return f"{lens.name} to {lens.max_zenith_deg:g} deg"
 
 
 def _azimuth(dx: np.ndarray, dy_down: np.ndarray, origin_deg: float, clockwise: bool) -> np.ndarray:
@@ -182,7 +217,8 @@ def hemisphere_geometry(shape: tuple[int, int], circle: ImageCircle, lens: Lens)
     y0, y1 = max(0, math.floor(cy - cr)), min(h - 1, math.ceil(cy + cr))
     gy, gx = np.ogrid[y0 : y1 + 1, x0 : x1 + 1]
     r2 = (gx - circle.x_px) ** 2 + (gy - circle.y_px) ** 2
-    rows, cols = np.nonzero(r2 <= circle.radius_px**2)
+    with np.errstate(over="ignore"):  # a circle of 1e300 px: every pixel is inside
+        rows, cols = np.nonzero(r2 <= np.float64(circle.radius_px) ** 2)
     x, y = (cols + x0).astype(np.float64), (rows + y0).astype(np.float64)
     dx, dy = x - circle.x_px, y - circle.y_px
     r = np.hypot(dx, dy)
@@ -222,6 +258,8 @@ def hemisphere_geometry(shape: tuple[int, int], circle: ImageCircle, lens: Lens)
         solid_angle_sr=omega,
         projected_solid_angle_sr=projected,
         shape=(h, w),
+        circle=circle,
+        lens=lens,
     )
 
 
@@ -265,8 +303,24 @@ def steyn_svf(sky_fraction: np.ndarray) -> float:
     1.0
     >>> round(steyn_svf(np.array([1.0, 0.0])), 4)  # sky down to 45 deg: cos^2(45)
     0.5
+
+    Raises
+    ------
+    CamrangeError
+        Not a 1-D array of at least one fraction, or a fraction outside [0, 1].
     """
-    f = np.nan_to_num(np.asarray(sky_fraction, dtype=np.float64), nan=0.0)
+    f = np.asarray(sky_fraction, dtype=np.float64)
+    if f.ndim != 1 or f.size == 0:
+        raise CamrangeError(
+            f"sky_fraction must be a 1-D array of n >= 1 annulus fractions, got shape {f.shape}"
+        )
+    bad = ~np.isnan(f) & ~((f >= 0.0) & (f <= 1.0))
+    if bad.any():
+        raise CamrangeError(
+            f"sky_fraction must be fractions in [0, 1] (or NaN), "
+            f"got {f[bad][0]:g} for annulus {int(np.argmax(bad)) + 1}"
+        )
+    f = np.nan_to_num(f, nan=0.0)
     n = f.size
     i = np.arange(1, n + 1)
     return float(math.sin(math.pi / (2 * n)) * np.sum(np.sin(math.pi * (2 * i - 1) / (2 * n)) * f))
@@ -398,18 +452,23 @@ class SvfResult:
     binning: str
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict with the attribute names as keys (JSON via ``camrange.cli._output``)."""
+        """The JSON keys of ``camrange svf --json``, as plain JSON values.
+
+        The attribute names are the keys; arrays become (nested) lists and NaN
+        (a gap-fraction cell with no pixel) becomes ``None``, so that
+        ``json.dumps(r.to_dict())`` is strict JSON.
+        """
         return {
-            "svf": self.svf,
+            "svf": _json_float(self.svf),
             "method": self.method,
-            "gap_fraction": self.gap_fraction,
-            "ring_edges_deg": self.ring_edges_deg,
-            "sector_edges_deg": self.sector_edges_deg,
-            "openness": self.openness,
+            "gap_fraction": _json_list(self.gap_fraction),
+            "ring_edges_deg": _json_list(self.ring_edges_deg),
+            "sector_edges_deg": _json_list(self.sector_edges_deg),
+            "openness": _json_float(self.openness),
             "n_pixels": self.n_pixels,
             "n_sky_pixels": self.n_sky_pixels,
-            "svf_by_method": dict(self.svf_by_method),
-            "observed_fraction": self.observed_fraction,
+            "svf_by_method": {k: _json_float(v) for k, v in self.svf_by_method.items()},
+            "observed_fraction": _json_float(self.observed_fraction),
             "circle": dict(zip(("x_px", "y_px", "radius_px"), self.circle.as_tuple(), strict=True)),
             "lens": self.lens,
             "azimuth_origin_deg": self.azimuth_origin_deg,
@@ -418,14 +477,30 @@ class SvfResult:
         }
 
 
+def _json_float(value: float) -> float | None:
+    """A finite float as itself, NaN and infinities as ``None`` (JSON null)."""
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _json_list(array: np.ndarray) -> list[Any]:
+    """A float array as nested lists of :func:`_json_float` values."""
+    return _nulls(np.asarray(array, dtype=np.float64).tolist())
+
+
+def _nulls(values: list[Any]) -> list[Any]:
+    return [_nulls(v) if isinstance(v, list) else _json_float(v) for v in values]
+
+
 #: The most rings or sectors a gap-fraction table takes (a 1-degree grid is 90 x 360;
 #: 10^7 rings ran for minutes, 2^64 overflowed).
 MAX_CELLS_PER_AXIS = 3600
 
 
 def _whole(name: str, value: int) -> int:
-    if isinstance(value, bool) or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
-        raise CamrangeError(f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, got {value}")
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
+        raise CamrangeError(f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, got {value!r}")
     return int(value)
 
 
@@ -487,7 +562,9 @@ def sky_view_factor(
     Parameters
     ----------
     sky_mask : numpy.ndarray, shape (H, W), bool (or 0/non-0)
-        True where the pixel shows sky (or virtual sky).
+        True where the pixel shows sky (or virtual sky). A number mask counts
+        every non-0 value as sky (0.5 and -1 too: threshold a probability
+        map first); NaN is refused.
     lens : Lens
         Radial mapping; ``lens.max_zenith_deg`` is the zenith at the circle edge.
     circle : ImageCircle
@@ -511,7 +588,9 @@ def sky_view_factor(
         Sectors increase clockwise as displayed (default counter-clockwise).
     geometry : HemisphereGeometry, optional
         ``hemisphere_geometry(sky_mask.shape, circle, lens)`` computed once for
-        many masks of the same camera (it is most of the work).
+        many masks of the same camera (it is most of the work). It must be for
+        this mask's shape, *circle* and *lens*: one computed for another is
+        refused, not used in their place.
 
     Returns
     -------
@@ -520,8 +599,9 @@ def sky_view_factor(
     Raises
     ------
     CamrangeError
-        Non-2-D mask, unknown method or binning, bad ring/sector counts or
-        ``ring_max_deg``, NaN parameters, a circle centre off the image.
+        Non-2-D mask, a NaN in the mask, unknown method or binning, bad ring/sector counts or
+        ``ring_max_deg``, NaN parameters, a circle centre off the image, a
+        *geometry* for another image size, circle or lens.
 
     Examples
     --------
@@ -537,13 +617,18 @@ def sky_view_factor(
     mask = np.asarray(sky_mask)
     if mask.ndim != 2:
         raise CamrangeError(f"sky_mask must be a 2-D (H, W) mask, got shape {mask.shape}")
+    if np.issubdtype(mask.dtype, np.inexact) and np.isnan(mask).any():
+        raise CamrangeError(
+            f"sky_mask has {int(np.isnan(mask).sum())} NaN pixels: a mask is 0 (not sky) or non-0 (sky), "
+            "with no NaN (mark unknown pixels 0: unseen is not sky)"
+        )
     rings, sectors, top = check_svf_options(
         lens, method, rings, sectors, ring_max_deg, binning, azimuth_origin_deg
     )
     if geometry is None:
         geometry = hemisphere_geometry(mask.shape, circle, lens)
-    elif geometry.shape != mask.shape:
-        raise CamrangeError(f"geometry is for a {geometry.shape} image, the mask is {mask.shape}")
+    else:
+        geometry.check_matches(mask.shape, circle, lens)
     sky = (mask.reshape(-1) != 0)[geometry.index] & np.isfinite(geometry.zenith)
     by_method = {name: float(np.clip(fn(sky, geometry, rings), 0.0, 1.0)) for name, fn in SVF_METHODS.items()}
 

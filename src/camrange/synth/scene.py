@@ -63,6 +63,34 @@ def _positive(name: str, value: float) -> None:
         raise ValueError(f"{name} must be a positive length in metres, got {value}")
 
 
+def _floats(name: str, value: object, n: int) -> tuple[float, ...]:
+    """*value* as a tuple of *n* finite floats, or ``ValueError`` naming *name*."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {n} numbers, got {value!r}") from None
+    if a.shape != (n,):
+        raise ValueError(f"{name} must be {n} numbers, got shape {a.shape}: {value!r}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return tuple(float(v) for v in a)
+
+
+def _base(base_m: float) -> None:
+    if not (np.isfinite(base_m) and base_m >= 0):
+        raise ValueError(f"base_m must be a height in metres on or above the ground (>= 0), got {base_m}")
+
+
+def _colour(color_bgr: object) -> tuple[int, int, int] | None:
+    """None, or three whole numbers in [0, 255] as ints."""
+    if color_bgr is None:
+        return None
+    c = _floats("color_bgr", color_bgr, 3)
+    if not all(0 <= v <= 255 and v == int(v) for v in c):
+        raise ValueError(f"color_bgr must be three whole numbers from 0 to 255 (B, G, R), got {color_bgr!r}")
+    return (int(c[0]), int(c[1]), int(c[2]))
+
+
 @dataclass(frozen=True)
 class Box:
     """An upright box standing on (or above) the ground.
@@ -76,12 +104,18 @@ class Box:
     yaw_deg : float
         Turn about the vertical (deg, + clockwise from above).
     base_m : float
-        Height of the bottom face above the ground (m).
+        Height of the bottom face above the ground (m), >= 0.
     class_name : str
         Object class; its key colour comes from :data:`CLASS_KEYS_BGR`
         unless *color_bgr* is given.
     color_bgr : (int, int, int) or None
-        Surface colour override.
+        Surface colour override, whole numbers in [0, 255].
+
+    Raises
+    ------
+    ValueError
+        Naming the field: not two centre or three size numbers, a size <= 0,
+        a non-finite value, a base below the ground, a colour outside [0, 255].
 
     Examples
     --------
@@ -97,10 +131,15 @@ class Box:
     color_bgr: tuple[int, int, int] | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "center_m", _floats("center_m", self.center_m, 2))
+        size = _floats("size_m", self.size_m, 3)
         for i, name in enumerate(("width", "depth", "height")):
-            _positive(f"size_m[{i}] ({name})", self.size_m[i])
-        if not all(np.isfinite(v) for v in (*self.center_m, self.yaw_deg, self.base_m)):
-            raise ValueError("center_m, yaw_deg and base_m must be finite")
+            _positive(f"size_m[{i}] ({name})", size[i])
+        object.__setattr__(self, "size_m", size)
+        if not np.isfinite(self.yaw_deg):
+            raise ValueError(f"yaw_deg must be finite, got {self.yaw_deg}")
+        _base(self.base_m)
+        object.__setattr__(self, "color_bgr", _colour(self.color_bgr))
 
     @property
     def top_m(self) -> float:
@@ -139,11 +178,16 @@ class Cylinder:
     radius_m, height_m : float
         Radius and height (m), > 0.
     base_m : float
-        Height of the bottom disc above the ground (m).
+        Height of the bottom disc above the ground (m), >= 0.
     class_name : str
         Object class (key colour from :data:`CLASS_KEYS_BGR`).
     color_bgr : (int, int, int) or None
-        Surface colour override.
+        Surface colour override, whole numbers in [0, 255].
+
+    Raises
+    ------
+    ValueError
+        As :class:`Box`.
     """
 
     center_m: tuple[float, float]
@@ -154,8 +198,11 @@ class Cylinder:
     color_bgr: tuple[int, int, int] | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "center_m", _floats("center_m", self.center_m, 2))
         _positive("radius_m", self.radius_m)
         _positive("height_m", self.height_m)
+        _base(self.base_m)
+        object.__setattr__(self, "color_bgr", _colour(self.color_bgr))
 
     @property
     def top_m(self) -> float:
