@@ -162,3 +162,14 @@ def test_a_bool_is_not_an_index():
 def test_filter_classes_refuses_a_single_str():
     with pytest.raises(TypeError, match="names: expected a sequence of class names, got a single str 'car'"):
         make().filter_classes("car")
+
+
+def test_classes_are_matched_regardless_of_case_where_that_is_one_class():
+    from camrange.detect.detections import class_ids_for
+    from camrange.errors import CamrangeError
+
+    kitti = ("Car", "Van", "Truck", "Pedestrian")
+    assert class_ids_for(["car", "PEDESTRIAN"], kitti).tolist() == [0, 3]  # was "unknown class 'car'"
+    assert class_ids_for(["car"], ("car", "Car")).tolist() == [0]  # as written first
+    with pytest.raises(CamrangeError, match="unknown class 'CAR'"):
+        class_ids_for(["CAR"], ("car", "Car"))  # two classes regardless of case: which is meant?

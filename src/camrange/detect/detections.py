@@ -274,17 +274,31 @@ def _class_ids(class_id: object, n_names: int) -> np.ndarray:
 def class_ids_for(names: Iterable[str], class_names: Sequence[str]) -> np.ndarray:
     """Class ids of *names* in *class_names*, shape ``(K,)`` int64.
 
+    A name is matched as written, else regardless of case where that is one
+    class (``car`` is KITTI's ``Car``, as the class height priors read it).
+
     Raises
     ------
     CamrangeError
         Naming the unknown classes and a few of the known ones.
     TypeError
         If *names* is a single str (``"car"`` would be the classes ``'c', 'a', 'r'``).
+
+    Examples
+    --------
+    >>> class_ids_for(["car", "Pedestrian"], ("Car", "Van", "Pedestrian")).tolist()
+    [0, 2]
     """
     if isinstance(names, (str, bytes)):
         raise TypeError(f"names: expected a sequence of class names, got a single str {names!r}")
     wanted = [str(n).strip() for n in names]
     lookup = {n: i for i, n in enumerate(class_names)}
+    folded: dict[str, list[int]] = {}
+    for i, n in enumerate(class_names):
+        folded.setdefault(n.casefold(), []).append(i)
+    for n in wanted:
+        if n not in lookup and len(folded.get(n.casefold(), ())) == 1:
+            lookup[n] = folded[n.casefold()][0]
     unknown = [n for n in wanted if n not in lookup]
     if unknown:
         known = ", ".join(class_names[:12]) + (", ..." if len(class_names) > 12 else "")
