@@ -372,7 +372,11 @@ def broken(change):
         (broken(lambda d: d.update(colour="red")), "unknown field 'colour'"),
         (broken(lambda d: d["intrinsics"].update(k4=0.1)), "unknown field 'k4'"),
         (broken(lambda d: d.update(format="camrange-camera/9")), "format must be"),
-        (broken(lambda d: d.update(uncertainty={"box_px": -1})), "box_px must be a non-negative"),
+        # by its dotted field, as pose's are (was `bad.json: uncertainty: uncertainty box_px must ...`)
+        (
+            broken(lambda d: d.update(uncertainty={"box_px": -1})),
+            "bad.json: uncertainty.box_px must be a non-negative",
+        ),
         (broken(lambda d: d.update(class_heights_m={"fence": [0.86]})), "class_heights_m.fence"),
         ([1, 2, 3], "must be a JSON object"),
     ],

@@ -107,6 +107,11 @@ def test_table_output(cli, tmp_path):
         (["corridor", "--length-m", "1"], "--length-m must be at least 1.1 m for --doors"),
         (["street", "--distance-range-m", "2", "inf"], "--distance-range-m must be LO HI"),
         (["street", "--camera-height-m", "inf"], "--camera-height-m must be a positive, finite number"),
+        # named by the flag, not Pose's field (was `--camera-height-m: height_m must be at most ...`)
+        (
+            ["street", "--camera-height-m", "20000"],
+            "error: --camera-height-m must be at most 10000 m, got 20000",
+        ),
         (["street", "--seed", "-1"], "--seed must be a non-negative integer, got -1"),
         (["corridor", "--seed", "-1"], "--seed must be a non-negative integer, got -1"),
     ],

@@ -143,6 +143,8 @@ def _build(cls: type, where: str, values: Any) -> Any:
         return cls(**kwargs)
     except ValueError as exc:
         message = str(exc)
+        if message.startswith("uncertainty "):  # PoseUncertainty's own prefix: `uncertainty.box_px ...`
+            message = message.removeprefix("uncertainty ")
         named = message.split()[0] in fields
         raise CamrangeError(f"{where}.{message}" if named else f"{where}: {message}") from exc
 

@@ -20,7 +20,7 @@ import typer
 from camrange.camera import Camera, load_camera
 from camrange.cli._flags import MAX_WHOLE
 from camrange.cli._output import echo_json
-from camrange.cli.camera import warn_principal_point
+from camrange.cli.camera import _flagged, warn_principal_point
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder
 from camrange.synth import render
@@ -139,8 +139,8 @@ def camera_from_spec(spec: str | None, default: str, height_m: float | None = No
         check_positive("--camera-height-m", height_m)
         try:
             camera = camera.with_pose(camera.pose.replace(height_m=height_m))
-        except ValueError as exc:
-            raise CamrangeError(f"--camera-height-m: {exc}") from exc
+        except ValueError as exc:  # named by the flag, not the field (`--camera-height-m: height_m must ...`)
+            raise _flagged(exc, {"height_m": "--camera-height-m"}) from exc
     return camera
 
 
