@@ -77,3 +77,14 @@ def test_kitti_calib_numbers_are_said_as_tables_say_them(cli, tmp_path, token, m
     calib.write_text(f"P2: {P2.format(t=token)}\n")
     err = _one_line(*cli("camera", "from-kitti", calib, *SIZE, "--height-m", "1.65"))
     assert err == f"camrange: error: {calib}: {message}\n"
+
+
+def test_a_kitti_p2_with_another_scale_is_said_in_kitti_terms(cli, tmp_path):
+    calib = tmp_path / "calib.txt"
+    calib.write_text("P2: 721.5 0 609.5 44.9 0 721.5 172.8 0.2 0 0 2 0.0027\n")
+    err = _one_line(*cli("camera", "from-kitti", calib, *SIZE, "--height-m", "1.65"))
+    # it gave OpenCV's reason ("OpenCV takes fx, fy, cx, cy as written"), which reads no KITTI file
+    assert err == (
+        f"camrange: error: {calib}: P2[2, 2] must be 1, got 2 (a KITTI projection matrix has 1 there; "
+        "a scaled one would have to be divided by it: write the matrix with 1 there)\n"
+    )

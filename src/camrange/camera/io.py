@@ -791,9 +791,13 @@ def _pinhole_of_matrix(
             f"got {', '.join(f'{v:g}' for v in below)}"
         )
     if abs(k[2, 2] - 1.0) > 1e-6:
+        why = (  # a KITTI calib is not read by OpenCV: say what holds there
+            "a KITTI projection matrix has 1 there; a scaled one would have to be divided by it"
+            if name in ("P0", "P1", "P2", "P3")
+            else "OpenCV takes fx, fy, cx, cy as written, a homogeneous K would be divided by it"
+        )
         raise CamrangeError(
-            f"{path}: {name}[2, 2] must be 1, got {k[2, 2]:g} (OpenCV takes fx, fy, cx, cy as "
-            "written, a homogeneous K would be divided by it: write the matrix with 1 there)"
+            f"{path}: {name}[2, 2] must be 1, got {k[2, 2]:g} ({why}: write the matrix with 1 there)"
         )
     try:
         return Pinhole.from_matrix(k, dist, width, height)
