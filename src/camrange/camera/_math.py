@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 
 from camrange.errors import check_shape
@@ -11,12 +14,15 @@ __all__ = [
     "check_finite",
     "check_focal_lengths",
     "check_image_size",
+    "check_number",
     "check_principal_point",
     "normalize",
     "principal_point_outside",
     "propagate_nan",
+    "propagate_nonfinite",
     "rays_from_angles",
     "stack_last",
+    "whole_pixels",
 ]
 
 
@@ -28,9 +34,23 @@ def as_points(name: str, array: np.ndarray | list | tuple, dim: int) -> np.ndarr
 
 
 def normalize(vectors: np.ndarray) -> np.ndarray:
-    """Unit vectors along the last axis; zero vectors become NaN."""
-    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    """Unit vectors along the last axis; zero vectors and any with a NaN or infinite entry become NaN.
+
+    Vectors whose squared length exceeds the float range (a pixel 1e300 px off
+    the axis) are scaled down first, so they still give unit vectors.
+
+    Examples
+    --------
+    >>> normalize(np.array([[1e300, 0.0, 1.0], [np.inf, 0.0, 1.0]])).tolist()
+    [[1.0, 0.0, 1e-300], [nan, nan, nan]]
+    """
+    with np.errstate(over="ignore"):
+        norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
+        huge = np.isinf(norm)
+        if huge.any():  # the sum of squares overflowed (or an entry is inf: inf / inf gives NaN)
+            vectors = vectors / np.where(huge, np.abs(vectors).max(axis=-1, keepdims=True), 1.0)
+            norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
         return np.where(norm > 0, vectors / norm, np.nan)
 
 
@@ -70,6 +90,62 @@ def propagate_nan(inputs: np.ndarray, outputs: np.ndarray) -> np.ndarray:
     return outputs
 
 
+def propagate_nonfinite(inputs: np.ndarray, outputs: np.ndarray) -> np.ndarray:
+    """Set whole output rows to NaN where any input coordinate is NaN or infinite (in place; returns it).
+
+    For pixels: no ray passes through a pixel at infinity (a point at infinity
+    still has a direction, so :meth:`project` uses :func:`propagate_nan`).
+    """
+    bad = ~np.isfinite(inputs).all(axis=-1)
+    if bad.any():
+        outputs[bad] = np.nan
+    return outputs
+
+
+def check_number(name: str, value: object, unit: str = "") -> None:
+    """Raise ``TypeError`` naming *name* unless *value* is a real number (not a bool, string or array).
+
+    Examples
+    --------
+    >>> check_number("height_m", 1.5)
+    >>> check_number("height_m", "1.5", "m")
+    Traceback (most recent call last):
+    ...
+    TypeError: height_m must be a number (m), got str '1.5'
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        what = f" ({unit})" if unit else ""
+        raise TypeError(f"{name} must be a number{what}, got {type(value).__name__} {value!r}")
+
+
+def whole_pixels(name: str, value: object, minimum: int = 1) -> int:
+    """*value* as an ``int`` number of pixels, or ``ValueError``/``TypeError`` naming *name*.
+
+    A whole number ``>= minimum`` and at most :data:`MAX_IMAGE_SIDE_PX`; a float
+    holding one (``640.0``) gives the ``int``; a bool, a string or an array is a
+    ``TypeError``.
+
+    Examples
+    --------
+    >>> whole_pixels("width", 640.0)
+    640
+    >>> whole_pixels("width", float("nan"))
+    Traceback (most recent call last):
+    ...
+    ValueError: width must be a positive whole number of pixels, got nan
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a whole number of pixels, got {type(value).__name__} {value!r}")
+    number = int(value) if isinstance(value, numbers.Integral) else float(value)  # an int: exact, any size
+    whole = isinstance(number, int) or (math.isfinite(number) and number.is_integer())
+    if not (whole and number >= minimum):
+        kind = "a positive whole number" if minimum == 1 else f"a whole number >= {minimum}"
+        raise ValueError(f"{name} must be {kind} of pixels, got {value}")
+    if number > MAX_IMAGE_SIDE_PX:
+        raise ValueError(f"{name} must be at most {MAX_IMAGE_SIDE_PX} px, got {int(number)}")
+    return int(number)
+
+
 #: Focal lengths (px) a camera may have: beyond them no lens and sensor exist, and the
 #: projections lose their precision (a Kannala-Brandt k1 of 1e300 derived 1e-298 px).
 FOCAL_RANGE_PX = (1e-3, 1e9)
@@ -83,6 +159,7 @@ def check_focal_lengths(model: object, names: tuple[str, ...] = ("fx", "fy")) ->
     lo, hi = FOCAL_RANGE_PX
     for name in names:
         value = getattr(model, name)
+        check_number(name, value, "px")
         if not np.isfinite(value) or value <= 0:
             raise ValueError(f"{name} must be a positive focal length in pixels, got {value}")
         if not lo <= value <= hi:
@@ -90,23 +167,23 @@ def check_focal_lengths(model: object, names: tuple[str, ...] = ("fx", "fy")) ->
 
 
 def check_image_size(model: object, minimum: int = 1) -> None:
-    """Raise ``ValueError`` unless ``width`` and ``height`` are whole numbers of pixels >= *minimum*.
+    """Raise unless ``width`` and ``height`` are whole numbers of pixels >= *minimum* (:func:`whole_pixels`).
 
-    At most :data:`MAX_IMAGE_SIDE_PX` a side.
+    At most :data:`MAX_IMAGE_SIDE_PX` a side. A frozen dataclass *model* gets
+    them as ``int`` (``640.0`` and ``np.int64(640)`` become ``640``).
     """
     for name in ("width", "height"):
         value = getattr(model, name)
-        if int(value) != value or value < minimum:
-            kind = "a positive whole number" if minimum == 1 else f"a whole number >= {minimum}"
-            raise ValueError(f"{name} must be {kind} of pixels, got {value}")
-        if value > MAX_IMAGE_SIDE_PX:
-            raise ValueError(f"{name} must be at most {MAX_IMAGE_SIDE_PX} px, got {int(value)}")
+        side = whole_pixels(name, value, minimum)
+        if type(value) is not int:
+            object.__setattr__(model, name, side)
 
 
 def check_finite(model: object, names: tuple[str, ...]) -> None:
     """Raise ``ValueError`` naming the first of *names* that is not a finite number (NaN, inf)."""
     for name in names:
         value = getattr(model, name)
+        check_number(name, value)
         if not np.isfinite(value):
             raise ValueError(f"{name} must be finite, got {value}")
 

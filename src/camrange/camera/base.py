@@ -37,6 +37,15 @@ CAMERA_MODELS: dict[str, type] = {
 }
 
 
+_MODEL_CLASSES = tuple(CAMERA_MODELS.values())
+
+
+def _shown(value: object) -> str:
+    """``type repr`` of a wrong argument, the repr cut to 40 characters."""
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
 #: How far beyond the image (in image heights) :meth:`Camera.horizon_row` still gives a row.
 HORIZON_REACH_HEIGHTS = 10.0
 
@@ -98,7 +107,17 @@ def field_of_view_deg(model: CameraModel) -> tuple[float, float]:
     Measured between the rays of the left/right (top/bottom) image edges on the
     principal row (column): ``-0.5`` and ``size - 0.5`` for OpenCV-convention
     models, the first and last pixel centres for :class:`FovLinear` (the paper's
-    convention). Equirectangular images give (360, 180).
+    convention). Equirectangular images give (360, 180). The edges' off-axis
+    angles are signed (+ right, down): their difference is the angle the image
+    spans, also for a principal point outside the image (a crop), where both
+    edges lie on one side of the axis; a fisheye's may exceed 180.
+
+    Examples
+    --------
+    >>> crop = Pinhole(500.0, 500.0, -300.0, 239.5, 640, 480)  # the axis 299.5 px left of the image
+    >>> # atan(939.5 / 500) - atan(299.5 / 500), 2 atan(240 / 500)
+    >>> [round(fov, 4) for fov in field_of_view_deg(crop)]
+    [31.0566, 51.282]
     """
     if isinstance(model, Equirectangular):
         return 360.0, 180.0
@@ -110,7 +129,10 @@ def field_of_view_deg(model: CameraModel) -> tuple[float, float]:
     off_axis = np.degrees(np.arccos(np.clip(rays[:, 2], -1.0, 1.0)))
     if isinstance(model, Fisheye):
         off_axis = np.where(np.isnan(off_axis), model.fov_deg / 2.0, off_axis)
-    return float(off_axis[0] + off_axis[1]), float(off_axis[2] + off_axis[3])
+    # which side of the axis each edge lies on: - left (top), + right (bottom)
+    side = np.sign(np.array([-0.5 - cx, model.width - 0.5 - cx, -0.5 - cy, model.height - 0.5 - cy]))
+    signed = side * off_axis
+    return float(signed[1] - signed[0]), float(signed[3] - signed[2])
 
 
 @dataclass(frozen=True)
@@ -129,12 +151,31 @@ class Camera:
     class_heights_m : mapping of str to (float, float)
         User class-height priors ``name -> (mean_m, sd_m)`` that extend or
         override the built-in table of the size-based model.
+
+    Raises
+    ------
+    TypeError
+        A *model* that is no camera model (a name such as ``"pinhole"``), a
+        *pose* that is no :class:`Pose` (a height, a dict), likewise
+        *uncertainty* and *class_heights_m*, naming the field.
     """
 
     model: CameraModel
     pose: Pose
     uncertainty: PoseUncertainty = field(default_factory=PoseUncertainty)
     class_heights_m: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # a name or a number here failed later, far away, with AttributeError
+        if not isinstance(self.model, _MODEL_CLASSES) and not isinstance(self.model, CameraModel):
+            names = ", ".join(cls.__name__ for cls in _MODEL_CLASSES)
+            raise TypeError(f"model must be a camera model ({names}), got {_shown(self.model)}")
+        for name, cls in (("pose", Pose), ("uncertainty", PoseUncertainty)):
+            if not isinstance(getattr(self, name), cls):
+                raise TypeError(f"{name} must be a {cls.__name__}, got {_shown(getattr(self, name))}")
+        if not isinstance(self.class_heights_m, Mapping):
+            shown = _shown(self.class_heights_m)
+            raise TypeError(f"class_heights_m must be a mapping of name -> (mean_m, sd_m), got {shown}")
 
     @property
     def width(self) -> int:

@@ -13,7 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.camera._math import as_points, check_image_size, propagate_nan
+from camrange.camera._math import (
+    as_points,
+    check_image_size,
+    propagate_nan,
+    propagate_nonfinite,
+    whole_pixels,
+)
 
 __all__ = ["Equirectangular"]
 
@@ -95,12 +101,26 @@ class Equirectangular:
         Returns
         -------
         numpy.ndarray, shape (..., 3)
+            All NaN for a NaN or infinite pixel and for a row outside the image
+            (``v`` beyond ``[-0.5, height - 0.5]``: past a pole, no latitude);
+            columns outside it wrap round in longitude (the panorama is periodic).
+
+        Examples
+        --------
+        >>> rays = Equirectangular(1024, 512).unproject(np.array([[767.5, 255.5], [10.0, -100.0]]))
+        >>> (rays.round(12) + 0.0).tolist()  # 90 deg right on the horizon; a row above the top: past the pole
+        [[1.0, 0.0, 0.0], [nan, nan, nan]]
         """
-        ll = self.lonlat(pixels)
+        uv = as_points("pixels", pixels, 2)
+        ll = self.lonlat(uv)
         lon, lat = ll[..., 0], ll[..., 1]
-        c = np.cos(lat)
-        return np.stack([c * np.sin(lon), -np.sin(lat), c * np.cos(lon)], axis=-1)
+        with np.errstate(invalid="ignore"):  # sin(inf): NaN, set whole below
+            c = np.cos(lat)
+            rays = np.stack([c * np.sin(lon), -np.sin(lat), c * np.cos(lon)], axis=-1)
+            outside = ~((uv[..., 1] >= -0.5) & (uv[..., 1] <= self.height - 0.5))  # NaN too
+        rays[outside] = np.nan
+        return propagate_nonfinite(uv, rays)
 
     def scaled(self, width: int, height: int) -> Equirectangular:
-        """The same panorama at another size."""
-        return Equirectangular(width, height)
+        """The same panorama at another size (px, positive whole numbers, 2:1)."""
+        return Equirectangular(whole_pixels("width", width), whole_pixels("height", height))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Literal, cast, get_args
 
 import numpy as np
 
@@ -22,14 +22,18 @@ from camrange.camera._math import (
     check_finite,
     check_focal_lengths,
     check_image_size,
+    check_number,
     check_principal_point,
     propagate_nan,
+    propagate_nonfinite,
     rays_from_angles,
+    whole_pixels,
 )
 
 __all__ = ["FISHEYE_PROJECTIONS", "Fisheye", "FisheyeProjection", "angle_of_radius", "radius_of_angle"]
 
 FisheyeProjection = Literal["equidistant", "equisolid", "stereographic", "orthographic", "kannala_brandt"]
+_PROJECTIONS: tuple[str, ...] = get_args(FisheyeProjection)
 
 #: Maximum off-axis angle (rad) each projection can represent.
 _MAX_THETA = {
@@ -86,10 +90,40 @@ FISHEYE_PROJECTIONS: dict[str, tuple[_Map, _Map]] = {
 """Unit-focal mappings ``theta -> r`` and ``r -> theta`` of each closed-form projection."""
 
 
+def check_projection(projection: object) -> None:
+    """Raise ``ValueError`` unless *projection* is one of :data:`FisheyeProjection`'s names.
+
+    Examples
+    --------
+    >>> check_projection("fish")
+    Traceback (most recent call last):
+    ...
+    ValueError: projection must be one of equidistant, equisolid, ..., kannala_brandt, got 'fish'
+    """
+    if not isinstance(projection, str) or projection not in _PROJECTIONS:
+        raise ValueError(f"projection must be one of {', '.join(_PROJECTIONS)}, got {projection!r}")
+
+
+def check_fov_deg(projection: str, fov_deg: object) -> None:
+    """Raise ``ValueError`` unless *fov_deg* is a full field of view (deg) *projection* can hold."""
+    check_number("fov_deg", fov_deg)
+    fov = cast(float, fov_deg)
+    limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[projection]))
+    if not np.isfinite(fov) or not 0.0 < fov <= limit:
+        raise ValueError(f"fov_deg must be in (0, {limit:.4g}] for {projection}, got {fov_deg}")
+
+
 def radius_of_angle(
     projection: str, theta: np.ndarray, k: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 ) -> np.ndarray:
-    """Image radius at unit focal length for off-axis angle *theta* (rad)."""
+    """Image radius at unit focal length for off-axis angle *theta* (rad).
+
+    Raises
+    ------
+    ValueError
+        For a *projection* not in :data:`FisheyeProjection`, naming those.
+    """
+    check_projection(projection)
     theta = np.asarray(theta, dtype=np.float64)
     if projection == "kannala_brandt":
         return _kb(theta, k)
@@ -99,7 +133,14 @@ def radius_of_angle(
 def angle_of_radius(
     projection: str, r: np.ndarray, k: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 ) -> np.ndarray:
-    """Off-axis angle (rad) of an image radius *r* at unit focal length (inverse of the above)."""
+    """Off-axis angle (rad) of an image radius *r* at unit focal length (inverse of the above).
+
+    Raises
+    ------
+    ValueError
+        For a *projection* not in :data:`FisheyeProjection`, naming those.
+    """
+    check_projection(projection)
     r = np.asarray(r, dtype=np.float64)
     if projection == "kannala_brandt":
         return _kb_inverse(r, k)
@@ -148,15 +189,10 @@ class Fisheye:
     k4: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.projection not in get_args(FisheyeProjection):
-            raise ValueError(
-                f"projection must be one of {', '.join(get_args(FisheyeProjection))}, got {self.projection!r}"
-            )
+        check_projection(self.projection)
         # before the focal lengths: from_fov derives them from k, a NaN k1 made "fx must be positive"
         check_finite(self, ("cx", "cy", "k1", "k2", "k3", "k4"))
-        limit = min(360.0, 2.0 * math.degrees(_MAX_THETA[self.projection]))
-        if not np.isfinite(self.fov_deg) or not 0.0 < self.fov_deg <= limit:
-            raise ValueError(f"fov_deg must be in (0, {limit:.4g}] for {self.projection}, got {self.fov_deg}")
+        check_fov_deg(self.projection, self.fov_deg)
         check_focal_lengths(self)  # after fov_deg: from_fov derives them from it
         check_image_size(self)
         check_principal_point(self)
@@ -187,9 +223,12 @@ class Fisheye:
         ValueError
             When *k* puts the edge of the field of view at a radius <= 0 (no
             positive focal length fits the circle), naming k1..k4, or as the
-            constructor does (a NaN *k*, a *fov_deg* beyond the projection's).
+            constructor does (an unknown *projection*, a NaN *k*, a *fov_deg*
+            beyond the projection's, a *width* that is no whole number of pixels).
         """
-        radius = min(width, height) / 2.0
+        check_projection(projection)
+        check_fov_deg(projection, fov_deg)
+        radius = min(whole_pixels("width", width), whole_pixels("height", height)) / 2.0
         g = float(radius_of_angle(projection, np.radians(fov_deg) / 2.0, k))
         if math.isfinite(g) and g <= 0:  # a NaN or inf k is named by the constructor
             raise ValueError(
@@ -248,10 +287,11 @@ class Fisheye:
         r = np.hypot(x, y)
         theta = angle_of_radius(self.projection, r, self.k)
         theta = np.where((theta >= 0.0) & (theta <= self.max_theta + 1e-12), theta, np.nan)
-        return propagate_nan(uv, rays_from_angles(theta, np.arctan2(y, x)))
+        return propagate_nonfinite(uv, rays_from_angles(theta, np.arctan2(y, x)))
 
     def scaled(self, width: int, height: int) -> Fisheye:
-        """The same lens for an image resized to ``width x height``."""
+        """The same lens for an image resized to ``width x height`` (px, positive whole numbers)."""
+        width, height = whole_pixels("width", width), whole_pixels("height", height)
         sx, sy = width / self.width, height / self.height
         return Fisheye(
             self.projection,

@@ -20,7 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.camera._math import as_points, check_image_size, normalize, propagate_nan
+from camrange.camera._math import (
+    as_points,
+    check_image_size,
+    check_number,
+    normalize,
+    propagate_nan,
+    propagate_nonfinite,
+    whole_pixels,
+)
 
 __all__ = ["FovLinear"]
 
@@ -51,6 +59,7 @@ class FovLinear:
     def __post_init__(self) -> None:
         for name in ("horizontal_fov_deg", "vertical_fov_deg"):
             value = getattr(self, name)
+            check_number(name, value)
             if not np.isfinite(value) or not 0.0 < value < 180.0:
                 raise ValueError(f"{name} must be in (0, 180) degrees, got {value}")
         check_image_size(self, minimum=2)
@@ -121,12 +130,16 @@ class FovLinear:
         Returns
         -------
         numpy.ndarray, shape (..., 3)
+            All NaN also for a NaN or infinite pixel.
         """
-        a_u, a_v = self.angles(pixels)
+        uv = as_points("pixels", pixels, 2)
+        a_u, a_v = self.angles(uv)
         ok = (np.abs(a_u) < np.pi / 2) & (np.abs(a_v) < np.pi / 2)
-        ray = np.stack([np.tan(a_u), np.tan(a_v), np.ones_like(a_u)], axis=-1)
-        return np.where(ok[..., None], normalize(ray), np.nan)
+        with np.errstate(invalid="ignore"):  # tan(inf): NaN, refused by ok
+            ray = np.stack([np.tan(a_u), np.tan(a_v), np.ones_like(a_u)], axis=-1)
+        return propagate_nonfinite(uv, np.where(ok[..., None], normalize(ray), np.nan))
 
     def scaled(self, width: int, height: int) -> FovLinear:
-        """The same camera for an image resized to ``width x height``."""
+        """The same camera for an image resized to ``width x height`` (px, whole numbers >= 2)."""
+        width, height = whole_pixels("width", width, 2), whole_pixels("height", height, 2)
         return FovLinear(self.horizontal_fov_deg, self.vertical_fov_deg, width, height)

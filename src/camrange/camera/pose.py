@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from camrange.camera._math import check_number
+
 __all__ = ["GROUND_SLOPE_DEG", "MAX_HEIGHT_M", "Pose", "PoseUncertainty"]
 
 #: The highest camera a pose holds (m): a mast, a roof, a drone, an aerial survey. Beyond,
@@ -44,6 +46,13 @@ class Pose:
     yaw_deg : float
         Heading (deg), + to the right.
 
+    Raises
+    ------
+    TypeError
+        A field that is no real number (a string, a bool, an array), naming it.
+    ValueError
+        A value out of its range, naming it.
+
     Examples
     --------
     >>> (Pose(1.2, pitch_deg=90).rotation @ np.array([0.0, 0.0, 1.0])).round(12).tolist()  # axis down
@@ -56,6 +65,8 @@ class Pose:
     yaw_deg: float = 0.0
 
     def __post_init__(self) -> None:
+        for name, unit in (("height_m", "m"), ("pitch_deg", "deg"), ("roll_deg", "deg"), ("yaw_deg", "deg")):
+            check_number(name, getattr(self, name), unit)  # "1.5", True, np.array([1.5]): TypeError
         if not np.isfinite(self.height_m) or self.height_m <= 0:
             raise ValueError(f"height_m must be a positive height in metres, got {self.height_m}")
         if self.height_m > MAX_HEIGHT_M:
@@ -152,5 +163,6 @@ class PoseUncertainty:
     def __post_init__(self) -> None:
         for name in ("height_m", "pitch_deg", "box_px", "ground_slope_deg"):
             value = getattr(self, name)
+            check_number(f"uncertainty {name}", value)
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"uncertainty {name} must be a non-negative number, got {value}")
