@@ -619,6 +619,13 @@ PINHOLE_NEW = ["--model", "pinhole", "--fx", "500", "--size", "640x480"]
         # a principal point far outside the image: distances of millions of metres
         ([*PINHOLE_NEW, "--cx", "1e9"], "--cx must be from -640.5 to 1279.5 px"),
         ([*FISHEYE_NEW, "--cy", "-1000"], "--cy must be from -480.5 to 959.5 px"),
+        # a folding Kannala-Brandt curve: named by its flags (was "k1..k4 ... inside fov_deg 180")
+        (
+            [*FISHEYE_NEW, "--fx", "300", "--k1", "-2"],
+            "--k1..--k4 (-2.0, 0.0, 0.0, 0.0) fold the Kannala-Brandt curve back 23.4 deg off axis, "
+            "inside --fov-deg 180: rays beyond it would share pixels with nearer ones (give --fov-deg "
+            "at most 46.8, or check the coefficients)",
+        ),
     ],
 )
 def test_new_refuses_nan_inf_and_a_far_principal_point_naming_the_flag(cli, tmp_path, args, needle):

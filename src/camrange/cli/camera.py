@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -126,6 +127,8 @@ def _flagged(exc: ValueError, flags: dict[str, str]) -> CamrangeError:
         return CamrangeError(f"--size: {message}")
     if first in flags:
         return CamrangeError(f"{flags[first]} {rest}")
+    if first == "k1..k4" and "k1" in flags:  # the Kannala-Brandt fold: every field it names, by its flag
+        return CamrangeError(re.sub(r"\bfov_deg\b", flags.get("fov_deg", "--fov-deg"), f"--k1..--k4 {rest}"))
     return CamrangeError(message)
 
 
