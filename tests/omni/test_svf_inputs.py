@@ -15,18 +15,9 @@ import pytest
 
 from camrange.cli._output import dump_json, to_jsonable
 from camrange.errors import CamrangeError
-from camrange.omni.lens import ImageCircle, Lens
+from camrange.omni.lens import ImageCircle
 from camrange.omni.svf import sky_view_factor, steyn_svf
-
-N = 101
-CIRCLE = ImageCircle((N - 1) / 2, (N - 1) / 2, N / 2)
-LENS = Lens("equidistant")
-
-
-def _sky() -> np.ndarray:
-    y, x = np.mgrid[:N, :N]
-    return np.hypot(x - CIRCLE.x_px, y - CIRCLE.y_px) <= CIRCLE.radius_px / 2  # zenith <= 45 deg
-
+from tests.omni.test_svf_geometry import CIRCLE, LENS, N, _sky
 
 # --------------------------------------------------------------------------- Steyn
 
