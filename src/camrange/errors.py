@@ -74,13 +74,14 @@ def check_shape(name: str, array: np.ndarray, shape: Sequence[int | None]) -> No
     >>> check_shape("xyxy", np.zeros((3, 5)), (None, 4))
     Traceback (most recent call last):
     ...
-    ValueError: xyxy: expected shape (..., None, 4), got (3, 5)
+    ValueError: xyxy: expected shape (..., N, 4), got (3, 5)
     """
     tail = tuple(array.shape[len(array.shape) - len(shape) :]) if array.ndim >= len(shape) else ()
     ok = len(tail) == len(shape) and all(e is None or e == a for e, a in zip(shape, tail, strict=True))
     if not ok:
         raise ValueError(
-            f"{name}: expected shape (..., {', '.join(str(s) for s in shape)}), got {array.shape}"
+            f"{name}: expected shape (..., {', '.join('N' if s is None else str(s) for s in shape)}), "
+            f"got {array.shape}"  # a free axis is N (it printed "None")
         )
 
 

@@ -48,11 +48,11 @@ def test_boundaries_copy_the_callers_points_read_only():
 @pytest.mark.parametrize(
     ("floor", "ceiling", "match"),
     [
-        (np.ones((4, 3)), np.zeros((0, 2)), r"floor_uv: expected shape \(\.\.\., None, 2\), got \(4, 3\)"),
+        (np.ones((4, 3)), np.zeros((0, 2)), r"floor_uv: expected shape \(\.\.\., N, 2\), got \(4, 3\)"),
         (np.ones(5), np.zeros((0, 2)), r"floor_uv: expected shape \(N, 2\), got \(5,\)"),
         (np.ones(6), np.zeros((0, 2)), r"floor_uv: expected shape \(N, 2\), got \(6,\)"),
         (np.ones((2, 3, 2)), np.zeros((0, 2)), r"floor_uv: expected shape \(N, 2\), got \(2, 3, 2\)"),
-        (np.ones((3, 2)), np.ones((1, 4)), r"ceiling_uv: expected shape \(\.\.\., None, 2\), got \(1, 4\)"),
+        (np.ones((3, 2)), np.ones((1, 4)), r"ceiling_uv: expected shape \(\.\.\., N, 2\), got \(1, 4\)"),
     ],
 )
 def test_boundaries_refuse_points_not_n_by_2(floor, ceiling, match):
