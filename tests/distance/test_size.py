@@ -83,8 +83,9 @@ def test_priors_table_aliases_and_user_override() -> None:
     r = estimate_distances(cam, [box, box, box], ["CAR", "kerb", "zebra"], method="size")
     np.testing.assert_allclose(r.distance_size_m[:2], [700 * 2.0 / 100, 700 * 0.15 / 100])
     assert np.isnan(r.distance_size_m[2]) and np.isnan(r.distance_m[2])
-    # no size estimate for the asked method: not "ok", which promises a finite distance_m
-    assert str(r.status[2]) == "invalid_box"
+    # no size estimate for the asked method: not "ok", which promises a finite distance_m, nor
+    # "invalid_box" (the box is fine)
+    assert str(r.status[2]) == "no_estimate"
     fused = estimate_distances(cam, [box], ["zebra"])  # fused falls back on the position estimate
     assert str(fused.status[0]) == "ok" and np.isfinite(fused.distance_m[0])
 

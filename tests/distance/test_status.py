@@ -198,7 +198,7 @@ NO_SIZE = [
 @pytest.mark.parametrize("camera, box", NO_SIZE)
 def test_ok_means_a_distance_for_the_method_asked(camera, box, n) -> None:
     size = estimate_distances(camera, [box] * n, ["car"] * n, method="size")
-    assert str(size.status[0]) == "invalid_box" and np.isnan(size.distance_m[0])
+    assert str(size.status[0]) == "no_estimate" and np.isnan(size.distance_m[0])  # was "ok" with NaN
     for method in ("position", "fused"):  # these still measure the box, on the ground
         r = estimate_distances(camera, [box] * n, ["car"] * n, method=method)
         assert str(r.status[0]) == "ok" and np.isfinite(r.distance_m[0]) and r.distance_m[0] > 0

@@ -271,7 +271,7 @@ def engine(
             beyond = math.isnan(t0) or math.isnan(math.hypot(t0 * gx, t0 * gy))
         if not beyond and not math.isfinite(dist):  # estimate._vectorised_engine: no distance, not "ok"
             values.append(_NAN_ROW)
-            status.append("invalid_box")
+            status.append("no_estimate")
             in_range.append(False)
             continue
         if beyond:

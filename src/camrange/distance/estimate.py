@@ -374,7 +374,7 @@ def estimate_distances(
         Statuses per box (:data:`STATUS`); never raises for a bad box. An invalid
         box has NaN everywhere; so has, for ``method="size"``, a box below the horizon
         without a size estimate (an unknown class, or rows without a positive angular
-        extent), with status ``"invalid_box"``: ``"ok"`` and ``"touches_border"`` always
+        extent), with status ``"no_estimate"``: ``"ok"`` and ``"touches_border"`` always
         come with a finite ``distance_m``. A box beyond the horizon has no position
         estimate; ``distance_m`` then comes from the size model for
         ``method="size"``/``"fused"`` and is NaN for ``"position"``. Reported distances
@@ -540,12 +540,14 @@ def _vectorised_engine(
 
     beyond = valid & np.isnan(_horizon_test(camera, uv_poi, position_model, d_p, method))
     # below the horizon but no distance by the asked method (size: an unknown class, or no
-    # positive angular extent): not "ok", which promises a finite distance (result.STATUS)
-    valid &= beyond | np.isfinite(dist)
+    # positive angular extent): "no_estimate", not "ok", which promises a finite distance
+    unmeasured = valid & ~beyond & ~np.isfinite(dist)
+    valid &= ~unmeasured
     status = np.full(n, STATUS[0], dtype="<U14")
     status[valid & (cut_top | cut_bottom | cut_side)] = "touches_border"
     status[beyond] = "beyond_horizon"
     status[~valid] = "invalid_box"
+    status[unmeasured] = "no_estimate"  # the box is fine: the method asked cannot measure it
 
     dist = np.where(valid, dist, np.nan)
     sigma = np.where(np.isfinite(dist), sigma, np.nan)

@@ -12,14 +12,15 @@ __all__ = ["ROW_KEYS", "STATUS", "DistanceResult"]
 #: Per-box status values (the gravest problem found wins; ``"ok"`` when none).
 #: ``"invalid_box"``: NaN/inf coordinate, zero or negative width or height, a box entirely
 #: outside the image or with an edge more than one image width or height beyond its border;
-#: or a box below the horizon that the asked method cannot measure (``method="size"``: an
-#: unknown class, or top and bottom rows without a positive angular extent, such as a
-#: fisheye box reaching outside the image circle); everything NaN. ``"beyond_horizon"``:
+#: everything NaN. ``"no_estimate"``: a box below the horizon that the asked method cannot
+#: measure (``method="size"``: an unknown class, or top and bottom rows without a positive
+#: angular extent, such as a fisheye box reaching outside the image circle); everything NaN
+#: (such a box was ``"ok"`` with a NaN distance). ``"beyond_horizon"``:
 #: the point of interest is at or above the horizon, so the position model has no ground
 #: point. ``"touches_border"``: an edge lies within one pixel of the image border (the object
 #: is probably truncated; the affected estimate's sigma is inflated). ``"ok"`` and
 #: ``"touches_border"`` always come with a finite positive ``distance_m``.
-STATUS: tuple[str, ...] = ("ok", "beyond_horizon", "touches_border", "invalid_box")
+STATUS: tuple[str, ...] = ("ok", "beyond_horizon", "touches_border", "invalid_box", "no_estimate")
 
 #: The keys of :meth:`DistanceResult.rows` (one name per concept, as in CSV/JSON outputs).
 ROW_KEYS: tuple[str, ...] = (
