@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
 import sys
 
+import cv2
+import numpy as np
 import pytest
 
 from camrange.cli import main
@@ -74,6 +77,44 @@ def test_a_full_stdout_is_named_and_nothing_claims_it_was_written(out):
     assert run.returncode == 2, run.stderr
     # it said `No space left on device` naming no file (and nothing of `wrote` follows now)
     assert run.stderr == "camrange: error: standard output: No space left on device\n"
+
+
+def test_measure_out_with_stdout_closed_and_a_terminal_keeps_its_summary(tmp_path):
+    # the progress bar drew on rich's default console, stdout: with stderr a terminal (the bar
+    # on) and stdout closed, its last redraw failed the run before summary.json was written
+    import pty
+
+    camera = tmp_path / "cam.json"
+    assert main([*CAMERA_NEW[:5], "64x48", *CAMERA_NEW[6:], "--height-m", "1.5", "--out", str(camera)]) == 0
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for k in range(2):
+        cv2.imwrite(str(frames / f"f{k}.png"), np.full((48, 64, 3), 90, np.uint8))
+    out = tmp_path / "out"
+    controller, terminal = pty.openpty()
+    try:
+        args = ["measure", frames, "--camera", camera, "--detector", "synth:", "--out", out]
+        command = " ".join(["exec", '"$@"', ">&-"])
+        run = subprocess.run(
+            ["sh", "-c", command, "sh", sys.executable, "-m", "camrange", *map(str, args)],
+            stderr=terminal,
+            timeout=120,
+        )
+    finally:
+        os.close(terminal)
+        said = b""
+        while True:
+            try:
+                chunk = os.read(controller, 4096)
+            except OSError:  # the terminal's other end is closed: all is read
+                break
+            if not chunk:
+                break
+            said += chunk
+        os.close(controller)
+    assert run.returncode == 2
+    assert b"standard output: it is closed" in said
+    assert json.loads((out / "summary.json").read_text())["n_frames"] == 2  # the results kept, whole
 
 
 def test_named_stdout_puts_the_stream_back_and_keeps_other_errors():

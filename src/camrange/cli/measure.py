@@ -211,9 +211,11 @@ def measure(
             source, cam, det, fanout, options, out_dir=out, on_frame=progress.advance if progress else None
         )
     finally:
-        if progress:
-            progress.stop()
-        fanout.close()
+        try:
+            if progress:
+                progress.stop()
+        finally:  # rows in flight are flushed whatever the bar does
+            fanout.close()
     summary.warnings.extend(getattr(det, "run_warnings", list)())  # labels:DIR: images without labels
     if summary.selfcal is not None:  # fits on a bound, or rolled beyond the turned-box reading
         summary.warnings.extend(selfcal_warnings(summary.selfcal))
@@ -319,9 +321,15 @@ def _input_size(text: str | None) -> tuple[int, int] | None:
 
 
 class _Progress:
-    """A rich progress bar with frames per second (on a terminal only)."""
+    """A rich progress bar with frames per second, on stderr when it is a terminal.
+
+    Never on stdout (rich's default console): with ``> log.txt`` the bar went into
+    the file, and with stdout closed its last redraw failed the run before
+    ``summary.json`` was written.
+    """
 
     def __init__(self, total: int | None) -> None:
+        from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
         self.progress = Progress(
@@ -331,6 +339,7 @@ class _Progress:
             TextColumn("{task.fields[fps]:.1f} fps"),
             TimeElapsedColumn(),
             transient=True,
+            console=Console(stderr=True),
             disable=not sys.stderr.isatty(),
         )
         self.task = self.progress.add_task("measure", total=total, fps=0.0)
