@@ -157,7 +157,7 @@ def test_other_shapes_are_refused_naming_xyxy(xyxy) -> None:
         [-1e300, 205.0, 340.5, 290.0],  # left edge far outside: lateral 1.5e298 m
         [300.5, -1e300, 340.5, 290.0],
         [300.5, 205.0, 1e300, 290.0],
-        [300.5, 205.0, 340.5, 2 * 480.0 + 1.0],  # just over one image height below the border
+        [300.5, 205.0, 340.5, 11 * 480.0 + 1.0],  # just over ten image heights below the border
     ],
 )
 def test_absurd_boxes_are_invalid_never_zero(box, n) -> None:
@@ -169,7 +169,7 @@ def test_absurd_boxes_are_invalid_never_zero(box, n) -> None:
 
 
 def test_a_box_partly_outside_the_image_is_still_measured() -> None:
-    """Up to one image height beyond the border: bottom edge 960 (row 959.5, 720 px below cy).
+    """An edge beyond the border: bottom edge 960 (row 959.5, 720 px below cy).
 
     Reference: the level pinhole's ground distance h f / (v - cy) = 1.5 * 500 / 720 m.
     """
@@ -177,6 +177,10 @@ def test_a_box_partly_outside_the_image_is_still_measured() -> None:
     r = estimate_distances(cam, [[300.5, 205.0, 340.5, 960.0]], ["person"], method="position")
     assert str(r.status[0]) == "touches_border"
     assert r.distance_m[0] == pytest.approx(1.5 * 500 / 720, rel=1e-6)
+    # unclipped boxes of a near, wide object (sweep S4: refused when the bound was one image size)
+    for n in (1, 9):
+        wide = estimate_distances(cam, [[-700.0, 250.0, 160.0, 400.0]] * n, ["car"] * n)
+        assert str(wide.status[0]) == "touches_border" and np.isfinite(wide.distance_m[0])
 
 
 # boxes whose size estimate fails for a known class (the survey: 66 of 3,000 random fisheye boxes)

@@ -147,6 +147,7 @@ def engine(
     pose, unc = camera.pose, camera.uncertainty
     fx, fy, cx, cy = lens.fx, lens.fy, lens.cx, lens.cy  # type: ignore[attr-defined]
     w_img, h_img = camera.width, camera.height
+    reach = _est.BOX_REACH_IMAGES
     h = pose.height_m
     dv = unc.box_px
     dp = math.radians(unc.pitch_deg)
@@ -178,7 +179,12 @@ def engine(
     for (x1, y1, x2, y2), name in zip(boxes.tolist(), names, strict=True):
         finite = math.isfinite(x1) and math.isfinite(y1) and math.isfinite(x2) and math.isfinite(y2)
         inside = x2 > 0 and x1 < w_img and y2 > 0 and y1 < h_img
-        bounded = x1 >= -w_img and x2 <= 2.0 * w_img and y1 >= -h_img and y2 <= 2.0 * h_img
+        bounded = (  # estimate.BOX_REACH_IMAGES
+            x1 >= -reach * w_img
+            and x2 <= (1.0 + reach) * w_img
+            and y1 >= -reach * h_img
+            and y2 <= (1.0 + reach) * h_img
+        )
         if not (finite and x2 > x1 and y2 > y1 and inside and bounded):
             values.append(_NAN_ROW)
             status.append("invalid_box")

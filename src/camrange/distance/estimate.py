@@ -86,6 +86,7 @@ from camrange.errors import check_shape
 
 __all__ = [
     "BORDER_SIGMA_FACTOR",
+    "BOX_REACH_IMAGES",
     "DISTANCE_METHODS",
     "OUTLIER_CHI",
     "DistanceMethod",
@@ -106,6 +107,11 @@ SIDE_SIGMA_FACTOR = 1.0
 OUTLIER_CHI = 3.0
 #: An edge this close (px) to the image border counts as touching it.
 BORDER_TOL_PX = 1.0
+#: How far beyond the image border a box's edge may reach, in image widths (heights) left
+#: and right (above and below), before the box is ``"invalid_box"``: an unclipped box of a
+#: near, wide object reaches one image size out (a car alongside, seen in part), while
+#: 1e300 made a distance of 0 m.
+BOX_REACH_IMAGES = 10.0
 
 _POIS = ("bottom_center", "nearest_corner")
 
@@ -487,8 +493,11 @@ def _vectorised_engine(
         valid = (
             np.isfinite(boxes).all(axis=1) & (x2 > x1) & (y2 > y1) & (x2 > 0) & (x1 < w) & (y2 > 0) & (y1 < h)
         )
-        # an edge more than one image size beyond the border: no detector's box (1e300 would give 0 m)
-        valid &= (x1 >= -w) & (x2 <= 2.0 * w) & (y1 >= -h) & (y2 <= 2.0 * h)
+        # an edge far beyond the border: no detector's box (1e300 would give 0 m)
+        reach = BOX_REACH_IMAGES
+        valid &= (
+            (x1 >= -reach * w) & (x2 <= (1.0 + reach) * w) & (y1 >= -reach * h) & (y2 <= (1.0 + reach) * h)
+        )
         cut_top = y1 <= BORDER_TOL_PX
         cut_bottom = y2 >= h - BORDER_TOL_PX
         cut_side = (x1 <= BORDER_TOL_PX) | (x2 >= w - BORDER_TOL_PX)

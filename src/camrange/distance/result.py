@@ -11,7 +11,8 @@ __all__ = ["ROW_KEYS", "STATUS", "DistanceResult"]
 
 #: Per-box status values (the gravest problem found wins; ``"ok"`` when none).
 #: ``"invalid_box"``: NaN/inf coordinate, zero or negative width or height, a box entirely
-#: outside the image or with an edge more than one image width or height beyond its border;
+#: outside the image or with an edge more than ``BOX_REACH_IMAGES`` (10) image widths or
+#: heights beyond its border;
 #: everything NaN. ``"no_estimate"``: a box below the horizon that the asked method cannot
 #: measure (``method="size"``: an unknown class, or top and bottom rows without a positive
 #: angular extent, such as a fisheye box reaching outside the image circle); everything NaN
