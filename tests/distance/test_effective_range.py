@@ -290,7 +290,7 @@ LEVEL = Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5))
         (lambda: poi_error_fraction(1.42, -1.0), ValueError, "distance_m must be > 0"),
         (lambda: poi_error_fraction(1.42, 0.0), ValueError, "distance_m"),
         (lambda: poi_error_fraction(-1.42, 2.5), ValueError, "width_m"),
-        (lambda: paper_pixel_error_m(1.2, 53.07, 0, [0]), ValueError, "rows must be a positive integer"),
+        (lambda: paper_pixel_error_m(1.2, 53.07, 0, [0]), ValueError, "rows must be a positive whole number"),
         (lambda: paper_pixel_error_m(1.2, 53.07, 416.5, [0]), ValueError, "rows"),
         (lambda: paper_pixel_error_m(0.0, 53.07, 416, [0]), ValueError, "height_m"),
         (lambda: paper_pixel_error_m(1.2, 180.0, 416, [0]), ValueError, "vertical_fov_deg"),
@@ -314,3 +314,11 @@ def test_nan_input_distances_stay_nan() -> None:
     """eq. 12 with the paper's long fence (w = 1.42 m at 2.5 m: 0.0395); NaN stays NaN."""
     out = poi_error_fraction(1.42, [2.5, math.nan])
     assert round(float(out[0]), 4) == 0.0395 and math.isnan(out[1])
+
+
+def test_a_0d_array_and_a_whole_float_are_numbers_as_given():
+    # sweep S4: np.array(5.0) (a numpy reduction's result) was a TypeError, 416.0 rows a ValueError
+    assert effective_range_m(LEVEL, np.array(5.0)) == effective_range_m(LEVEL, 5.0)
+    np.testing.assert_array_equal(
+        paper_pixel_error_m(1.2, 53.07, 416.0, [0, 155]), paper_pixel_error_m(1.2, 53.07, 416, [0, 155])
+    )

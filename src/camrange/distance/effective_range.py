@@ -49,7 +49,12 @@ _SAMPLES = 2048
 
 
 def _positive(name: str, value: object) -> float:
-    """*value* as a float, > 0 and finite; else TypeError (not a number) or ValueError naming *name*."""
+    """*value* as a float, > 0 and finite; else TypeError (not a number) or ValueError naming *name*.
+
+    A 0-d numpy array (``np.array(5.0)``, what numpy's reductions give) is its number.
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value.item()
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a positive number, got {type(value).__name__} {value!r}")
     number = float(value)
@@ -288,8 +293,10 @@ def paper_pixel_error_m(
     pixel_error_px = _positive("pixel_error_px", pixel_error_px)
     if not _positive("vertical_fov_deg", vertical_fov_deg) < 180.0:
         raise ValueError(f"vertical_fov_deg must be in (0, 180), got {vertical_fov_deg}")
+    if isinstance(rows, float) and rows.is_integer():  # 416.0, the paper's n as a float
+        rows = int(rows)
     if isinstance(rows, (bool, np.bool_)) or not isinstance(rows, numbers.Integral) or rows < 1:
-        raise ValueError(f"rows must be a positive integer, got {rows!r}")
+        raise ValueError(f"rows must be a positive whole number, got {rows!r}")
     if isinstance(pitch_deg, (bool, np.bool_)) or not isinstance(pitch_deg, numbers.Real):
         raise TypeError(f"pitch_deg must be a number, got {type(pitch_deg).__name__} {pitch_deg!r}")
     if not math.isfinite(pitch_deg):
