@@ -293,10 +293,12 @@ def paper_pixel_error_m(
     pixel_error_px = _positive("pixel_error_px", pixel_error_px)
     if not _positive("vertical_fov_deg", vertical_fov_deg) < 180.0:
         raise ValueError(f"vertical_fov_deg must be in (0, 180), got {vertical_fov_deg}")
-    if isinstance(rows, float) and rows.is_integer():  # 416.0, the paper's n as a float
-        rows = int(rows)
-    if isinstance(rows, (bool, np.bool_)) or not isinstance(rows, numbers.Integral) or rows < 1:
+    given: object = rows
+    if isinstance(given, float) and given.is_integer():  # 416.0, the paper's n as a float
+        given = int(given)
+    if isinstance(given, (bool, np.bool_)) or not isinstance(given, numbers.Integral) or given < 1:
         raise ValueError(f"rows must be a positive whole number, got {rows!r}")
+    rows = int(given)
     if isinstance(pitch_deg, (bool, np.bool_)) or not isinstance(pitch_deg, numbers.Real):
         raise TypeError(f"pitch_deg must be a number, got {type(pitch_deg).__name__} {pitch_deg!r}")
     if not math.isfinite(pitch_deg):
