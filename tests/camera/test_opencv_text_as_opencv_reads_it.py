@@ -195,8 +195,10 @@ def test_a_bool_matrix_is_described_and_a_listed_width_said_as_a_list(tmp_path):
         "xml-comments",
     ],
 )
-def test_adversarial_texts_scan_in_well_under_a_second(text):
+def test_adversarial_texts_scan_in_linear_time(text):
+    # 0.1-0.3 s here when linear; a quadratic scan of these 1-2 million characters takes
+    # hours, so a bound of 10 s tells them apart without flaking on a loaded machine (1 s did)
     start = time.perf_counter()
     written_nodes(text)
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 10.0
     assert len(text) > 1_000_000

@@ -226,7 +226,7 @@ def test_the_scan_for_the_numbers_as_written_is_linear(tmp_path):
         written = _written_nodes(text)
         elapsed = time.perf_counter() - start
         assert written["camera_matrix"][0] == FX[fmt] and written["image_width"] == ["640"]
-        assert elapsed < 1.0, f"{fmt}: {elapsed:.2f} s"
+        assert elapsed < 10.0, f"{fmt}: {elapsed:.2f} s"  # linear: 0.1-0.2 s; quadratic: minutes
         assert read_camera_file(path) == read_camera_file(_write(tmp_path / f"plain.{fmt}"))
 
 
