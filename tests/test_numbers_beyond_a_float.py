@@ -250,3 +250,21 @@ def test_a_kitti_calib_number_too_small_to_be_told_from_0_is_said_as_written(cli
         code == 2
         and err == f"camrange: error: {calib}: P2[0, 0] is too small to be told from 0, got 1e-400\n"
     )
+
+
+def test_a_table_cell_and_a_label_field_too_small_to_be_told_from_0_are_said_as_written(tmp_path):
+    # a CSV table (tables.read_columns) and a YOLO label (labels._fields) read 1e-400 as 0.0 in silence
+    from camrange.detect.labels import read_yolo_txt
+
+    table = tmp_path / "t.csv"
+    table.write_text("truth,est\n5,1e-400\n5,4.5\n")
+    with pytest.raises(CamrangeError) as refused:
+        read_columns(table, ["truth", "est"])
+    assert str(refused.value) == f"{table}:2: column 'est': '1e-400' is too small to be told from 0"
+    table.write_text("truth,est\n5,5e-324\n")  # the smallest float: read
+    assert read_columns(table, ["truth", "est"])["est"][0] == 5e-324
+    label = tmp_path / "a.txt"
+    label.write_text("0 0.5 0.5 1e-400 0.2\n")
+    with pytest.raises(CamrangeError) as refused:
+        read_yolo_txt(label, (640, 480), ["car"])
+    assert str(refused.value) == f"{label}:1: w '1e-400' is too small to be told from 0"

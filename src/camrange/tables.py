@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from camrange.errors import CamrangeError
-from camrange.textfiles import NotTextError, decode_text, os_reason, shown_cell
+from camrange.textfiles import NotTextError, decode_text, os_reason, shown_cell, underflows
 
 __all__ = ["MISSING_CELLS", "Columns", "is_nan_cell", "read_columns", "read_number"]
 
@@ -174,6 +174,8 @@ def _parse(
         raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a number")
     if not np.isfinite(value):
         raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a finite number")
+    if value == 0 and is_plain_number(cell) and underflows(cell):  # 1e-400 was 0.0 in silence
+        raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is too small to be told from 0")
     return value
 
 
