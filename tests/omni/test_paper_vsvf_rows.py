@@ -102,6 +102,12 @@ def test_rows_read_as_wrong_numbers_are_refused(cli, tmp_path: Path, table, edit
             lambda ls: [ls[0], "1,1," + "7" * 3000 + "x,3.1", *ls[2:]],
             ":2: column 'estimated_width_m' is not a number: '7777777777777777'... (3001 characters)",
         ),
+        # 1e-400 was read as a width of 0.0 in silence
+        (
+            TABLE2,
+            lambda ls: [ls[0], "1,1,1e-400,3.1", *ls[2:]],
+            ":2: column 'estimated_width_m' is too small to be told from 0, got '1e-400'",
+        ),
         # Table 5 has 14 columns: the header is shortened in the message
         (
             TABLE5,
