@@ -79,3 +79,18 @@ def test_measure_with_such_a_coco_file_is_one_line_and_exit_2(cli, tmp_path):
     labels.write_text(json.dumps(json.loads(_coco_text())))  # the same file with ordinary numbers
     code, out, err = cli("measure", image, "--camera", camera, "--detector", f"labels:{labels}", "--json")
     assert code == 0, err
+
+
+@pytest.mark.parametrize("score", [1.7, -0.2])
+def test_a_score_outside_0_1_is_refused_naming_the_annotation(tmp_path, score):
+    # it was kept as written (Detections keeps scores), so a --confidence threshold compared a logit
+    doc = json.loads(_coco_text())
+    doc["annotations"][0]["score"] = score
+    path = tmp_path / "results.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(CamrangeError) as refused:
+        read_coco_json(path)
+    assert str(refused.value) == f"{path}: annotation 0: score must be within [0, 1], got {score:g}"
+    doc["annotations"][0]["score"] = 1.0  # the bounds are scores
+    path.write_text(json.dumps(doc))
+    assert read_coco_json(path)["a.png"].confidence.tolist() == [1.0]

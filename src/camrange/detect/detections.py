@@ -36,9 +36,10 @@ class Detections:
         the detector could not place; the distance engine gives it a status.
     confidence : array_like, shape (N,), float64
         Score, finite: in ``[0, 1]`` from camrange's detectors (a sigmoid
-        probability, or the colour keys' filled fraction) and 1 for ground-truth
-        labels. Scores of other tools' files (a COCO results ``score``) are kept as
-        written, not checked against ``[0, 1]``: thresholds only compare them.
+        probability, or the colour keys' filled fraction), 1 for ground-truth
+        labels, and checked to be in ``[0, 1]`` by the label readers (a COCO
+        results ``score``, a YOLO txt's 6th column). Not checked here: an API
+        caller's scores are kept as given; thresholds only compare them.
     class_id : array_like, shape (N,), int64
         Index into *class_names*; ``0 <= class_id < len(class_names)``. Integers,
         or floats with integer values (``1.0``); bool counts as 0/1.

@@ -191,4 +191,6 @@ def _parse_annotation(path: Path, k: int, ann: Any) -> tuple[list[float], float,
         raise CamrangeError(f"{path}: annotation {k}: bbox must be [x, y, w>=0, h>=0], got {box}")
     if not np.isfinite(score):
         raise CamrangeError(f"{path}: annotation {k}: non-finite score")
+    if not 0.0 <= score <= 1.0:  # a probability, as COCO's results and a YOLO txt's 6th column hold
+        raise CamrangeError(f"{path}: annotation {k}: score must be within [0, 1], got {score:g}")
     return box, score, cls, image_id
