@@ -82,7 +82,7 @@ def checked_steps(readme: Path = README) -> list[Step]:
     lines = readme.read_text(encoding="utf-8").splitlines()
     steps: list[Step] = []
     for number, text in enumerate(lines):
-        found = MARKER.search(text)
+        found = MARKER.fullmatch(text.strip())  # a line of its own: the prose may name the marker
         if found is None:
             continue
         group = found.group(1)
