@@ -171,5 +171,10 @@ def test_classes_are_matched_regardless_of_case_where_that_is_one_class():
     kitti = ("Car", "Van", "Truck", "Pedestrian")
     assert class_ids_for(["car", "PEDESTRIAN"], kitti).tolist() == [0, 3]  # was "unknown class 'car'"
     assert class_ids_for(["car"], ("car", "Car")).tolist() == [0]  # as written first
-    with pytest.raises(CamrangeError, match="unknown class 'CAR'"):
+    with pytest.raises(CamrangeError) as refused:
         class_ids_for(["CAR"], ("car", "Car"))  # two classes regardless of case: which is meant?
+    # it said "unknown class 'CAR'" (sweep S5)
+    assert (
+        str(refused.value)
+        == "class 'CAR' matches 'car' and 'Car', which differ only by case: write one as it is"
+    )

@@ -177,3 +177,13 @@ def test_a_tracking_frame_up_to_the_bound_is_read(tmp_path, frame, index):
 
     frames = read_kitti_tracking_label(_sequence(tmp_path, frame + ROW_AFTER_FRAME))
     assert list(frames) == [index] and list(frames[index].detections.class_name) == ["Car"]
+
+
+def test_classes_match_the_labels_regardless_of_case_as_the_cli_does(tmp_path):
+    # make_detector(..., classes=["car"]) kept the exact matches only: 0 of KITTI's Cars (sweep S5)
+    image = np.zeros((375, 1242, 3), np.uint8)
+    for classes, kept in ((["car"], ["Car"]), (["CAR", "pedestrian"], ["Car", "Pedestrian"])):
+        detector = LabelsDetector(_sequence(tmp_path), classes=tuple(classes))
+        assert list(detector(image, "000000.png").class_name) == kept
+    with pytest.raises(CamrangeError, match="unknown class 'zebra'"):
+        LabelsDetector(_sequence(tmp_path), classes=("zebra",))(image, "000000.png")

@@ -301,6 +301,12 @@ def class_ids_for(names: Iterable[str], class_names: Sequence[str]) -> np.ndarra
         if n not in lookup and len(folded.get(n.casefold(), ())) == 1:
             lookup[n] = folded[n.casefold()][0]
     unknown = [n for n in wanted if n not in lookup]
+    twice = next((n for n in unknown if len(folded.get(n.casefold(), ())) > 1), None)
+    if twice is not None:  # 'CAR' with both 'car' and 'Car': which one is meant?
+        matches = " and ".join(repr(class_names[i]) for i in folded[twice.casefold()])
+        raise CamrangeError(
+            f"class {twice!r} matches {matches}, which differ only by case: write one as it is"
+        )
     if unknown:
         known = ", ".join(class_names[:12]) + (", ..." if len(class_names) > 12 else "")
         raise CamrangeError(f"unknown class {', '.join(map(repr, unknown))}; classes are: {known}")

@@ -355,8 +355,7 @@ class LabelsDetector:
             raise CamrangeError("the labels detector needs each image's path to find its label file")
         found = self.read(image_bgr, source_path)
         if self.classes is not None:
-            known = [c for c in self.classes if c in found.class_names]
-            if len(known) != len(self.classes) and found.class_names:
-                found.filter_classes(self.classes)  # raises, naming the unknown class
-            found = found.filter_classes(known)
+            # matched as class_ids_for matches them (regardless of case where that is one class),
+            # raising for an unknown one; a frame with no class names has nothing to keep
+            found = found.filter_classes(self.classes if found.class_names else [])
         return found[found.confidence >= self.confidence]
