@@ -37,7 +37,8 @@ def assert_same(small, ref, boxes=None):
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             h = np.abs(boxes[:, 3] - boxes[:, 1])
             cond = np.where(np.isfinite(h) & (h > 0), 2.0 * 640.0 / h, 1.0)
-        rtol *= np.maximum(cond, 1.0)
+        # capped: a box 2e-313 px high made the factor inf, and inf * 0 a NaN bound (hypothesis)
+        rtol *= np.clip(cond, 1.0, 1e12)
     for key in FLOAT_KEYS:
         a, b = getattr(small, key), getattr(ref, key)
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=key)
