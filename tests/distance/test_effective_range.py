@@ -322,3 +322,12 @@ def test_a_0d_array_and_a_whole_float_are_numbers_as_given():
     np.testing.assert_array_equal(
         paper_pixel_error_m(1.2, 53.07, 416.0, [0, 155]), paper_pixel_error_m(1.2, 53.07, 416, [0, 155])
     )
+    # sweep S5: rows and pitch_deg as 0-d arrays or float32 were refused; a str or bool is a type error
+    for rows, pitch in ((np.array(416), np.array(0.0)), (np.float32(416.0), 0.0)):
+        np.testing.assert_array_equal(
+            paper_pixel_error_m(1.2, 53.07, rows, [0, 155], pitch_deg=pitch),
+            paper_pixel_error_m(1.2, 53.07, 416, [0, 155]),
+        )
+    for bad in ("416", True):
+        with pytest.raises(TypeError, match="rows must be a positive whole number"):
+            paper_pixel_error_m(1.2, 53.07, bad, [0])

@@ -48,13 +48,23 @@ __all__ = [
 _SAMPLES = 2048
 
 
+def _scalar(value: object) -> object:
+    """*value*, or the number a 0-d numpy array (``np.array(5.0)``, a reduction's result) or scalar holds."""
+    if (
+        isinstance(value, (np.ndarray, np.generic))
+        and np.ndim(value) == 0
+        and np.asarray(value).dtype.kind in "iuf"
+    ):
+        return np.asarray(value).item()
+    return value
+
+
 def _positive(name: str, value: object) -> float:
     """*value* as a float, > 0 and finite; else TypeError (not a number) or ValueError naming *name*.
 
     A 0-d numpy array (``np.array(5.0)``, what numpy's reductions give) is its number.
     """
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
-        value = value.item()
+    value = _scalar(value)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a positive number, got {type(value).__name__} {value!r}")
     number = float(value)
@@ -293,12 +303,15 @@ def paper_pixel_error_m(
     pixel_error_px = _positive("pixel_error_px", pixel_error_px)
     if not _positive("vertical_fov_deg", vertical_fov_deg) < 180.0:
         raise ValueError(f"vertical_fov_deg must be in (0, 180), got {vertical_fov_deg}")
-    given: object = rows
+    given = _scalar(rows)
     if isinstance(given, float) and given.is_integer():  # 416.0, the paper's n as a float
         given = int(given)
-    if isinstance(given, (bool, np.bool_)) or not isinstance(given, numbers.Integral) or given < 1:
+    if isinstance(given, (bool, np.bool_)) or not isinstance(given, numbers.Real):
+        raise TypeError(f"rows must be a positive whole number, got {type(rows).__name__} {rows!r}")
+    if not isinstance(given, numbers.Integral) or given < 1:
         raise ValueError(f"rows must be a positive whole number, got {rows!r}")
     rows = int(given)
+    pitch_deg = _scalar(pitch_deg)  # type: ignore[assignment]
     if isinstance(pitch_deg, (bool, np.bool_)) or not isinstance(pitch_deg, numbers.Real):
         raise TypeError(f"pitch_deg must be a number, got {type(pitch_deg).__name__} {pitch_deg!r}")
     if not math.isfinite(pitch_deg):
