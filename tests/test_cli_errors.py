@@ -43,12 +43,17 @@ def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path, monkeypatch, capfd):
     assert "Traceback" not in capfd.readouterr().err
 
 
-def _run_with_stdout(redirect: str, *args: object) -> subprocess.CompletedProcess[str]:
-    """``camrange ARGS`` in a real process whose stdout the shell sets up (``>&-`` closes it)."""
+def _run_with_stdout(
+    redirect: str, *args: object, stderr: int = subprocess.PIPE
+) -> subprocess.CompletedProcess[str]:
+    """``camrange ARGS`` in a real process whose stdout the shell sets up (``>&-`` closes it).
+
+    *stderr* is a pipe read into the result, or a descriptor (a terminal) written to.
+    """
     command = " ".join(["exec", '"$@"', redirect])
     return subprocess.run(
         ["sh", "-c", command, "sh", sys.executable, "-m", "camrange", *map(str, args)],
-        stderr=subprocess.PIPE,
+        stderr=stderr,
         text=True,
         timeout=120,
     )
@@ -94,12 +99,7 @@ def test_measure_out_with_stdout_closed_and_a_terminal_keeps_its_summary(tmp_pat
     controller, terminal = pty.openpty()
     try:
         args = ["measure", frames, "--camera", camera, "--detector", "synth:", "--out", out]
-        command = " ".join(["exec", '"$@"', ">&-"])
-        run = subprocess.run(
-            ["sh", "-c", command, "sh", sys.executable, "-m", "camrange", *map(str, args)],
-            stderr=terminal,
-            timeout=120,
-        )
+        run = _run_with_stdout(">&-", *args, stderr=terminal)
     finally:
         os.close(terminal)
         said = b""
