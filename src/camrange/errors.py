@@ -9,7 +9,9 @@ it as one.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
+from typing import TypeGuard
 
 import numpy as np
 
@@ -18,6 +20,8 @@ __all__ = [
     "CamrangeError",
     "OptionalDependencyError",
     "check_shape",
+    "class_name_list",
+    "is_real_number",
     "parallel_arrays",
     "require",
 ]
@@ -54,6 +58,53 @@ def require(module: str, extra: str, feature: str):
         return importlib.import_module(module)
     except ImportError as exc:
         raise OptionalDependencyError(module.split(".")[0], extra, feature) from exc
+
+
+def class_name_list(class_names: object, name: str = "class_names") -> list[str]:
+    """The class names of a sequence as a list, refusing a single str.
+
+    A str is a sequence of characters: ``list("person")`` would be six classes
+    ``'p', 'e', ...``, so one name where one per box is expected is refused.
+
+    Raises
+    ------
+    TypeError
+        If *class_names* is a str or bytes, or not iterable.
+
+    Examples
+    --------
+    >>> class_name_list(("person", "car"))
+    ['person', 'car']
+    >>> class_name_list("person")
+    Traceback (most recent call last):
+    ...
+    TypeError: class_names: expected a sequence of class names, got a single str 'person' (write ['person'])
+    """
+    if isinstance(class_names, (str, bytes)):
+        raise TypeError(
+            f"{name}: expected a sequence of class names, got a single {type(class_names).__name__} "
+            f"{class_names!r} (write [{class_names!r}])"
+        )
+    try:
+        return list(class_names)  # type: ignore[call-overload]
+    except TypeError:
+        raise TypeError(
+            f"{name}: expected a sequence of class names, got {type(class_names).__name__}"
+        ) from None
+
+
+def is_real_number(value: object) -> TypeGuard[float]:
+    """Whether *value* is one real number: an int or float (numpy's too), not a bool, str or array.
+
+    ``True`` is an ``int`` to Python, and ``"1.5"`` and ``np.array([1.5])`` are
+    no numbers: each API check that takes a number asks this one question.
+
+    Examples
+    --------
+    >>> [is_real_number(v) for v in (1, 2.5, np.float32(3), True, "1.5", np.array([1.5]), None)]
+    [True, True, True, False, False, False, False]
+    """
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def check_shape(name: str, array: np.ndarray, shape: Sequence[int | None]) -> None:

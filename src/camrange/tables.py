@@ -174,7 +174,7 @@ def _parse(
         raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a number")
     if not np.isfinite(value):
         raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is not a finite number")
-    if value == 0 and is_plain_number(cell) and underflows(cell):  # 1e-400 was 0.0 in silence
+    if value == 0 and underflows(cell):  # 1e-400 was 0.0 in silence (a 0 read_number gave is plain)
         raise CamrangeError(f"{where}: column {column!r}: {shown_cell(cell)} is too small to be told from 0")
     return value
 

@@ -7,7 +7,7 @@ import numbers
 
 import numpy as np
 
-from camrange.errors import check_shape
+from camrange.errors import check_shape, is_real_number
 
 __all__ = [
     "as_points",
@@ -113,7 +113,7 @@ def check_number(name: str, value: object, unit: str = "") -> None:
     ...
     TypeError: height_m must be a number (m), got str '1.5'
     """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    if not is_real_number(value):
         what = f" ({unit})" if unit else ""
         raise TypeError(f"{name} must be a number{what}, got {type(value).__name__} {value!r}")
 

@@ -890,7 +890,7 @@ def read_kitti_calib(
         if math.isinf(value) and is_plain_number(token) and "inf" not in token.lower():
             # 1e999 or 400 digits: too large for a float, not the inf the user never wrote
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is out of range, got {shown}")
-        if value == 0 and is_plain_number(token) and underflows(token):  # 1e-400: not the 0 it became
+        if value == 0 and underflows(token):  # 1e-400: not the 0 it became (read_number read it: plain)
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] is too small to be told from 0, got {shown}")
         if not math.isfinite(value):  # nan, inf, and MSVC's 1.#INF, -1.#IND, as tables refuse them
             raise CamrangeError(f"{path}: {matrix}[{i}, {j}] must be finite, got {shown}")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.errors import CamrangeError, check_shape
+from camrange.errors import CamrangeError, check_shape, class_name_list
 
 __all__ = ["Detections"]
 
@@ -235,17 +235,7 @@ class Detections:
 
 def _class_names(class_names: object) -> tuple[str, ...]:
     """*class_names* as a tuple of str; a single str or a non-sequence is a TypeError."""
-    if isinstance(class_names, (str, bytes)):
-        raise TypeError(
-            f"class_names: expected a sequence of class names, got a single {type(class_names).__name__} "
-            f"{class_names!r} (write ({class_names!r},))"
-        )
-    try:
-        return tuple(map(str, class_names))  # type: ignore[call-overload]
-    except TypeError:
-        raise TypeError(
-            f"class_names: expected a sequence of class names, got {type(class_names).__name__}"
-        ) from None
+    return tuple(map(str, class_name_list(class_names)))
 
 
 def _class_ids(class_id: object, n_names: int) -> np.ndarray:
@@ -290,9 +280,7 @@ def class_ids_for(names: Iterable[str], class_names: Sequence[str]) -> np.ndarra
     >>> class_ids_for(["car", "Pedestrian"], ("Car", "Van", "Pedestrian")).tolist()
     [0, 2]
     """
-    if isinstance(names, (str, bytes)):
-        raise TypeError(f"names: expected a sequence of class names, got a single str {names!r}")
-    wanted = [str(n).strip() for n in names]
+    wanted = [str(n).strip() for n in class_name_list(names, "names")]
     lookup = {n: i for i, n in enumerate(class_names)}
     folded: dict[str, list[int]] = {}
     for i, n in enumerate(class_names):

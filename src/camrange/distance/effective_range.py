@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike
 
 from camrange.camera import Camera
 from camrange.camera._ahead import IN_VIEW_SLACK_PX, ahead_in_view, ahead_pixels, ground_distance_m
+from camrange.errors import is_real_number
 
 __all__ = [
     "camera_effective_range_m",
@@ -65,7 +66,7 @@ def _positive(name: str, value: object) -> float:
     A 0-d numpy array (``np.array(5.0)``, what numpy's reductions give) is its number.
     """
     value = _scalar(value)
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    if not is_real_number(value):
         raise TypeError(f"{name} must be a positive number, got {type(value).__name__} {value!r}")
     number = float(value)
     if not (math.isfinite(number) and number > 0):
@@ -306,13 +307,13 @@ def paper_pixel_error_m(
     given = _scalar(rows)
     if isinstance(given, float) and given.is_integer():  # 416.0, the paper's n as a float
         given = int(given)
-    if isinstance(given, (bool, np.bool_)) or not isinstance(given, numbers.Real):
+    if not is_real_number(given):
         raise TypeError(f"rows must be a positive whole number, got {type(rows).__name__} {rows!r}")
     if not isinstance(given, numbers.Integral) or given < 1:
         raise ValueError(f"rows must be a positive whole number, got {rows!r}")
     rows = int(given)
-    pitch_deg = _scalar(pitch_deg)  # type: ignore[assignment]
-    if isinstance(pitch_deg, (bool, np.bool_)) or not isinstance(pitch_deg, numbers.Real):
+    pitch_deg = _scalar(pitch_deg)
+    if not is_real_number(pitch_deg):
         raise TypeError(f"pitch_deg must be a number, got {type(pitch_deg).__name__} {pitch_deg!r}")
     if not math.isfinite(pitch_deg):
         raise ValueError(f"pitch_deg must be finite, got {pitch_deg}")

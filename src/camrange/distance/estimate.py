@@ -65,7 +65,6 @@ with sigma ``|D_p - D_s| / 2`` (:func:`fuse`).
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable, Sequence
 from typing import Literal
 
@@ -82,7 +81,7 @@ from camrange.distance.priors import class_name_list, lookup_priors
 from camrange.distance.result import STATUS, DistanceResult
 from camrange.distance.size import size_distances
 from camrange.distance.tilt import object_rows
-from camrange.errors import check_shape
+from camrange.errors import check_shape, is_real_number
 
 __all__ = [
     "BORDER_SIGMA_FACTOR",
@@ -411,9 +410,7 @@ def estimate_distances(
     if poi not in _POIS:
         raise ValueError(f"poi must be one of {', '.join(_POIS)}, got {poi!r}")
     boxes, names = boxes_and_names(xyxy, class_names)
-    if upright_roll_deg is not None and (
-        isinstance(upright_roll_deg, (bool, np.bool_)) or not isinstance(upright_roll_deg, numbers.Real)
-    ):
+    if upright_roll_deg is not None and not is_real_number(upright_roll_deg):
         kind = type(upright_roll_deg).__name__
         raise TypeError(f"upright_roll_deg must be a number or None, got {kind} {upright_roll_deg!r}")
     if upright_roll_deg is not None and not abs(upright_roll_deg) <= 90.0:  # NaN too, as Pose.roll_deg

@@ -44,6 +44,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from camrange.errors import class_name_list
+
 __all__ = ["CLASS_HEIGHTS_M", "ClassPrior", "class_name_list", "class_priors", "lookup_priors"]
 
 
@@ -144,39 +146,6 @@ def _user_key(user: Mapping[str, tuple[float, float]] | None) -> tuple[tuple[str
 def _priors_table(user: tuple[tuple[str, float, float], ...]) -> Mapping[str, ClassPrior]:
     """:func:`class_priors` for a hashable form of the user table, cached, read-only."""
     return MappingProxyType(class_priors({k: (m, sd) for k, m, sd in user}))
-
-
-def class_name_list(class_names: object, name: str = "class_names") -> list[str]:
-    """The class names of a sequence as a list, refusing a single str.
-
-    A str is a sequence of characters: ``list("person")`` would be six classes
-    ``'p', 'e', ...``, so one name where one per box is expected is refused.
-
-    Raises
-    ------
-    TypeError
-        If *class_names* is a str or bytes, or not iterable.
-
-    Examples
-    --------
-    >>> class_name_list(("person", "car"))
-    ['person', 'car']
-    >>> class_name_list("person")
-    Traceback (most recent call last):
-    ...
-    TypeError: class_names: expected a sequence of class names, got a single str 'person' (write ['person'])
-    """
-    if isinstance(class_names, (str, bytes)):
-        raise TypeError(
-            f"{name}: expected a sequence of class names, got a single {type(class_names).__name__} "
-            f"{class_names!r} (write [{class_names!r}])"
-        )
-    try:
-        return list(class_names)  # type: ignore[call-overload]
-    except TypeError:
-        raise TypeError(
-            f"{name}: expected a sequence of class names, got {type(class_names).__name__}"
-        ) from None
 
 
 def lookup_priors(

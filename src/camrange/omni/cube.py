@@ -22,7 +22,6 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-import numbers
 import os
 import threading
 from collections.abc import Callable, Mapping
@@ -34,7 +33,7 @@ import numpy as np
 
 from camrange.camera._math import as_points
 from camrange.camera.pinhole import Pinhole
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number
 from camrange.omni.project import (
     Interpolation,
     SamplingMaps,
@@ -95,7 +94,7 @@ _FACE_OF_AXIS = {(2, 1): 0, (0, 1): 1, (2, -1): 2, (0, -1): 3, (1, -1): 4, (1, 1
 
 def _check_face_w(face_w: object) -> int:
     """*face_w* as an int: a positive whole number of pixels (not a bool or a string)."""
-    if isinstance(face_w, numbers.Real) and not isinstance(face_w, bool):
+    if is_real_number(face_w):
         v = float(face_w)
         if math.isfinite(v) and v == int(v) and v >= 1:
             return int(v)

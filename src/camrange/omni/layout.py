@@ -49,14 +49,13 @@ distance (:func:`estimate_layout` with ``room_height_m``).
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from camrange.camera import Equirectangular, Pose
 from camrange.camera.pose import MAX_HEIGHT_M, rotation_ground_from_camera
-from camrange.errors import CamrangeError, check_shape
+from camrange.errors import CamrangeError, check_shape, is_real_number
 
 __all__ = ["Boundaries", "RoomLayout", "Wall", "estimate_layout", "floor_points_m", "predicted_boundaries"]
 
@@ -683,7 +682,7 @@ def _corner_layout(
 
 def _check_height(name: str, value: object) -> None:
     """The heights :class:`~camrange.camera.Pose` holds: a number in (0, MAX_HEIGHT_M] metres."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_real_number(value):
         raise CamrangeError(f"{name} must be a number of metres, got {value!r}")
     value = float(value)
     if not (math.isfinite(value) and 0 < value <= MAX_HEIGHT_M):

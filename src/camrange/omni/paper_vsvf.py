@@ -25,7 +25,7 @@ import numpy as np
 from camrange.camera.conversions import fov_from_sensor_deg
 from camrange.errors import CamrangeError
 from camrange.omni._files import read_csv_rows
-from camrange.tables import is_plain_number, read_number, shown_cell
+from camrange.tables import read_number, shown_cell
 from camrange.textfiles import underflows
 
 __all__ = [
@@ -360,7 +360,7 @@ def _num(path: Path, row: Mapping[str, str], key: str, line: int) -> float:
         raise CamrangeError(f"{path}:{line}: column {key!r} is not a number: {shown_cell(cell)}")
     if not math.isfinite(value):
         raise CamrangeError(f"{path}:{line}: column {key!r} must be a finite number, got {shown_cell(cell)}")
-    if value == 0 and is_plain_number(cell.strip()) and underflows(cell.strip()):  # was 0.0 in silence
+    if value == 0 and underflows(cell):  # 1e-400 was 0.0 in silence
         raise CamrangeError(
             f"{path}:{line}: column {key!r} is too small to be told from 0, got {shown_cell(cell)}"
         )

@@ -45,7 +45,6 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 import threading
 from collections import OrderedDict
 from collections.abc import Sequence
@@ -57,7 +56,7 @@ import numpy as np
 
 from camrange.camera import Equirectangular, rotation_ground_from_camera
 from camrange.camera.base import CameraModel
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number
 
 __all__ = [
     "INTERPOLATIONS",
@@ -603,13 +602,7 @@ def _check_size_wh(size_wh: Sequence[int], name: str = "size_wh") -> tuple[int, 
     if len(values) != 2:
         raise CamrangeError(f"{name} must be two numbers (width, height), got {len(values)}: {size_wh!r}")
     for v in values:
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, numbers.Real)
-            or not math.isfinite(v)
-            or v != int(v)
-            or v < 1
-        ):
+        if not is_real_number(v) or not math.isfinite(v) or v != int(v) or v < 1:
             raise CamrangeError(f"{name} must be positive whole numbers of pixels, got {size_wh!r}")
     return int(values[0]), int(values[1])
 

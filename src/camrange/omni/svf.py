@@ -72,14 +72,13 @@ edge), sectors right-closed (``lo < a <= hi``, the first including 0).
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
 import numpy as np
 
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number
 from camrange.omni.lens import ImageCircle, Lens
 
 __all__ = [
@@ -498,7 +497,7 @@ MAX_CELLS_PER_AXIS = 3600
 
 
 def _whole(name: str, value: int) -> int:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    ok = is_real_number(value) and math.isfinite(value)
     if not ok or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
         raise CamrangeError(f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, got {value!r}")
     return int(value)

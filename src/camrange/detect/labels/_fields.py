@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from camrange.errors import CamrangeError
-from camrange.tables import is_plain_number, read_number, shown_cell
+from camrange.tables import read_number, shown_cell
 from camrange.textfiles import underflows
 
 __all__ = ["parse_fields"]
@@ -52,7 +52,7 @@ def parse_fields(path: Path, number: int, fields: Sequence[str], names: Sequence
             raise CamrangeError(f"{path}:{number}: {name} {shown_cell(text)} is not a number")
         if not math.isfinite(value):
             raise CamrangeError(f"{path}:{number}: {name} {shown_cell(text)} is not a finite number")
-        if value == 0 and is_plain_number(text.strip()) and underflows(text.strip()):  # was 0.0 in silence
+        if value == 0 and underflows(text):  # 1e-400 was 0.0 in silence
             raise CamrangeError(f"{path}:{number}: {name} {shown_cell(text)} is too small to be told from 0")
         values.append(value)
     return values

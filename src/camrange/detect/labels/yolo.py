@@ -8,7 +8,6 @@ is the confidence (the format of ``yolo predict --save-txt --save-conf``).
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import numpy as np
 
 from camrange.detect.detections import Detections, _class_names
 from camrange.detect.labels._fields import parse_fields
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number
 from camrange.textfiles import read_text
 
 __all__ = ["YOLO_FIELDS", "read_class_names", "read_yolo_txt"]
@@ -132,7 +131,7 @@ def _image_size(image_size_wh: object) -> tuple[float, float]:
         raise ValueError(f"image_size_wh: expected (width, height), got {image_size_wh!r}")
     sizes = []
     for value in values:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < float(value) < math.inf:
+        if not is_real_number(value) or not 0 < float(value) < math.inf:
             raise ValueError(f"image_size_wh: expected two positive numbers, got {image_size_wh!r}")
         sizes.append(float(value))
     return sizes[0], sizes[1]
