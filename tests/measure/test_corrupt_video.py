@@ -311,14 +311,20 @@ def test_a_held_packet_is_a_corrupt_frame_only_within_the_claimed_frames(n_good,
     assert len([f for f in frames if f.image is not None]) == n_good
 
 
-def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
-    video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
+def _measure_cli(cli, tmp_path: Path, video: Path) -> tuple[int, str]:
+    """``camrange measure VIDEO --out DIR`` with a camera of the 160x120 test videos: (exit code, stderr)."""
     camera = save_camera(
         Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
     )
     code, _, err = cli(
         "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
     )
+    return code, err
+
+
+def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
+    video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
+    code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
     assert f"skipped {video}#11: frame 11 could not be decoded (corrupt?)" in err
 
@@ -412,12 +418,7 @@ def test_with_a_stride_a_cut_is_said_and_corrupt_last_frames_only_when_wanted(tm
 
 def test_cli_measure_says_corrupt_last_frames_as_corrupt(tmp_path, cli, clean):
     video = _corrupt(clean, tmp_path / "v.avi", (9, 10, 11))
-    camera = save_camera(
-        Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
-    )
-    code, _, err = cli(
-        "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
-    )
+    code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
     assert f"skipped {video}#9: frames 9 to 11 could not be decoded (corrupt?)" in err
     assert "truncated" not in err
@@ -460,12 +461,7 @@ def test_a_zeroed_tail_says_every_frame_lost_up_to_the_count(tmp_path, suffix):
 
 def test_cli_measure_says_a_zeroed_tail(tmp_path, cli, clean):
     video = _zero_tail(clean, tmp_path / "z.avi", 10)
-    camera = save_camera(
-        Camera(Pinhole(100.0, 100.0, 79.5, 59.5, 160, 120), Pose(1.5)), tmp_path / "cam.json"
-    )
-    code, _, err = cli(
-        "measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "out"
-    )
+    code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
     assert (
         f"skipped {video}#10: frames 10 to 11 of 12 could not be decoded (corrupt, or truncated video?)"
