@@ -236,3 +236,27 @@ def test_ok_and_touches_border_always_carry_a_positive_distance(
 def test_upright_roll_must_be_a_number() -> None:
     with pytest.raises(TypeError, match="upright_roll_deg must be a number or None, got str '5'"):
         estimate_distances(CAM, [[600.0, 300.0, 680.0, 500.0]], ["person"], upright_roll_deg="5")  # type: ignore[arg-type]
+
+
+# points of interest the lens has no ray for (sweep S5: they read "beyond_horizon")
+NO_RAY = [
+    # bottom centre (590, 629.5) lies 411 px from the centre of a 320 px image circle
+    (
+        Camera(Fisheye.from_fov("equidistant", 180.0, 640, 640), Pose(1.5, pitch_deg=20.0)),
+        [560.0, 560.0, 620.0, 630.0],
+    ),
+    # k1 = -0.4 folds at 42.4 deg off axis (Pinhole.max_theta): row 1999.5 is past it
+    (
+        Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480, k1=-0.4), Pose(1.5)),
+        [300.0, 300.0, 340.0, 2000.0],
+    ),
+]
+
+
+@pytest.mark.parametrize("n", [1, 9])
+@pytest.mark.parametrize("camera, box", NO_RAY)
+def test_a_point_of_interest_without_a_ray_is_no_estimate(camera, box, n) -> None:
+    for method in ("position", "size", "fused"):
+        r = estimate_distances(camera, [box] * n, ["car"] * n, method=method)
+        assert str(r.status[0]) == "no_estimate", method  # not above the horizon: below it, unseen
+        assert all(np.isnan(getattr(r, k)[0]) for k in ROW_KEYS if k not in ("status", "in_range"))

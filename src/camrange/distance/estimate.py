@@ -544,9 +544,13 @@ def _vectorised_engine(
     else:
         dist, sigma = fuse_at_estimate(d_p, s_p, d_s, s_s)
 
-    beyond = valid & np.isnan(_horizon_test(camera, uv_poi, position_model, d_p, method))
+    # a point of interest the lens has no ray for (outside a fisheye's image circle, past a
+    # distorted pinhole's fold) is not above the horizon: its NaN bearing marks it
+    seen = np.isfinite(bearing)
+    beyond = valid & seen & np.isnan(_horizon_test(camera, uv_poi, position_model, d_p, method))
     # below the horizon but no distance by the asked method (size: an unknown class, or no
-    # positive angular extent): "no_estimate", not "ok", which promises a finite distance
+    # positive angular extent; any method: a point of interest with no ray): "no_estimate",
+    # not "ok", which promises a finite distance
     unmeasured = valid & ~beyond & ~np.isfinite(dist)
     valid &= ~unmeasured
     status = np.full(n, STATUS[0], dtype="<U14")

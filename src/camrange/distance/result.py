@@ -15,7 +15,9 @@ __all__ = ["ROW_KEYS", "STATUS", "DistanceResult"]
 #: heights beyond its border;
 #: everything NaN. ``"no_estimate"``: a box below the horizon that the asked method cannot
 #: measure (``method="size"``: an unknown class, or top and bottom rows without a positive
-#: angular extent, such as a fisheye box reaching outside the image circle); everything NaN
+#: angular extent, such as a fisheye box reaching outside the image circle; any method: a
+#: point of interest the lens has no ray for, outside a fisheye's image circle or past a
+#: distorted pinhole's fold); everything NaN
 #: (such a box was ``"ok"`` with a NaN distance). ``"beyond_horizon"``:
 #: the point of interest is at or above the horizon, so the position model has no ground
 #: point. ``"touches_border"``: an edge lies within one pixel of the image border (the object
