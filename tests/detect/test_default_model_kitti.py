@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from camrange.detect import make_detector
+from camrange.detect.darknet import convert_darknet
 from camrange.detect.darknet_cfg import load_darknet
 from camrange.detect.darknet_reference import reference_boxes
 from camrange.detect.labels import read_kitti_label
@@ -62,3 +63,37 @@ def test_default_model_matches_reference_on_kitti(default_model):
     got, want = detector.postprocess([out], transform), detector.postprocess([ref[None]], transform)
     assert len(got) > 0 and got.class_name == want.class_name
     assert np.abs(got.xyxy - want.xyxy).max() < 1e-3
+
+
+def test_both_input_formats_give_the_same_boxes_on_kitti(default_model, tmp_path):
+    """bgr255 folds the BGR swap and the 1/255 into the first layer: the same boxes as rgb01.
+
+    Measured on the 7 object frames (12 boxes at 416, 2026-12-14): at most 4.8e-5 px apart,
+    float32 rounding; 1e-3 px is the issue's tolerance for the converter.
+    """
+    files = default_model.parent / "yolov3-tiny"
+    names = (files / "coco.names").read_text().split("\n")
+    detectors = [
+        make_detector(
+            str(
+                convert_darknet(
+                    files / "yolov3-tiny.cfg",
+                    files / "yolov3-tiny.weights",
+                    tmp_path / f"{fmt}.onnx",
+                    [n for n in names if n],
+                    input_format=fmt,
+                )
+            )
+        )
+        for fmt in ("bgr255", "rgb01")
+    ]
+    assert [d.input_format for d in detectors] == ["bgr255", "rgb01"]
+    boxes = 0
+    for image_path in sorted(data_path("kitti", "object", "image_2").glob("*.png")):
+        image = cv2.imread(str(image_path))
+        bgr, rgb = (d(image) for d in detectors)
+        assert list(bgr.class_name) == list(rgb.class_name), image_path.name
+        if len(bgr):
+            assert np.abs(bgr.xyxy - rgb.xyxy).max() < 1e-3, image_path.name
+        boxes += len(bgr)
+    assert boxes >= 10  # the frames' cars, people and others: the comparison is not vacuous
