@@ -12,6 +12,12 @@ environment's ``camrange`` first on the ``PATH``:
 - an ``sh`` block followed by a ``text`` block: the script must print exactly
   the ``text`` block.
 
+Examples that read the shared data say so in their marker,
+``<!-- checked-example: GROUP, shared-data -->``: they run in a folder beside
+which ``../shared/data`` is the data folder (``$CAMRANGE_DATA`` or the
+repository's neighbour), so the README's paths and the outputs that echo them
+are used as written, and they are skipped, with the reason, without the data.
+
 Trailing spaces are not compared. A marked block that is neither is an error
 here, so a marker cannot silently check nothing.
 """
@@ -27,8 +33,10 @@ from pathlib import Path
 
 import pytest
 
+from tests.conftest import data_root
+
 README = Path(__file__).resolve().parents[1] / "README.md"
-MARKER = re.compile(r"<!-- checked-example: ([\w-]+) -->")
+MARKER = re.compile(r"<!-- checked-example: ([\w-]+)(, shared-data)? -->")
 
 
 @dataclass(frozen=True)
@@ -39,6 +47,7 @@ class Step:
     line: int  # README line of the block, for the failure message
     script: str
     expected: str
+    shared_data: bool = False
 
 
 def _fences(lines: list[str], start: int) -> tuple[str, list[str], int]:
@@ -53,14 +62,14 @@ def _fences(lines: list[str], start: int) -> tuple[str, list[str], int]:
     return language, lines[i + 1 : j], j + 1
 
 
-def _console_steps(group: str, line: int, body: list[str]) -> list[Step]:
+def _console_steps(group: str, line: int, body: list[str], shared_data: bool) -> list[Step]:
     steps: list[Step] = []
     command: list[str] = []
     output: list[str] = []
 
     def close() -> None:
         if command:
-            steps.append(Step(group, line, "\n".join(command), "\n".join(output)))
+            steps.append(Step(group, line, "\n".join(command), "\n".join(output), shared_data))
 
     continued = False
     for text in body:
@@ -85,15 +94,15 @@ def checked_steps(readme: Path = README) -> list[Step]:
         found = MARKER.fullmatch(text.strip())  # a line of its own: the prose may name the marker
         if found is None:
             continue
-        group = found.group(1)
+        group, shared_data = found.group(1), found.group(2) is not None
         language, body, after = _fences(lines, number + 1)
         if language == "console":
-            steps.extend(_console_steps(group, number + 1, body))
+            steps.extend(_console_steps(group, number + 1, body, shared_data))
         elif language == "sh":
             shown, expected, _ = _fences(lines, after)
             if shown != "text":
                 raise AssertionError(f"README.md:{number + 1}: a checked sh block needs a text block next")
-            steps.append(Step(group, number + 1, "\n".join(body), "\n".join(expected)))
+            steps.append(Step(group, number + 1, "\n".join(body), "\n".join(expected), shared_data))
         else:
             where = f"README.md:{number + 1}"
             raise AssertionError(f"{where}: a checked block must be console or sh, got {language!r}")
@@ -111,10 +120,20 @@ def test_the_readme_has_checked_examples():
 def test_a_checked_example_prints_what_the_readme_shows(tmp_path, group):
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     env.pop("COLUMNS", None)
-    for step in (s for s in STEPS if s.group == group):
+    steps = [s for s in STEPS if s.group == group]
+    work = tmp_path
+    if any(s.shared_data for s in steps):
+        root = data_root()
+        if not root.is_dir():
+            pytest.skip(f"shared data not found: {root} (set CAMRANGE_DATA to the data folder)")
+        (tmp_path / "shared").mkdir()
+        (tmp_path / "shared" / "data").symlink_to(root.resolve(), target_is_directory=True)
+        work = tmp_path / "main"  # ../shared/data beside it, as beside the repository
+        work.mkdir()
+    for step in steps:
         run = subprocess.run(
             ["bash", "-e", "-c", step.script],
-            cwd=tmp_path,
+            cwd=work,
             env=env,
             capture_output=True,
             text=True,
