@@ -1,5 +1,7 @@
 """Decoders and NMS checked on ONNX models built here whose outputs are hand-written."""
 
+import threading
+
 import numpy as np
 import pytest
 
@@ -308,3 +310,62 @@ def test_detections_are_valid_read_only_and_non_finite_scores_dropped(const_mode
         np.testing.assert_array_equal(got, want)
         assert got.dtype == want.dtype and got.flags.c_contiguous and not got.flags.writeable
     assert d.class_names == checked.class_names and len(det(np.zeros((8, 8, 3), np.uint8))) == 3
+
+
+def test_one_detector_serves_two_threads(tmp_path):
+    """Each thread letterboxes into its own buffer: a frame's input is not overwritten mid-run.
+
+    Thread A's inference waits while thread B detects a whole other frame (onnxruntime
+    releases the GIL during its run, so this interleaving happens on its own under load;
+    here it is forced). A's blob must still be A's frame. With one shared buffer it was B's.
+    """
+    det = conv_head_detector(tmp_path, np.random.default_rng(0))
+    rng = np.random.default_rng(2)
+    frame_a = rng.integers(0, 256, (40, 64, 3), dtype=np.uint8)
+    frame_b = rng.integers(0, 256, (64, 40, 3), dtype=np.uint8)
+    want_a, want_b = det.preprocess(frame_a)[0], det.preprocess(frame_b)[0]
+    infer = det.infer
+    b_done = threading.Event()
+    seen: dict[str, np.ndarray] = {}
+    results: dict[str, object] = {}
+
+    def spy(blob):
+        if threading.current_thread().name == "A":
+            b = threading.Thread(target=lambda: results.setdefault("b", det.detect(frame_b)), name="B")
+            b.start()
+            b.join()
+            b_done.set()
+            seen["A"] = blob.copy()  # what onnxruntime would read now
+        else:
+            seen["B"] = blob.copy()
+        return infer(blob)
+
+    det.infer = spy  # type: ignore[method-assign]
+    a = threading.Thread(target=lambda: results.setdefault("a", det.detect(frame_a)), name="A")
+    a.start()
+    a.join()
+    assert b_done.is_set()
+    np.testing.assert_array_equal(seen["B"], want_b)
+    np.testing.assert_array_equal(seen["A"], want_a)  # was frame B's letterbox
+
+
+def test_threads_sharing_a_detector_get_the_serial_results(tmp_path):
+    det = conv_head_detector(tmp_path, np.random.default_rng(0))
+    rng = np.random.default_rng(3)
+    frames = [rng.integers(0, 256, (40 + 8 * (k % 3), 64, 3), dtype=np.uint8) for k in range(24)]
+    serial = [det(f) for f in frames]
+    out: list[object] = [None] * len(frames)
+
+    def work(start: int) -> None:
+        for k in range(start, len(frames), 2):
+            out[k] = det(frames[k])
+
+    threads = [threading.Thread(target=work, args=(s,)) for s in (0, 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k, (got, want) in enumerate(zip(out, serial, strict=True)):
+        assert got is not None
+        np.testing.assert_array_equal(got.xyxy, want.xyxy, err_msg=f"frame {k}")
+        np.testing.assert_array_equal(got.confidence, want.confidence, err_msg=f"frame {k}")

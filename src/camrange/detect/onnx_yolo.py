@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ast
 import json
+import threading
 from collections.abc import Sequence
 from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
@@ -293,8 +294,9 @@ class OnnxYoloDetector:
         self._keep_ids = None if classes is None else class_ids_for(classes, self.class_names)
         self.anchors_wh = anchors_wh if anchors_wh is not None else _json_meta(meta, "anchors", path)
         self.scale_x_y = scale_x_y if scale_x_y is not None else _json_meta(meta, "scale_x_y", path)
-        self._blob: np.ndarray | None = None
-        self._blob_geometry: tuple[object, ...] = ()  # (image hw, pad, format) of the blob's borders
+        # each thread's input buffer and the (image hw, pad, format) of its borders: one
+        # detector serves several threads (onnxruntime's run is thread-safe)
+        self._per_thread = threading.local()
 
     def __repr__(self) -> str:
         w, h = self.input_size_wh
@@ -364,8 +366,8 @@ class OnnxYoloDetector:
         """Detect objects in a BGR ``uint8`` image (``(H, W, 3)``); *source_path* is unused.
 
         The input blob is written into a buffer the detector keeps between calls
-        (no 2 MB allocation per video frame), so one detector must not be called
-        from two threads at once; give each thread its own.
+        (no 2 MB allocation per video frame), one per thread: a detector may be
+        called from several threads at once (onnxruntime runs them side by side).
         """
         return self.detect(image_bgr)
 
@@ -380,20 +382,23 @@ class OnnxYoloDetector:
         inference, which already has every core.
         """
         w, h = self.input_size_wh
-        if self._blob is None:
-            self._blob = np.empty((1, 3, h, w), np.float32)
+        mine = self._per_thread
+        buffer = getattr(mine, "blob", None)
+        if buffer is None or buffer.shape != (1, 3, h, w):  # first call here, or a new input size
+            buffer = mine.blob = np.empty((1, 3, h, w), np.float32)
+            mine.geometry = ()
         # frames of one size share their borders: written for the first one only
         geometry = (np.shape(image_bgr)[:2], self.pad_value, self.input_format)
-        filled, self._blob_geometry = self._blob_geometry, ()  # unknown if letterbox raises
+        filled, mine.geometry = mine.geometry, ()  # unknown if letterbox raises
         blob, transform = letterbox(
             image_bgr,
             self.input_size_wh,
             self.pad_value,
-            out=self._blob,
+            out=buffer,
             input_format=self.input_format,
             fill_border=geometry != filled,
         )
-        self._blob_geometry = geometry
+        mine.geometry = geometry
         with inference_guard if inference_guard is not None else nullcontext():
             outputs = self.infer(blob)
         return self.postprocess(outputs, transform)
