@@ -125,11 +125,21 @@ def test_a_wider_face_goes_there_and_back():
     assert cube_to_equirect(cube, (128, 64), "dict", face_fov_deg=95.0).shape == (64, 128, 3)
 
 
-@pytest.mark.parametrize("face_w", [2.5, "16", True, 0, -1, float("inf")])
-def test_face_w_is_a_positive_whole_number(face_w):
-    with pytest.raises(CamrangeError, match="face_w must be a positive whole number of pixels"):
+@pytest.mark.parametrize(
+    ("face_w", "error"),
+    [
+        (2.5, CamrangeError),
+        ("16", TypeError),  # not a number: a TypeError, as the camera models' sizes
+        (True, TypeError),
+        (0, CamrangeError),
+        (-1, CamrangeError),
+        (float("inf"), CamrangeError),
+    ],
+)
+def test_face_w_is_a_positive_whole_number(face_w, error):
+    with pytest.raises(error, match="face_w must be a positive whole number of pixels"):
         equirect_to_cube(PANO, face_w)
-    with pytest.raises(CamrangeError, match="face_w must be a positive whole number of pixels"):
+    with pytest.raises(error, match="face_w must be a positive whole number of pixels"):
         CubeMap(face_w)
 
 

@@ -46,9 +46,12 @@ def test_steyn_one_annulus_is_its_fraction_and_nan_counts_as_no_sky():
 # --------------------------------------------------------------------------- options and the circle
 
 
-@pytest.mark.parametrize("rings", [float("nan"), float("inf"), None, "3"])
-def test_rings_not_a_number_is_one_line(rings):
-    with pytest.raises(CamrangeError, match="rings must be a whole number from 1 to 3600"):
+@pytest.mark.parametrize(
+    ("rings", "error"),
+    [(float("nan"), CamrangeError), (float("inf"), CamrangeError), (None, TypeError), ("3", TypeError)],
+)
+def test_rings_not_a_number_is_refused_naming_it(rings, error):
+    with pytest.raises(error, match="rings must be a whole number from 1 to 3600"):
         sky_view_factor(_sky(), LENS, CIRCLE, rings=rings)
 
 

@@ -293,7 +293,20 @@ def test_tracker_accepts_integer_valued_float_ids():
     assert BoxTracker().update([[0, 0, 1, 1]], [2.0]).tolist() == [1]
 
 
-@pytest.mark.parametrize("kwargs", [{"max_age": 2.5}, {"max_age": -1}, {"min_hits": "1"}, {"max_age": True}])
-def test_tracker_refuses_bad_settings(kwargs):
-    with pytest.raises(ValueError, match=next(iter(kwargs))):
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"max_age": 2.5}, ValueError),
+        ({"max_age": -1}, ValueError),
+        ({"max_age": float("nan")}, ValueError),
+        ({"min_hits": "1"}, TypeError),
+        ({"max_age": True}, TypeError),  # a bool is no count (is_real_number)
+        ({"max_age": None}, TypeError),
+        ({"iou_threshold": "0.3"}, TypeError),  # was a raw "'<=' not supported" TypeError
+        ({"iou_threshold": 1.5}, ValueError),
+        ({"iou_threshold": float("nan")}, ValueError),
+    ],
+)
+def test_tracker_refuses_bad_settings(kwargs, error):
+    with pytest.raises(error, match=f"^{next(iter(kwargs))} must be"):
         BoxTracker(**kwargs)

@@ -21,7 +21,12 @@ from camrange.camera._math import (
     whole_pixels,
 )
 
-__all__ = ["Equirectangular"]
+__all__ = ["MAX_COLUMN_PX", "Equirectangular"]
+
+#: Columns farther than this from 0 (px) have no longitude: a float64 beyond 2^47 is not
+#: known to 1/32 px (the step of the resampling maps), so ``u = 1e300`` wrapped round to an
+#: arbitrary direction; :meth:`Equirectangular.unproject` gives NaN there.
+MAX_COLUMN_PX = 2.0**47
 
 
 @dataclass(frozen=True)
@@ -101,15 +106,18 @@ class Equirectangular:
         Returns
         -------
         numpy.ndarray, shape (..., 3)
-            All NaN for a NaN or infinite pixel and for a row outside the image
-            (``v`` beyond ``[-0.5, height - 0.5]``: past a pole, no latitude);
-            columns outside it wrap round in longitude (the panorama is periodic).
+            All NaN for a NaN or infinite pixel, for a row outside the image
+            (``v`` beyond ``[-0.5, height - 0.5]``: past a pole, no latitude) and
+            for a column beyond :data:`MAX_COLUMN_PX` (no longitude to the pixel);
+            other columns outside it wrap round in longitude (the panorama is periodic).
 
         Examples
         --------
         >>> rays = Equirectangular(1024, 512).unproject(np.array([[767.5, 255.5], [10.0, -100.0]]))
         >>> (rays.round(12) + 0.0).tolist()  # 90 deg right on the horizon; a row above the top: past the pole
         [[1.0, 0.0, 0.0], [nan, nan, nan]]
+        >>> Equirectangular(1024, 512).unproject(np.array([1e300, 255.5])).tolist()  # no longitude
+        [nan, nan, nan]
         """
         uv = as_points("pixels", pixels, 2)
         ll = self.lonlat(uv)
@@ -118,6 +126,7 @@ class Equirectangular:
             c = np.cos(lat)
             rays = np.stack([c * np.sin(lon), -np.sin(lat), c * np.cos(lon)], axis=-1)
             outside = ~((uv[..., 1] >= -0.5) & (uv[..., 1] <= self.height - 0.5))  # NaN too
+            outside |= ~(np.abs(uv[..., 0]) <= MAX_COLUMN_PX)
         rays[outside] = np.nan
         return propagate_nonfinite(uv, rays)
 

@@ -44,14 +44,16 @@ class Detections:
         Index into *class_names*; ``0 <= class_id < len(class_names)``. Integers,
         or floats with integer values (``1.0``); bool counts as 0/1.
     class_names : sequence of str
-        Name of each class id (``class_names[k]`` is class ``k``); stored as a
-        tuple. A single str is refused, not split into characters.
+        Name of each class id (``class_names[k]`` is class ``k``), each name once;
+        stored as a tuple. A single str is refused, not split into characters.
 
     Raises
     ------
     ValueError
         On a shape mismatch (naming the parameter), a non-finite confidence,
-        a class id that is not an integer or is outside *class_names*.
+        a class id that is not an integer or is outside *class_names*; a name
+        given twice in *class_names* (a :class:`~camrange.errors.CamrangeError`,
+        naming it: ``car`` would map to one of its ids only).
     TypeError
         If *class_names* is a single str or not a sequence, or *class_id* is not
         numeric (str ids).
@@ -119,7 +121,8 @@ class Detections:
         ``(N, 4)`` finite or NaN, ``confidence`` float64 ``(N,)`` finite,
         ``class_id`` int64 ``(N,)`` in ``[0, len(class_names))``, all C-contiguous
         arrays it owns (they are made read-only in place, not copied), and
-        ``class_names`` a tuple of str. A video frame saves a dozen numpy calls.
+        ``class_names`` a tuple of distinct str (checked once, when the model loads).
+        A video frame saves a dozen numpy calls.
         """
         self = object.__new__(cls)
         for name, value in (("xyxy", xyxy), ("confidence", confidence), ("class_id", class_id)):
@@ -234,8 +237,30 @@ class Detections:
 
 
 def _class_names(class_names: object) -> tuple[str, ...]:
-    """*class_names* as a tuple of str; a single str or a non-sequence is a TypeError."""
-    return tuple(map(str, class_name_list(class_names)))
+    """*class_names* as a tuple of distinct str; a single str or a non-sequence is a TypeError.
+
+    A name given twice is a :class:`~camrange.errors.CamrangeError` naming it and its
+    indices: ``car`` would be the id of one of them only (the last), so that
+    :meth:`Detections.filter_classes` and :func:`class_ids_for` dropped the other's boxes.
+
+    Examples
+    --------
+    >>> _class_names(("person", "car", "car"))
+    Traceback (most recent call last):
+    ...
+    camrange.errors.CamrangeError: class_names: 'car' is given twice (ids 1 and 2): each class needs ...
+    """
+    names = tuple(map(str, class_name_list(class_names)))
+    if len(set(names)) != len(names):
+        seen: dict[str, int] = {}
+        for i, name in enumerate(names):
+            if name in seen:
+                raise CamrangeError(
+                    f"class_names: {name!r} is given twice (ids {seen[name]} and {i}): "
+                    "each class needs its own name"
+                )
+            seen[name] = i
+    return names
 
 
 def _class_ids(class_id: object, n_names: int) -> np.ndarray:

@@ -93,17 +93,33 @@ _FACE_OF_AXIS = {(2, 1): 0, (0, 1): 1, (2, -1): 2, (0, -1): 3, (1, -1): 4, (1, 1
 
 
 def _check_face_w(face_w: object) -> int:
-    """*face_w* as an int: a positive whole number of pixels (not a bool or a string)."""
-    if is_real_number(face_w):
-        v = float(face_w)
-        if math.isfinite(v) and v == int(v) and v >= 1:
-            return int(v)
+    """*face_w* as an int: a positive whole number of pixels (``16.0`` is 16).
+
+    A bool, a str or an array is a ``TypeError``; 2.5, 0 or inf a :class:`CamrangeError`.
+    """
+    if not is_real_number(face_w):
+        raise TypeError(
+            f"face_w must be a positive whole number of pixels, got {type(face_w).__name__} {face_w!r}"
+        )
+    v = float(face_w)
+    if math.isfinite(v) and v == int(v) and v >= 1:
+        return int(v)
     raise CamrangeError(f"face_w must be a positive whole number of pixels, got {face_w!r}")
+
+
+def _fov_number(face_fov_deg: object) -> float:
+    """*face_fov_deg* as a float; ``TypeError`` naming it if not a number (a str, a bool)."""
+    if not is_real_number(face_fov_deg):
+        raise TypeError(
+            f"face_fov_deg must be a number of degrees, got {type(face_fov_deg).__name__} {face_fov_deg!r}"
+        )
+    return float(face_fov_deg)
 
 
 def _check_face_fov(face_fov_deg: float) -> None:
     """Faces of at least 90 deg cover the sphere, so that the cube converts back (:class:`CubeMap`)."""
-    if not math.isfinite(face_fov_deg) or not 90.0 <= face_fov_deg < 180.0:
+    fov = _fov_number(face_fov_deg)
+    if not math.isfinite(fov) or not 90.0 <= fov < 180.0:
         raise CamrangeError(f"face_fov_deg must be in [90, 180), got {face_fov_deg}")
 
 
@@ -113,16 +129,29 @@ def cube_face_camera(face_w: int, face_fov_deg: float = 90.0) -> Pinhole:
     Parameters
     ----------
     face_w : int
-        Face side (px).
+        Face side (px), a positive whole number.
     face_fov_deg : float
-        Field of view across the face between its outer pixel edges (deg); 90 tiles the
-        sphere exactly, py360convert's faces are ``2 * atan(face_w / (face_w - 1))``.
+        Field of view across the face between its outer pixel edges (deg), in (0, 180):
+        a perspective (pinhole) face sees less than a half space. 90 tiles the sphere
+        exactly, py360convert's faces are ``2 * atan(face_w / (face_w - 1))``; a
+        :class:`CubeMap` needs at least 90.
+
+    Raises
+    ------
+    CamrangeError
+        A *face_w* that is not a positive whole number, a *face_fov_deg* outside (0, 180).
+    TypeError
+        Either of them not a number (a str, a bool).
 
     Examples
     --------
     >>> cube_face_camera(512).fx  # 256 / tan(45 deg)
     256.0
     """
+    face_w = _check_face_w(face_w)
+    fov = _fov_number(face_fov_deg)
+    if not (math.isfinite(fov) and 0.0 < fov < 180.0):
+        raise CamrangeError(f"face_fov_deg must be in (0, 180) for a perspective face, got {face_fov_deg}")
     half = 1.0 if face_fov_deg == 90.0 else math.tan(math.radians(face_fov_deg) / 2.0)  # exact at 90
     f = face_w / 2.0 / half
     c = (face_w - 1) / 2.0

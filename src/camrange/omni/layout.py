@@ -54,6 +54,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from camrange.camera import Equirectangular, Pose
+from camrange.camera._math import whole_pixels
 from camrange.camera.pose import MAX_HEIGHT_M, rotation_ground_from_camera
 from camrange.errors import CamrangeError, check_shape, is_real_number
 
@@ -75,7 +76,7 @@ class Boundaries:
     ceiling_uv : numpy.ndarray, shape (M, 2)
         Pixels on the ceiling-wall boundary; may be empty (no height then). Copied likewise.
     width, height : int
-        Panorama size (px), 2:1.
+        Panorama size (px), 2:1: whole numbers (``2048.0`` is stored as ``2048``).
     source : str
         Where they came from (``mask``, ``corners``, ``csv``, ``auto``, ...).
     corners : bool
@@ -88,7 +89,10 @@ class Boundaries:
     Raises
     ------
     ValueError
-        A point array not of shape ``(N, 2)`` (naming it), a confidence outside [0, 1].
+        A point array not of shape ``(N, 2)`` (naming it), a confidence outside [0, 1],
+        a *width* or *height* that is not a positive whole number of pixels (16.5).
+    TypeError
+        A *width* or *height* that is not a number (a bool, a str), naming it.
     CamrangeError
         A panorama size not 2:1, corners without one ceiling corner per floor corner.
     """
@@ -111,7 +115,9 @@ class Boundaries:
             check_shape(name, a, (None, 2))
             a.setflags(write=False)
             object.__setattr__(self, name, a)
-        if self.width != 2 * self.height or self.height <= 0:
+        for name in ("width", "height"):  # as Equirectangular takes them: 2048.0 is 2048, True is refused
+            object.__setattr__(self, name, whole_pixels(name, getattr(self, name)))
+        if self.width != 2 * self.height:
             raise CamrangeError(f"an equirectangular panorama must be 2:1, got {self.width}x{self.height}")
         if self.corners and self.ceiling_uv.shape[0] not in (0, self.floor_uv.shape[0]):
             raise CamrangeError("corner boundaries need one ceiling corner per floor corner")

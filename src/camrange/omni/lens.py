@@ -32,7 +32,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from camrange.camera.fisheye import angle_of_radius, radius_of_angle
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number
 
 __all__ = ["LENS_PROJECTIONS", "NAMED_LENSES", "ImageCircle", "Lens", "LensProjection", "parse_lens"]
 
@@ -77,6 +77,8 @@ class Lens:
         For a non-finite or out-of-range ``max_zenith_deg``, coefficients on a
         closed-form projection, or a polynomial that does not increase on
         ``[0, max_zenith]``.
+    TypeError
+        If ``max_zenith_deg`` is not a number (a str, a bool).
 
     Examples
     --------
@@ -98,6 +100,11 @@ class Lens:
                 f"lens projection must be one of {', '.join(LENS_PROJECTIONS)}, got {self.projection!r}"
             )
         limit = 90.0 if self.projection == "orthographic" else 180.0
+        if not is_real_number(self.max_zenith_deg):
+            raise TypeError(
+                f"max_zenith_deg must be a number of degrees, got "
+                f"{type(self.max_zenith_deg).__name__} {self.max_zenith_deg!r}"
+            )
         if not math.isfinite(self.max_zenith_deg) or not 0.0 < self.max_zenith_deg <= limit:
             raise CamrangeError(
                 f"max_zenith_deg must be in (0, {limit:g}] for {self.projection}, got {self.max_zenith_deg}"
@@ -145,21 +152,32 @@ class Lens:
         Returns
         -------
         numpy.ndarray, same shape
-            ``rho`` >= 0; NaN where *zenith* is NaN.
+            ``rho`` >= 0; NaN where *zenith* is NaN or negative (no direction has a
+            negative zenith angle: as :meth:`zenith` gives NaN for a negative radius).
+
+        Examples
+        --------
+        >>> Lens("equidistant", 90.0).radius(np.radians([-45.0, 45.0])).tolist()
+        [nan, 0.5]
         """
         t = np.asarray(zenith, dtype=np.float64)
         if self.projection == "poly":
-            return np.polyval(self._poly(), t / self.max_zenith)
-        g_max = self._g_max()
-        return radius_of_angle(self.projection, t) / g_max
+            rho = np.polyval(self._poly(), t / self.max_zenith)
+        else:
+            rho = radius_of_angle(self.projection, t) / self._g_max()
+        return np.where(t >= 0, rho, np.nan)
 
     def radius_derivative(self, zenith: np.ndarray) -> np.ndarray:
-        """``d rho / d theta`` (per rad) at zenith angles (rad), for the per-pixel solid angle."""
+        """``d rho / d theta`` (per rad) at zenith angles (rad), for the per-pixel solid angle.
+
+        NaN where *zenith* is NaN or negative, as :meth:`radius`.
+        """
         t = np.asarray(zenith, dtype=np.float64)
         if self.projection == "poly":
-            return np.polyval(np.polyder(self._poly()), t / self.max_zenith) / self.max_zenith
-        g_max = self._g_max()
-        return _DERIVATIVE[self.projection](t) / g_max
+            slope = np.polyval(np.polyder(self._poly()), t / self.max_zenith) / self.max_zenith
+        else:
+            slope = _DERIVATIVE[self.projection](t) / self._g_max()
+        return np.where(t >= 0, slope, np.nan)
 
     def zenith(self, radius: np.ndarray) -> np.ndarray:
         """Zenith angle (rad) of normalised radii ``rho`` (inverse of :meth:`radius`).
@@ -215,6 +233,13 @@ class ImageCircle:
     radius_px : float
         Radius (px), > 0; the zenith angle ``max_zenith_deg`` of the lens.
 
+    Raises
+    ------
+    TypeError
+        If a field is not a number (a str, a bool, an array), naming it.
+    CamrangeError
+        If a field is not finite or the radius is not > 0.
+
     Examples
     --------
     >>> ImageCircle.from_hemispher(1136, 852, 754, image_height=1704)  # hemispheR's raster coordinates
@@ -226,6 +251,10 @@ class ImageCircle:
     radius_px: float
 
     def __post_init__(self) -> None:
+        for name in ("x_px", "y_px", "radius_px"):
+            value = getattr(self, name)
+            if not is_real_number(value):
+                raise TypeError(f"{name} must be a number of pixels, got {type(value).__name__} {value!r}")
         values = (self.x_px, self.y_px, self.radius_px)
         if not all(math.isfinite(v) for v in values):
             raise CamrangeError(f"circle must be finite numbers, got {values}")
@@ -272,6 +301,8 @@ def parse_lens(spec: str, max_zenith_deg: float = 90.0) -> Lens:
     ------
     CamrangeError
         For an unknown name or unparsable coefficients.
+    TypeError
+        If *spec* is not a str (None, a number).
 
     Examples
     --------
@@ -280,6 +311,9 @@ def parse_lens(spec: str, max_zenith_deg: float = 90.0) -> Lens:
     >>> parse_lens("FC-E8").coefficients
     (1.06, 0.00498, -0.0639)
     """
+    if not isinstance(spec, str):
+        known = ", ".join([p for p in LENS_PROJECTIONS if p != "poly"] + ["poly:a1,a2,...", *NAMED_LENSES])
+        raise TypeError(f"lens spec must be a str (one of {known}), got {type(spec).__name__} {spec!r}")
     key = spec.strip().lower()
     if key in NAMED_LENSES:
         return Lens("poly", max_zenith_deg, NAMED_LENSES[key], name=key)

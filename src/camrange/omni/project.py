@@ -272,14 +272,17 @@ class SamplingMaps:
 
         Parameters
         ----------
-        image : numpy.ndarray, shape (H, W) or (H, W, C)
+        image : array_like, shape (H, W) or (H, W, C)
             Source image of size ``src_size_wh``; any dtype (bool and integer
-            types OpenCV cannot interpolate are sampled nearest by numpy).
+            types OpenCV cannot interpolate are sampled nearest by numpy). A
+            nested list is taken as :func:`numpy.asarray` reads it.
         interpolation : {"nearest", "bilinear", "bicubic"}
             Must be "nearest" if the maps were built for nearest sampling.
         fill : float or sequence of float
             Value of destination pixels the source does not see: one number, or one
-            per channel of an ``(H, W, C)`` image.
+            per channel of an ``(H, W, C)`` image (:func:`_check_fill` also takes
+            OpenCV's ``Scalar`` form ``(b, g, r, 0)``, and a grey ``(v, v, v)`` on a
+            one-channel image).
         out : numpy.ndarray, optional
             Where to write the result, ``(h, w[, C])`` of the image's dtype (a view
             into a larger canvas is fine); a new array by default.
@@ -289,6 +292,7 @@ class SamplingMaps:
         numpy.ndarray, shape (h, w) or (h, w, C), the dtype of *image*
         """
         _check_interpolation(interpolation)
+        image = np.asarray(image)  # a nested list is an image too
         w, h = self.src_size_wh
         if image.ndim not in (2, 3) or image.shape[:2] != (h, w):
             raise CamrangeError(f"image: expected {w}x{h} pixels for this camera, got shape {image.shape}")
@@ -347,26 +351,60 @@ class SamplingMaps:
 def _check_fill(fill: float | Sequence[float] | np.ndarray, image: np.ndarray) -> np.ndarray:
     """*fill* as values of *image*'s dtype: one number, or one per channel of an ``(H, W, C)`` image.
 
+    Two spellings a user of OpenCV writes are taken as meant: a ``cv2.Scalar``-style
+    4-tuple ``(b, g, r, 0)`` on an image of fewer than 4 channels is ``(b, g, r)``
+    (OpenCV pads its Scalar with 0 and ignores the slots the image has not), and a
+    grey written as a colour, ``(v, v, v)``, on a one-channel image is ``v``. A real
+    colour on a grey image (``(0, 0, 255)``) is refused: it has no one grey level.
+
     Raises
     ------
     CamrangeError
-        A fill that is not numbers, has another count than 1 or ``C``, or holds a value
-        the dtype cannot (NaN in an integer image, 300 in uint8).
+        A fill that is not numbers, has another count than 1 or ``C`` (but for the two
+        spellings above), or holds a value the dtype cannot (NaN in an integer image,
+        300 in uint8).
 
     Examples
     --------
     >>> _check_fill((1, 2, 3), np.zeros((2, 2, 3), np.uint8)).tolist()
     [1, 2, 3]
+    >>> _check_fill((1, 2, 3, 0), np.zeros((2, 2, 3), np.uint8)).tolist()  # a cv2.Scalar
+    [1, 2, 3]
+    >>> _check_fill((128, 128, 128), np.zeros((2, 2), np.uint8)).tolist()  # grey as BGR
+    [128]
     """
     channels = image.shape[2] if image.ndim == 3 else 1
     try:
         value = np.asarray(fill, dtype=np.float64)
     except (TypeError, ValueError):
         raise CamrangeError(f"fill must be a number or one number per channel, got {fill!r}") from None
+    if value.ndim == 1 and value.size == 4 and channels < 4 and value[3] == 0:
+        value = value[:3]  # cv2.Scalar(b, g, r): the 4th slot is padding
+    if value.ndim == 1 and value.size == 3 and channels == 1:
+        if not (value == value[0]).all():
+            raise CamrangeError(
+                f"fill {_shown(fill)} is a colour, but the image has one channel (grey): "
+                "give one number (a grey written as (v, v, v) is taken as v)"
+            )
+        value = value[:1]
     if value.ndim > 1 or (value.ndim == 1 and value.size not in (1, channels)):
         got = f"{value.size} values" if value.ndim == 1 else f"shape {value.shape}"
-        raise CamrangeError(f"fill must be one number or {channels} (one per channel), got {got}")
+        raise CamrangeError(
+            f"fill must be one number or {channels} (one per channel), got {got}"
+            + (
+                " (a 4th value is taken only as 0, OpenCV's Scalar padding)"
+                if value.size == 4 and channels < 4
+                else ""
+            )
+        )
     return _fill_value(value, image.dtype, fill)
+
+
+def _shown(fill: object) -> str:
+    """*fill* as the user wrote it, numpy arrays as a tuple (``(1, 2, 3)``, not ``[1 2 3]``)."""
+    if isinstance(fill, np.ndarray):
+        return str(tuple(fill.tolist()))
+    return repr(fill) if not isinstance(fill, list) else str(tuple(fill))
 
 
 def _fill_value(value: np.ndarray, dtype: np.dtype, fill: object) -> np.ndarray:

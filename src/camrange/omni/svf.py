@@ -497,10 +497,22 @@ MAX_CELLS_PER_AXIS = 3600
 
 
 def _whole(name: str, value: int) -> int:
-    ok = is_real_number(value) and math.isfinite(value)
-    if not ok or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
+    """*value* as an int in ``[1, MAX_CELLS_PER_AXIS]`` (``7.0`` is 7); TypeError if not a number."""
+    if not is_real_number(value):
+        raise TypeError(
+            f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, "
+            f"got {type(value).__name__} {value!r}"
+        )
+    if not math.isfinite(value) or int(value) != value or not 1 <= value <= MAX_CELLS_PER_AXIS:
         raise CamrangeError(f"{name} must be a whole number from 1 to {MAX_CELLS_PER_AXIS}, got {value!r}")
     return int(value)
+
+
+def _degrees(name: str, value: object) -> float:
+    """*value* as a float number of degrees; TypeError naming *name* if not a number (a str, a bool)."""
+    if not is_real_number(value):
+        raise TypeError(f"{name} must be a number of degrees, got {type(value).__name__} {value!r}")
+    return float(value)
 
 
 def check_svf_options(
@@ -529,15 +541,18 @@ def check_svf_options(
     ------
     CamrangeError
         Naming the first bad option.
+    TypeError
+        If *rings*, *sectors*, *ring_max_deg* or *azimuth_origin_deg* is not a number
+        (a str, a bool), naming it.
     """
     if method not in SVF_METHODS:
         raise CamrangeError(f"method must be one of {', '.join(SVF_METHODS)}, got {method!r}")
     if binning not in BINNINGS:
         raise CamrangeError(f"binning must be one of {', '.join(BINNINGS)}, got {binning!r}")
     rings, sectors = _whole("rings", rings), _whole("sectors", sectors)
-    if not math.isfinite(azimuth_origin_deg):
+    if not math.isfinite(_degrees("azimuth_origin_deg", azimuth_origin_deg)):
         raise CamrangeError(f"azimuth_origin_deg must be finite, got {azimuth_origin_deg}")
-    top = min(lens.max_zenith_deg, 90.0) if ring_max_deg is None else float(ring_max_deg)
+    top = min(lens.max_zenith_deg, 90.0) if ring_max_deg is None else _degrees("ring_max_deg", ring_max_deg)
     if not math.isfinite(top) or not 0.0 < top <= lens.max_zenith_deg + 1e-9:
         raise CamrangeError(f"ring_max_deg must be in (0, {lens.max_zenith_deg:g}], got {ring_max_deg}")
     return rings, sectors, top
@@ -563,7 +578,7 @@ def sky_view_factor(
     sky_mask : numpy.ndarray, shape (H, W), bool (or 0/non-0)
         True where the pixel shows sky (or virtual sky). A number mask counts
         every non-0 value as sky (0.5 and -1 too: threshold a probability
-        map first); NaN is refused.
+        map first); NaN is refused, and so is a mask of str or objects.
     lens : Lens
         Radial mapping; ``lens.max_zenith_deg`` is the zenith at the circle edge.
     circle : ImageCircle
@@ -601,6 +616,9 @@ def sky_view_factor(
         Non-2-D mask, a NaN in the mask, unknown method or binning, bad ring/sector counts or
         ``ring_max_deg``, NaN parameters, a circle centre off the image, a
         *geometry* for another image size, circle or lens.
+    TypeError
+        A mask that is not bool or numbers (str, object), or a count or angle that is
+        not a number (:func:`check_svf_options`).
 
     Examples
     --------
@@ -614,6 +632,10 @@ def sky_view_factor(
     (0.5, 0.293)
     """
     mask = np.asarray(sky_mask)
+    if mask.dtype.kind not in "biuf":  # "0" is a non-0 value: a str mask was all sky
+        raise TypeError(
+            f"sky_mask must be a bool or number mask (0: not sky, non-0: sky), got an array of {mask.dtype}"
+        )
     if mask.ndim != 2:
         raise CamrangeError(f"sky_mask must be a 2-D (H, W) mask, got shape {mask.shape}")
     if np.issubdtype(mask.dtype, np.inexact) and np.isnan(mask).any():

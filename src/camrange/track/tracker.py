@@ -15,11 +15,12 @@ and are reported only after ``min_hits`` matches.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.errors import check_shape
+from camrange.errors import check_shape, is_real_number
 
 __all__ = ["BoxTracker", "TrackState", "iou_matrix"]
 
@@ -67,10 +68,16 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _boxes(name: str, xyxy: object) -> np.ndarray:
-    """*xyxy* as float64 ``(N, 4)``, refused as the distance engine does (empty: ``(0, 4)``)."""
+    """*xyxy* as float64 ``(N, 4)``, refused as the distance engine does (empty: ``(0, 4)``).
+
+    A flat ``(4,)`` box is refused, as :func:`~camrange.distance.estimate_distances` and
+    :class:`~camrange.detect.Detections` refuse it; the message says how to write one box.
+    """
     boxes = np.asarray(xyxy, dtype=np.float64)
     if boxes.size == 0 and boxes.ndim <= 2:
         return boxes.reshape(0, 4)
+    if boxes.shape == (4,):
+        raise ValueError(f"{name}: expected shape (N, 4), got one flat box (4,): write [[x1, y1, x2, y2]]")
     if boxes.ndim != 2:
         raise ValueError(f"{name}: expected shape (N, 4), got {boxes.shape}")
     check_shape(name, boxes, (4,))
@@ -93,6 +100,26 @@ def _class_ids(class_id: object, n: int) -> np.ndarray:
         raise ValueError(f"class_id: expected integers of int64, got {flat.max()}")
     return flat.astype(np.int64)
 
+
+def _count(name: str, value: object) -> int:
+    """*value* as an int ``>= 0``: an integer, or a float holding one (``3.0``), as class ids are.
+
+    A bool, a str or an array is a ``TypeError``; a fraction, NaN or a negative number a
+    ``ValueError``, each naming *name*.
+    """
+    if not is_real_number(value):
+        raise TypeError(f"{name} must be a whole number >= 0, got {type(value).__name__} {value!r}")
+    whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
+    if not whole or value < 0:
+        raise ValueError(f"{name} must be a whole number >= 0, got {value!r}")
+    return int(value)
+
+
+#: Boxes with a coordinate beyond this many pixels from the origin are never tracked
+#: (id 0, as a NaN box): no camera is that large (camrange's are at most 65536 px a side,
+#: and the distance engine calls a box reaching 10 images past the border ``invalid_box``),
+#: and the filter's area ``w * h`` and aspect ratio of a box near 1e300 px overflowed.
+MAX_BOX_COORD_PX = 1e12
 
 #: Up to this many pairs, :func:`iou_matrix` loops over Python floats (a video frame's few
 #: boxes and tracks): ten numpy calls cost more than the arithmetic.
@@ -206,15 +233,17 @@ class BoxTracker:
     iou_threshold : float
         Minimum IoU between a detection and a predicted track to match them.
     max_age : int
-        Frames a track survives without a match, >= 0.
+        Frames a track survives without a match, >= 0 (``3.0`` is 3, as class ids take ``2.0``).
     min_hits : int
         Matches before a track is confirmed (reported with an id), >= 0.
 
     Raises
     ------
     ValueError
-        If *iou_threshold* is outside ``[0, 1]`` or *max_age* or *min_hits* is not
-        an integer >= 0.
+        If *iou_threshold* is outside ``[0, 1]`` (or NaN), or *max_age* or *min_hits*
+        is not a whole number >= 0 (an int, or a float holding one: ``3.0``).
+    TypeError
+        If *iou_threshold*, *max_age* or *min_hits* is not a number (a str, a bool).
 
     Examples
     --------
@@ -226,14 +255,16 @@ class BoxTracker:
     """
 
     def __init__(self, iou_threshold: float = 0.3, max_age: int = 5, min_hits: int = 1) -> None:
+        if not is_real_number(iou_threshold):
+            raise TypeError(
+                "iou_threshold must be a number in [0, 1], "
+                f"got {type(iou_threshold).__name__} {iou_threshold!r}"
+            )
         if not 0.0 <= iou_threshold <= 1.0:
             raise ValueError(f"iou_threshold must be in [0, 1], got {iou_threshold}")
-        for name, value in (("max_age", max_age), ("min_hits", min_hits)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-                raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        self.iou_threshold = iou_threshold
-        self.max_age = max_age
-        self.min_hits = min_hits
+        self.iou_threshold = float(iou_threshold)
+        self.max_age = _count("max_age", max_age)
+        self.min_hits = _count("min_hits", min_hits)
         self.tracks: list[TrackState] = []
         self._next_id = 1
 
@@ -243,7 +274,8 @@ class BoxTracker:
         Parameters
         ----------
         xyxy : numpy.ndarray, shape (N, 4)
-            Detection boxes (px); rows with NaN are never matched.
+            Detection boxes (px); rows with NaN or inf, without a positive width and height,
+            or with a coordinate beyond :data:`MAX_BOX_COORD_PX` are never tracked (id 0).
         class_id : numpy.ndarray, shape (N,)
             Integer class of each box (floats only with integer values); detections
             only match tracks of the same class.
@@ -265,7 +297,12 @@ class BoxTracker:
         for track in self.tracks:
             track.predict()
         ids = np.zeros(len(xyxy), dtype=np.int64)
-        valid = np.isfinite(xyxy).all(axis=1) & (xyxy[:, 2] > xyxy[:, 0]) & (xyxy[:, 3] > xyxy[:, 1])
+        # NaN fails the comparison too
+        valid = (
+            (np.abs(xyxy) <= MAX_BOX_COORD_PX).all(axis=1)
+            & (xyxy[:, 2] > xyxy[:, 0])
+            & (xyxy[:, 3] > xyxy[:, 1])
+        )
         matched_det = np.zeros(len(xyxy), dtype=bool)
         if self.tracks and valid.any():
             predicted = np.array([t.box for t in self.tracks])

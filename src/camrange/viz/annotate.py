@@ -7,11 +7,15 @@ Boxes use the :class:`~camrange.detect.detections.Detections` convention
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Sequence
 
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike
+
+from camrange.errors import check_shape, is_real_number
 
 __all__ = ["BAND_COLORS_BGR", "DISTANCE_BANDS_M", "annotate", "band_color", "distance_label"]
 
@@ -59,6 +63,33 @@ def distance_label(class_name: str, distance_m: float, sigma_m: float = float("n
     return f"{class_name} {distance_m:.{digits}f} m"
 
 
+def _boxes(xyxy: ArrayLike) -> np.ndarray:
+    """*xyxy* as float64 ``(N, 4)``, refused as the distance engine and the tracker refuse it."""
+    boxes = np.asarray(xyxy, dtype=np.float64)
+    if boxes.size == 0 and boxes.ndim <= 2:
+        return boxes.reshape(0, 4)
+    if boxes.shape == (4,):
+        raise ValueError("xyxy: expected shape (N, 4), got one flat box (4,): write [[x1, y1, x2, y2]]")
+    if boxes.ndim != 2:
+        raise ValueError(f"xyxy: expected shape (N, 4), got {boxes.shape}")
+    check_shape("xyxy", boxes, (4,))  # a row of 8 values is not two boxes
+    return boxes
+
+
+def _line_width(thickness: object) -> int:
+    """*thickness* as an int >= 1 (``2.0`` is 2); TypeError for a str or bool, ValueError else."""
+    if not is_real_number(thickness):
+        raise TypeError(
+            f"thickness must be a whole number of pixels >= 1, got {type(thickness).__name__} {thickness!r}"
+        )
+    whole = isinstance(thickness, numbers.Integral) or (
+        math.isfinite(thickness) and float(thickness).is_integer()
+    )
+    if not whole or not 1 <= thickness <= 1000:
+        raise ValueError(f"thickness must be a whole number of pixels from 1 to 1000, got {thickness!r}")
+    return int(thickness)
+
+
 def annotate(
     image: np.ndarray,
     xyxy: ArrayLike,
@@ -86,9 +117,9 @@ def annotate(
     bands_m : sequence of float
         Band limits for the colours (:data:`DISTANCE_BANDS_M`).
     thickness : int
-        Line width (px).
+        Line width (px), a whole number from 1 to 1000 (``2.0`` is 2).
     font_scale : float, optional
-        Text size; by default scaled with the image height.
+        Text size, > 0; by default scaled with the image height.
 
     Returns
     -------
@@ -98,7 +129,11 @@ def annotate(
     Raises
     ------
     ValueError
-        On mismatched lengths.
+        On mismatched lengths, boxes not ``(N, 4)`` (a flat ``(4,)`` box or a row of 8
+        values, as :func:`~camrange.distance.estimate_distances` refuses them), a
+        *thickness* not a whole number from 1 to 1000 or a *font_scale* not > 0.
+    TypeError
+        If *thickness* or *font_scale* is not a number (a str, a bool).
 
     Examples
     --------
@@ -107,9 +142,18 @@ def annotate(
     >>> int(img.sum()), tuple(int(c) for c in out[50, 10])  # input untouched; orange band
     (0, (0, 140, 255))
     """
+    thickness = _line_width(thickness)
+    if font_scale is not None:
+        if not is_real_number(font_scale):
+            raise TypeError(
+                f"font_scale must be a number > 0, got {type(font_scale).__name__} {font_scale!r}"
+            )
+        if not (math.isfinite(font_scale) and font_scale > 0):
+            raise ValueError(f"font_scale must be a finite number > 0, got {font_scale!r}")
+        font_scale = float(font_scale)
     img = np.asarray(image)
+    boxes = _boxes(xyxy)
     out = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR) if img.ndim == 2 else img.copy()
-    boxes = np.asarray(xyxy, dtype=np.float64).reshape(-1, 4)
     n = boxes.shape[0]
     names = list(class_names)
     dist = np.full(n, np.nan) if distance_m is None else np.asarray(distance_m, dtype=np.float64).reshape(-1)
