@@ -369,3 +369,15 @@ def test_threads_sharing_a_detector_get_the_serial_results(tmp_path):
         assert got is not None
         np.testing.assert_array_equal(got.xyxy, want.xyxy, err_msg=f"frame {k}")
         np.testing.assert_array_equal(got.confidence, want.confidence, err_msg=f"frame {k}")
+
+
+def test_a_class_name_given_twice_is_refused_at_load(const_model):
+    # car would map to one id only and Detections (sweep of the API) refuse the pair per frame
+    path = const_model([V5_ROWS[None]], metadata={"names": '["car", "car"]'})
+    with pytest.raises(
+        CamrangeError, match=r"const\d\.onnx: metadata 'names': 'car' is given twice \(ids 0 and 1\)"
+    ):
+        OnnxYoloDetector(path)
+    plain = const_model([V5_ROWS[None]])
+    with pytest.raises(CamrangeError, match=r"class_names: 'b' is given twice"):
+        OnnxYoloDetector(plain, layout="yolov5", class_names=["b", "b"])

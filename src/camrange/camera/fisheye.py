@@ -87,7 +87,12 @@ FISHEYE_PROJECTIONS: dict[str, tuple[_Map, _Map]] = {
     "stereographic": (lambda t: 2.0 * np.tan(t / 2.0), lambda r: 2.0 * np.arctan(r / 2.0)),
     "orthographic": (np.sin, lambda r: np.arcsin(np.where(r <= 1.0, r, np.nan))),
 }
-"""Unit-focal mappings ``theta -> r`` and ``r -> theta`` of each closed-form projection."""
+"""Unit-focal mappings ``theta -> r`` and ``r -> theta`` of each closed-form projection.
+
+Four of :data:`FisheyeProjection`'s five names: ``kannala_brandt`` has coefficients
+``k1..k4`` and so no parameter-free pair; :func:`radius_of_angle` and
+:func:`angle_of_radius` take every name (and NaN outside the mappings' domain).
+"""
 
 
 def check_projection(projection: object) -> None:
@@ -118,16 +123,27 @@ def radius_of_angle(
 ) -> np.ndarray:
     """Image radius at unit focal length for off-axis angle *theta* (rad).
 
+    NaN for a negative or NaN *theta*: an off-axis angle is ``>= 0`` (the mappings
+    are odd, so a negative angle gave a negative radius no ray has).
+
     Raises
     ------
     ValueError
         For a *projection* not in :data:`FisheyeProjection`, naming those.
+
+    Examples
+    --------
+    >>> radius_of_angle("equisolid", np.radians([-30.0, 0.0, 90.0])).round(4).tolist()
+    [nan, 0.0, 1.4142]
     """
     check_projection(projection)
     theta = np.asarray(theta, dtype=np.float64)
-    if projection == "kannala_brandt":
-        return _kb(theta, k)
-    return FISHEYE_PROJECTIONS[projection][0](theta)
+    return np.where(theta >= 0.0, _radius(projection, theta, k), np.nan)
+
+
+def _radius(projection: str, theta: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarray:
+    """:func:`radius_of_angle` of angles known ``>= 0`` (a camera's own rays), unchecked."""
+    return _kb(theta, k) if projection == "kannala_brandt" else FISHEYE_PROJECTIONS[projection][0](theta)
 
 
 def angle_of_radius(
@@ -135,13 +151,28 @@ def angle_of_radius(
 ) -> np.ndarray:
     """Off-axis angle (rad) of an image radius *r* at unit focal length (inverse of the above).
 
+    NaN for a negative or NaN *r* (a radius is ``>= 0``) and beyond the projection's
+    reach (orthographic ``r > 1``).
+
     Raises
     ------
     ValueError
         For a *projection* not in :data:`FisheyeProjection`, naming those.
+
+    Examples
+    --------
+    >>> angle_of_radius("orthographic", np.array([-0.5, 0.5, 1.5])).round(4).tolist()
+    [nan, 0.5236, nan]
     """
     check_projection(projection)
     r = np.asarray(r, dtype=np.float64)
+    if projection == "kannala_brandt":
+        return _kb_inverse(r, k)  # NaN for r < 0: only roots on the rising branch from 0
+    return np.where(r >= 0.0, _angle(projection, r, k), np.nan)
+
+
+def _angle(projection: str, r: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarray:
+    """:func:`angle_of_radius` of radii known ``>= 0`` (a camera's own pixels), unchecked."""
     if projection == "kannala_brandt":
         return _kb_inverse(r, k)
     with np.errstate(invalid="ignore"):
@@ -264,7 +295,7 @@ class Fisheye:
         rho = np.hypot(p[..., 0], p[..., 1])
         theta = np.arctan2(rho, p[..., 2])
         phi = np.arctan2(p[..., 1], p[..., 0])
-        r = radius_of_angle(self.projection, theta, self.k)
+        r = _radius(self.projection, theta, self.k)  # theta = arctan2(rho, z) >= 0
         bad = (theta > self.max_theta + 1e-12) | ((rho == 0) & (p[..., 2] <= 0))
         u = np.where(bad, np.nan, self.cx + self.fx * r * np.cos(phi))
         v = np.where(bad, np.nan, self.cy + self.fy * r * np.sin(phi))
@@ -285,7 +316,7 @@ class Fisheye:
         x = (uv[..., 0] - self.cx) / self.fx
         y = (uv[..., 1] - self.cy) / self.fy
         r = np.hypot(x, y)
-        theta = angle_of_radius(self.projection, r, self.k)
+        theta = _angle(self.projection, r, self.k)  # r = hypot(...) >= 0
         theta = np.where((theta >= 0.0) & (theta <= self.max_theta + 1e-12), theta, np.nan)
         return propagate_nonfinite(uv, rays_from_angles(theta, np.arctan2(y, x)))
 

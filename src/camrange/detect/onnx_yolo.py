@@ -33,7 +33,7 @@ from camrange.detect.decoders import (
     decode_yolov8,
     yolov5_candidates,
 )
-from camrange.detect.detections import Detections, class_ids_for
+from camrange.detect.detections import Detections, _class_names, class_ids_for
 from camrange.detect.labels.coco import COCO_CLASSES
 from camrange.detect.letterbox import INPUT_FORMATS, InputFormat, Letterbox, letterbox
 from camrange.detect.nms import nms
@@ -290,7 +290,11 @@ class OnnxYoloDetector:
                 f"{path}: the outputs {shapes} have {num_classes} classes "
                 f"but {len(names)} class names were given"
             )
-        self.class_names: tuple[str, ...] = tuple(names)
+        try:  # distinct, checked once here: the per-frame Detections skip the check
+            self.class_names: tuple[str, ...] = _class_names(names)
+        except CamrangeError as exc:
+            where = "metadata 'names'" if "names" in meta else "class_names"
+            raise CamrangeError(f"{path}: {where}: {str(exc).removeprefix('class_names: ')}") from exc
         self._keep_ids = None if classes is None else class_ids_for(classes, self.class_names)
         self.anchors_wh = anchors_wh if anchors_wh is not None else _json_meta(meta, "anchors", path)
         self.scale_x_y = scale_x_y if scale_x_y is not None else _json_meta(meta, "scale_x_y", path)
