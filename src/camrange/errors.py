@@ -9,6 +9,7 @@ it as one.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 from typing import TypeGuard
@@ -24,6 +25,7 @@ __all__ = [
     "is_real_number",
     "parallel_arrays",
     "require",
+    "whole_number",
 ]
 
 EXIT_USER_ERROR = 2
@@ -105,6 +107,32 @@ def is_real_number(value: object) -> TypeGuard[float]:
     [True, True, True, False, False, False, False]
     """
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def whole_number(name: str, value: object, minimum: int, maximum: int | None = None, unit: str = "") -> int:
+    """*value* as an ``int``: an integer, or a float holding one (``3.0``), as class ids are read.
+
+    A bool, a str or an array is a ``TypeError``; a fraction, NaN or a number outside
+    ``[minimum, maximum]`` a ``ValueError``; each names *name* and the range (*unit*,
+    such as ``" of pixels"``, follows "a whole number" in the message).
+
+    Examples
+    --------
+    >>> whole_number("max_age", 3.0, 0)
+    3
+    >>> whole_number("thickness", 2.5, 1, 1000, " of pixels")
+    Traceback (most recent call last):
+    ...
+    ValueError: thickness must be a whole number of pixels from 1 to 1000, got 2.5
+    """
+    bounds = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
+    wanted = f"a whole number{unit} {bounds}"
+    if not is_real_number(value):
+        raise TypeError(f"{name} must be {wanted}, got {type(value).__name__} {value!r}")
+    whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
+    if not whole or value < minimum or (maximum is not None and value > maximum):
+        raise ValueError(f"{name} must be {wanted}, got {value!r}")
+    return int(value)
 
 
 def check_shape(name: str, array: np.ndarray, shape: Sequence[int | None]) -> None:

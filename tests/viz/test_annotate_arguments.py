@@ -23,7 +23,11 @@ def test_a_whole_float_thickness_is_the_int():
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
-        ({"thickness": "2"}, TypeError, "thickness must be a whole number of pixels >= 1, got str '2'"),
+        (
+            {"thickness": "2"},
+            TypeError,
+            "thickness must be a whole number of pixels from 1 to 1000, got str '2'",
+        ),
         ({"thickness": True}, TypeError, "got bool True"),
         (
             {"thickness": 2.5},

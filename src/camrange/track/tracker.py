@@ -15,12 +15,11 @@ and are reported only after ``min_hits`` matches.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.errors import check_shape, is_real_number
+from camrange.errors import check_shape, is_real_number, whole_number
 
 __all__ = ["BoxTracker", "TrackState", "iou_matrix"]
 
@@ -99,20 +98,6 @@ def _class_ids(class_id: object, n: int) -> np.ndarray:
     elif raw.dtype.kind == "u" and flat.size and flat.max() > 2**62:
         raise ValueError(f"class_id: expected integers of int64, got {flat.max()}")
     return flat.astype(np.int64)
-
-
-def _count(name: str, value: object) -> int:
-    """*value* as an int ``>= 0``: an integer, or a float holding one (``3.0``), as class ids are.
-
-    A bool, a str or an array is a ``TypeError``; a fraction, NaN or a negative number a
-    ``ValueError``, each naming *name*.
-    """
-    if not is_real_number(value):
-        raise TypeError(f"{name} must be a whole number >= 0, got {type(value).__name__} {value!r}")
-    whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
-    if not whole or value < 0:
-        raise ValueError(f"{name} must be a whole number >= 0, got {value!r}")
-    return int(value)
 
 
 #: Boxes with a coordinate beyond this many pixels from the origin are never tracked
@@ -263,8 +248,8 @@ class BoxTracker:
         if not 0.0 <= iou_threshold <= 1.0:
             raise ValueError(f"iou_threshold must be in [0, 1], got {iou_threshold}")
         self.iou_threshold = float(iou_threshold)
-        self.max_age = _count("max_age", max_age)
-        self.min_hits = _count("min_hits", min_hits)
+        self.max_age = whole_number("max_age", max_age, 0)
+        self.min_hits = whole_number("min_hits", min_hits, 0)
         self.tracks: list[TrackState] = []
         self._next_id = 1
 

@@ -8,14 +8,13 @@ Boxes use the :class:`~camrange.detect.detections.Detections` convention
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Sequence
 
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
-from camrange.errors import check_shape, is_real_number
+from camrange.errors import check_shape, is_real_number, whole_number
 
 __all__ = ["BAND_COLORS_BGR", "DISTANCE_BANDS_M", "annotate", "band_color", "distance_label"]
 
@@ -76,20 +75,6 @@ def _boxes(xyxy: ArrayLike) -> np.ndarray:
     return boxes
 
 
-def _line_width(thickness: object) -> int:
-    """*thickness* as an int >= 1 (``2.0`` is 2); TypeError for a str or bool, ValueError else."""
-    if not is_real_number(thickness):
-        raise TypeError(
-            f"thickness must be a whole number of pixels >= 1, got {type(thickness).__name__} {thickness!r}"
-        )
-    whole = isinstance(thickness, numbers.Integral) or (
-        math.isfinite(thickness) and float(thickness).is_integer()
-    )
-    if not whole or not 1 <= thickness <= 1000:
-        raise ValueError(f"thickness must be a whole number of pixels from 1 to 1000, got {thickness!r}")
-    return int(thickness)
-
-
 def annotate(
     image: np.ndarray,
     xyxy: ArrayLike,
@@ -142,7 +127,7 @@ def annotate(
     >>> int(img.sum()), tuple(int(c) for c in out[50, 10])  # input untouched; orange band
     (0, (0, 140, 255))
     """
-    thickness = _line_width(thickness)
+    thickness = whole_number("thickness", thickness, 1, 1000, " of pixels")
     if font_scale is not None:
         if not is_real_number(font_scale):
             raise TypeError(
