@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -155,3 +156,42 @@ def test_demo_warns_about_a_camera_rolled_beyond_what_a_box_can_tell(tmp_path, c
         "demo", "--camera", _rolled_paper_camera(tmp_path, 4.0), "--out", tmp_path / "p", "--objects", "3"
     )
     assert code == 0 and "rolled" not in err, err
+
+
+def test_demo_in_a_removed_working_folder_blames_no_out_the_user_did_not_give(tmp_path, monkeypatch, cli):
+    """Without --out the default folder cannot be made: it said ``--out camrange-demo: ...`` as if typed."""
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()
+    code, out, err = cli("demo")
+    assert (code, out) == (2, "")
+    assert err.strip() == (
+        "camrange: error: the working folder has been removed (the demo writes to camrange-demo in it); "
+        "cd to a folder that exists, or give --out a full path"
+    )
+    code, _, err = cli("demo", "--out", "x")  # a relative --out the user gave is named
+    assert code == 2 and err.startswith("camrange: error: --out x: the working folder has been removed")
+    code, _, err = cli("demo", "--out", tmp_path / "out", "--objects", "2")  # a full path still works
+    assert code == 0, err
+    assert (tmp_path / "out" / "results.json").is_file()
+
+
+def test_demo_writes_to_camrange_demo_without_out(tmp_path, monkeypatch, cli):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli("demo", "--objects", "2")
+    assert code == 0, err
+    assert (tmp_path / "camrange-demo" / "results.json").is_file()
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full here")
+@pytest.mark.parametrize("name", ["annotated.png", "results.json"])
+def test_demo_on_a_full_disk_names_the_file(tmp_path, cli, name):
+    """``/dev/full`` refuses writes as a full disk does; it said ``could not write images to OUT``
+    (the folder, after libpng's ``Write Error``), or ``No space left on device`` alone for results.json."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / name).symlink_to("/dev/full")
+    code, _, err = cli("demo", "--out", out, "--objects", "2")
+    assert code == 2
+    assert err.strip() == f"camrange: error: {out / name}: No space left on device"

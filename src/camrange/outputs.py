@@ -8,19 +8,28 @@ input, after it. The CLI and the library (the Darknet converter) share these.
 its file there (a camera file: :func:`is_stdout`); every other output refuses
 it, and a path that is standard output by another name (``/dev/stdout``, the
 file ``>`` sent it to), in one line, before any work.
+
+Outputs written late say what the system refused naming the file
+(:func:`writing`, :func:`write_image`): a full disk, ``out/results.jsonl: No
+space left on device``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import stat
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from camrange.errors import CamrangeError
 from camrange.paths import exists, is_folder, look
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = [
     "check_out_file",
@@ -29,7 +38,46 @@ __all__ = [
     "is_dash",
     "is_stdout",
     "same_file",
+    "working_folder_removed",
+    "write_image",
+    "writing",
 ]
+
+#: Errors of writing a file that Python raises naming no file (``write``, ``flush``, ``close``).
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO})
+
+
+@contextlib.contextmanager
+def writing(path: Path | None) -> Iterator[None]:
+    """An ``OSError`` of writing (:data:`WRITE_ERRNOS`) in the block that names no file, naming *path*.
+
+    Opening a file names it, but writing and flushing an open one do not: a
+    full disk said only ``No space left on device``. The CLI says the error
+    raised again as ``camrange: error: out/results.jsonl: No space left on
+    device``. Without *path* (nothing to name) the block's errors go as they are.
+    """
+    try:
+        yield
+    except OSError as exc:
+        if path is None or exc.filename is not None or exc.errno not in WRITE_ERRNOS:
+            raise
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+
+
+def write_image(path: Path, image: np.ndarray) -> None:
+    """Write *image* (BGR ``uint8``) to *path* in the format of its suffix, raising ``OSError`` naming it.
+
+    ``cv2.imwrite`` says only ``False`` when the disk is full (and libpng
+    ``Write Error`` on stderr): the image is encoded in memory and written
+    by Python, so the system's reason is said with the file's name.
+    """
+    import cv2  # not at import: the path checks are needed where no image is written
+
+    ok, data = cv2.imencode(path.suffix, image)
+    if not ok:  # pragma: no cover - a suffix OpenCV cannot encode: the callers name .png
+        raise ValueError(f"cannot encode an image as {path.suffix!r}")
+    with writing(path):
+        path.write_bytes(data.tobytes())
 
 
 def is_dash(path: Path) -> bool:
@@ -213,7 +261,7 @@ def _check_writable(
         been removed; cd to a folder that exists, or give a full path`` for a
         relative *path* there.
     """
-    if not path.is_absolute() and _working_folder_removed():
+    if not path.is_absolute() and working_folder_removed():
         # os.stat(".") still succeeds in a removed folder, and writing said `cam.json: No such
         # file or directory`, naming no option and no reason
         raise CamrangeError(
@@ -228,7 +276,7 @@ def _check_writable(
     _walk_writable(option, path, doing, folder=folder, replaced=replaced, target=path)
 
 
-def _working_folder_removed() -> bool:
+def working_folder_removed() -> bool:
     """Whether the process's working folder has been removed (``rmdir`` of it from elsewhere)."""
     try:
         os.getcwd()

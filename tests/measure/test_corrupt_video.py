@@ -22,6 +22,11 @@ from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.measure.sources import MAX_UNDECODABLE_FRAMES, FrameClock, open_source
 
 N_FRAMES = 12
+#: How failures that reach the file's end say it: the file may end partway into the last of them
+#: (an AVI cut through a frame's JPEG header holds that part, which fails as a corrupt frame does).
+AT_END_OF_IT = "(corrupt, or the file ends partway into it?)"
+AT_END_OF_11 = "(corrupt, or the file ends partway into frame 11?)"
+SHORT_OF_12 = "and the video ends there, short of a claimed 12 frames (corrupt, or truncated video?)"
 
 
 def _video(path: Path, n_frames: int = N_FRAMES) -> Path:
@@ -87,14 +92,14 @@ def test_with_a_stride_only_a_corrupt_frame_that_was_wanted_is_reported(tmp_path
 def test_corrupt_frames_up_to_the_end_are_corrupt_not_a_cut(tmp_path, clean):
     """Their data is in the file (the reader holds each one's packet), and the file ends after them.
 
-    They were said as a cut (``frame 9 of 12 could not be decoded (truncated
+    They were said as a cut (``frame 9 of a claimed 12 could not be decoded (truncated
     video?); stopping there``): nothing decodes after them, and the 2.5
     intervals of slack for an MKV's estimated count are less than 3 frames.
     """
     frames = list(open_source(_corrupt(clean, tmp_path / "v.avi", (9, 10, 11))).frames())
     assert [f.index for f in frames] == list(range(10))
     assert frames[-1].image is None
-    assert frames[-1].error == "frames 9 to 11 could not be decoded (corrupt?)"
+    assert frames[-1].error == f"frames 9 to 11 could not be decoded {AT_END_OF_11}"
     assert frames[-1].time_s == pytest.approx(0.9)
 
 
@@ -181,7 +186,7 @@ def test_a_corrupt_stretch_longer_than_the_bound_is_read_through(tmp_path, monke
     """Each corrupt MJPEG frame's data is held by the reader: the file goes on after the bound.
 
     With the bound at 3 the four corrupt frames ended the run (``frames 4 to 6
-    of 12 could not be decoded (truncated video, or 3 corrupt frames in a
+    of a claimed 12 could not be decoded (truncated video, or 3 corrupt frames in a
     row?); stopping there``), frames 8 to 11 lost; so did 100 corrupt frames
     at the real bound.
     """
@@ -215,7 +220,7 @@ def test_a_stretch_longer_than_the_bound_without_held_data_is_said_as_either(mon
     frames = list(source.frames())
     assert [f.index for f in frames] == [0, 1, 2, 3, 4]
     assert frames[-1].error == (
-        "frames 4 to 6 of 12 could not be decoded (truncated video, or 3 corrupt frames "
+        "frames 4 to 6 of a claimed 12 could not be decoded (truncated video, or 3 corrupt frames "
         "in a row?); stopping there"
     )
 
@@ -241,7 +246,7 @@ def test_a_corrupt_last_frame_is_a_failed_item_and_a_clean_end_is_not(tmp_path, 
     frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", (N_FRAMES - 1,))).frames())
     assert [f.index for f in frames] == list(range(N_FRAMES))
     last = frames[-1]
-    assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded (corrupt?)"
+    assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded {AT_END_OF_IT}"
     assert last.source.endswith(f"v{suffix}#{N_FRAMES - 1}") and last.time_s == pytest.approx(1.1)
     assert all(f.image is not None for f in frames[:-1])
 
@@ -250,7 +255,10 @@ def test_a_corrupt_last_frame_is_reported_only_when_the_stride_wants_it(tmp_path
     video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
     assert [f.error for f in open_source(video, stride=4).frames()] == ["", "", ""]  # 0, 4, 8
     frames = list(open_source(video, stride=N_FRAMES - 1).frames())  # 0 and 11
-    assert [(f.index, f.error) for f in frames] == [(0, ""), (11, "frame 11 could not be decoded (corrupt?)")]
+    assert [(f.index, f.error) for f in frames] == [
+        (0, ""),
+        (11, f"frame 11 could not be decoded {AT_END_OF_IT}"),
+    ]
 
 
 class _Capture:
@@ -284,15 +292,26 @@ ALL = MAX_UNDECODABLE_FRAMES  # every failed read holds the packet
 @pytest.mark.parametrize(
     ("n_good", "claimed", "n_held", "errors"),
     [
-        (11, 12, 1, ["frame 11 could not be decoded (corrupt?)"]),  # a corrupt last frame
-        (11, None, 1, ["frame 11 could not be decoded (corrupt?)"]),  # no count at all
-        (10, 12, 2, ["frames 10 to 11 could not be decoded (corrupt?)"]),  # corrupt up to the end
-        (9, 12, 1, ["frame 9 of 12 could not be decoded (truncated video?); stopping there"]),  # a cut
-        (7, 12, 2, ["frame 7 of 12 could not be decoded (truncated video?); stopping there"]),  # both
-        # held, then the end one frame short of the count (within an estimate's slack): all said
-        (10, 12, 1, ["frames 10 to 11 of 12 could not be decoded (corrupt, or truncated video?)"]),
-        (9, 12, 2, ["frames 9 to 11 of 12 could not be decoded (corrupt, or truncated video?)"]),
-        (9, 12, ALL, ["frames 9 to 11 could not be decoded (corrupt?)"]),  # OpenCV 4: held past 12
+        (11, 12, 1, [f"frame 11 could not be decoded {AT_END_OF_IT}"]),  # a corrupt last frame
+        (11, None, 1, [f"frame 11 could not be decoded {AT_END_OF_IT}"]),  # no count at all
+        (10, 12, 2, [f"frames 10 to 11 could not be decoded {AT_END_OF_11}"]),  # corrupt up to the end
+        (
+            9,
+            12,
+            1,
+            ["frame 9 of a claimed 12 could not be decoded (truncated video?); stopping there"],
+        ),  # a cut
+        (
+            7,
+            12,
+            2,
+            ["frame 7 of a claimed 12 could not be decoded (truncated video?); stopping there"],
+        ),  # both
+        # held, then the end one frame short of an estimated count (within its slack): the held
+        # frames named, none past them (the count may be a frame high)
+        (10, 12, 1, [f"frame 10 could not be decoded, {SHORT_OF_12}"]),
+        (9, 12, 2, [f"frames 9 to 10 could not be decoded, {SHORT_OF_12}"]),
+        (9, 12, ALL, [f"frames 9 to 11 could not be decoded {AT_END_OF_11}"]),  # OpenCV 4: held past 12
         (11, 12, 0, []),  # the end: one frame short of an estimated count (MKV's slack)
         (12, 12, 0, []),  # the end, as claimed
         # OpenCV 4 stops reading one frame past an exact count (frame_number > nb_frames), its
@@ -326,7 +345,7 @@ def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
     video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
-    assert f"skipped {video}#11: frame 11 could not be decoded (corrupt?)" in err
+    assert f"skipped {video}#11: frame 11 could not be decoded {AT_END_OF_IT}" in err
 
 
 def _cut(clean: Path, path: Path, frame: int, extra_bytes: int = 0) -> Path:
@@ -355,7 +374,7 @@ def test_the_last_frames_corrupt_are_said_as_corrupt_in_any_container(tmp_path, 
     for bad in [(10, 11), (9, 10, 11)]:
         frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", bad)).frames())
         assert [f.index for f in frames] == list(range(bad[0] + 1))
-        assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded (corrupt?)"
+        assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded {AT_END_OF_11}"
         assert all(f.image is not None for f in frames[:-1])
 
 
@@ -368,7 +387,7 @@ def test_a_cut_file_is_still_said_as_truncated(tmp_path, suffix, extra_bytes):
     first_lost = 9 if extra_bytes == 300 and suffix == ".avi" else 8
     assert [f.index for f in frames] == list(range(first_lost + 1))
     assert frames[-1].error == (
-        f"frame {first_lost} of {N_FRAMES} could not be decoded (truncated video?); stopping there"
+        f"frame {first_lost} of a claimed {N_FRAMES} could not be decoded (truncated video?); stopping there"
     )
 
 
@@ -381,12 +400,12 @@ def test_corrupt_frames_then_a_cut_are_said_as_the_cut(tmp_path, clean):
     video = tmp_path / "v.avi"
     video.write_bytes(_corrupt(clean, tmp_path / "c.avi", (7, 8)).read_bytes()[:n_bytes])
     assert [(f.index, f.error) for f in open_source(video).frames() if f.image is None] == [
-        (7, f"frame 7 of {N_FRAMES} could not be decoded (truncated video?); stopping there")
+        (7, f"frame 7 of a claimed {N_FRAMES} could not be decoded (truncated video?); stopping there")
     ]
     video.write_bytes(_corrupt(clean, tmp_path / "c.avi", (6, 7)).read_bytes()[:n_bytes])
     assert [(f.index, f.error) for f in open_source(video).frames() if f.image is None] == [
         (6, "frames 6 to 7 could not be decoded (corrupt?)"),
-        (9, f"frame 9 of {N_FRAMES} could not be decoded (truncated video?); stopping there"),
+        (9, f"frame 9 of a claimed {N_FRAMES} could not be decoded (truncated video?); stopping there"),
     ]
 
 
@@ -405,14 +424,14 @@ def test_with_a_stride_a_cut_is_said_and_corrupt_last_frames_only_when_wanted(tm
         (0, ""),
         (4, ""),
         (8, ""),
-        (9, f"frame 9 of {N_FRAMES} could not be decoded (truncated video?); stopping there"),
+        (9, f"frame 9 of a claimed {N_FRAMES} could not be decoded (truncated video?); stopping there"),
     ]
     wanted = _corrupt(clean, tmp_path / "w.avi", (7, 8, 9, 10, 11))
     frames = list(open_source(wanted, stride=4).frames())
     assert [(f.index, f.error) for f in frames] == [
         (0, ""),
         (4, ""),
-        (7, "frames 7 to 11 could not be decoded (corrupt?)"),
+        (7, f"frames 7 to 11 could not be decoded {AT_END_OF_11}"),
     ]
 
 
@@ -420,7 +439,7 @@ def test_cli_measure_says_corrupt_last_frames_as_corrupt(tmp_path, cli, clean):
     video = _corrupt(clean, tmp_path / "v.avi", (9, 10, 11))
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
-    assert f"skipped {video}#9: frames 9 to 11 could not be decoded (corrupt?)" in err
+    assert f"skipped {video}#9: frames 9 to 11 could not be decoded {AT_END_OF_11}" in err
     assert "truncated" not in err
 
 
@@ -438,14 +457,19 @@ def _zero_tail(clean: Path, path: Path, frame: int) -> Path:
 # container's next chunk header zeroed too, finds no more (OpenCV 5.1, AVI and MKV alike):
 # 11 frames of the 12 claimed. Within the 2.5 intervals of slack that an MKV's estimated
 # count needs, so it was said as frame 10 alone, corrupt, frame 11 lost in silence (before
-# the held data was read, as a cut: "frame 10 of 12 could not be decoded (truncated video?)").
+# the held data was read, as a cut: "frame 10 of a claimed 12 could not be decoded (truncated video?)").
 
 
 @pytest.mark.parametrize("suffix", [".avi", ".mkv"])
 def test_a_zeroed_tail_says_every_frame_lost_up_to_the_count(tmp_path, suffix):
     clean = _video(tmp_path / f"clean{suffix}")
     video = _zero_tail(clean, tmp_path / f"z{suffix}", 10)
-    said = f"frames 10 to {N_FRAMES - 1} of {N_FRAMES} could not be decoded (corrupt, or truncated video?)"
+    said = (  # an AVI's count is its index's: frame 11 was there; an MKV's may be a frame high
+        f"frames 10 to {N_FRAMES - 1} of a claimed {N_FRAMES} could not be decoded "
+        "(corrupt, or truncated video?)"
+        if suffix == ".avi"
+        else f"frame 10 could not be decoded, {SHORT_OF_12}"
+    )
     frames = list(open_source(video).frames())
     assert [(f.index, f.error) for f in frames if f.image is None] == [(10, said)]
     assert [f.index for f in frames if f.image is not None] == list(range(10))
@@ -464,6 +488,6 @@ def test_cli_measure_says_a_zeroed_tail(tmp_path, cli, clean):
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
     assert (
-        f"skipped {video}#10: frames 10 to 11 of 12 could not be decoded (corrupt, or truncated video?)"
-        in err
+        f"skipped {video}#10: frames 10 to 11 of a claimed 12 could not be decoded "
+        "(corrupt, or truncated video?)" in err
     )

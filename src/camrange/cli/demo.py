@@ -18,7 +18,6 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
-import cv2
 import numpy as np
 import typer
 
@@ -33,14 +32,17 @@ from camrange.cli.synth import (
 )
 from camrange.distance.tilt import roll_warning
 from camrange.errors import CamrangeError
-from camrange.outputs import check_out_folder
+from camrange.outputs import check_out_folder, working_folder_removed, write_image, writing
 from camrange.synth.demo import DEMO_METHODS, DemoRun, run_demo
 from camrange.synth.generate import SYNTH_CAMERAS
 from camrange.synth.io import save_rendering
 from camrange.viz.annotate import annotate
 from camrange.viz.birdseye import birdseye
 
-__all__ = ["demo", "open_file", "write_outputs"]
+__all__ = ["DEFAULT_OUT", "demo", "open_file", "write_outputs"]
+
+#: Where the demo writes without ``--out`` (in the working folder).
+DEFAULT_OUT = "camrange-demo"
 
 
 def open_file(path: Path) -> str | None:
@@ -91,12 +93,13 @@ def write_outputs(run: DemoRun, out: Path) -> dict[str, Path]:
         "birdseye": out / "birdseye.png",
         "results": out / "results.json",
     }
-    if not (cv2.imwrite(str(paths["annotated"]), annotated) and cv2.imwrite(str(paths["birdseye"]), bird)):
-        raise CamrangeError(f"could not write images to {out}")
+    write_image(paths["annotated"], annotated)  # a full disk: OSError naming the file
+    write_image(paths["birdseye"], bird)
     paths["scene"] = save_rendering(run.rendering, out, "scene")
     doc = dict(run.document)
     doc["files"] = {k: p.name for k, p in paths.items()}
-    paths["results"].write_text(dump_json(doc) + "\n")
+    with writing(paths["results"]):
+        paths["results"].write_text(dump_json(doc) + "\n")
     return paths
 
 
@@ -177,7 +180,10 @@ def _print_report(run: DemoRun, paths: dict[str, Path]) -> None:
 
 
 def demo(
-    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("camrange-demo"),
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help=f"Output folder (default: {DEFAULT_OUT} in the working folder)."),
+    ] = None,
     camera: Annotated[
         str | None, typer.Option("--camera", help=f"Preset ({', '.join(SYNTH_CAMERAS)}) or a camera file.")
     ] = None,
@@ -195,6 +201,13 @@ def demo(
     as_json: Annotated[bool, typer.Option("--json", help="Print results.json instead of tables.")] = False,
 ) -> None:
     """Run the whole pipeline on a synthetic street and score it (no network, no model)."""
+    if out is None:
+        if working_folder_removed():  # said as such: the user gave no --out to blame
+            raise CamrangeError(
+                f"the working folder has been removed (the demo writes to {DEFAULT_OUT} in it); cd to "
+                "a folder that exists, or give --out a full path"
+            )
+        out = Path(DEFAULT_OUT)
     check_out_folder("--out", out)
     check_seed(seed)
     check_count("--objects", objects, 1, MAX_PER_FRAME)  # as synth's counts: 10^6 ran for hours

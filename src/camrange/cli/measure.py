@@ -23,7 +23,7 @@ import typer
 
 from camrange.cli._output import batch_end, dump_json, echo_json, to_jsonable
 from camrange.errors import CamrangeError
-from camrange.outputs import check_out_folder
+from camrange.outputs import check_out_folder, writing
 
 __all__ = ["measure"]
 
@@ -206,16 +206,24 @@ def measure(
         writers.append(RowWriter(sys.stdout, "jsonl"))
     fanout = FanoutWriter(writers, collect=single)
     progress = None if single or json_output or csv_output else _Progress(source.n_frames)
-    try:
-        summary = measure_source(
-            source, cam, det, fanout, options, out_dir=out, on_frame=progress.advance if progress else None
-        )
-    finally:
+    results = None if out is None else out / ("results.csv" if csv_output else "results.jsonl")
+    with writing(results):  # a full disk: the rows' file named (standard output names itself)
         try:
-            if progress:
-                progress.stop()
-        finally:  # rows in flight are flushed whatever the bar does
-            fanout.close()
+            summary = measure_source(
+                source,
+                cam,
+                det,
+                fanout,
+                options,
+                out_dir=out,
+                on_frame=progress.advance if progress else None,
+            )
+        finally:
+            try:
+                if progress:
+                    progress.stop()
+            finally:  # rows in flight are flushed whatever the bar does
+                fanout.close()
     summary.warnings.extend(getattr(det, "run_warnings", list)())  # labels:DIR: images without labels
     if summary.selfcal is not None:  # fits on a bound, or rolled beyond the turned-box reading
         summary.warnings.extend(selfcal_warnings(summary.selfcal))
@@ -232,7 +240,8 @@ def measure(
     }
     totals = summary.as_dict() | {"run": run}
     if out is not None:
-        (out / "summary.json").write_text(dump_json(totals) + "\n", encoding="utf-8")
+        with writing(out / "summary.json"):
+            (out / "summary.json").write_text(dump_json(totals) + "\n", encoding="utf-8")
     for warning in summary.warnings:
         typer.echo(f"camrange: warning: {warning}", err=True)
     if single and summary.failures and not summary.n_frames:  # the one input: a user's mistake

@@ -9,6 +9,7 @@ videos and a crash or Ctrl-C loses at most the frame in flight.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
 import time
@@ -39,6 +40,7 @@ from camrange.measure.readahead import ReadAhead
 from camrange.measure.selfcal import RunningSelfCal
 from camrange.measure.sources import Frame, FrameSource
 from camrange.measure.writers import FanoutWriter, RowWriter
+from camrange.outputs import write_image
 from camrange.track import TrackedDistances
 
 __all__ = [
@@ -271,6 +273,7 @@ class VideoOut:
         self._av: Any = None
         self._stream: Any = None
         self._last_pts = -1
+        self._failed = False  # a packet could not be written (a full disk): no more are tried
 
     def write(self, image: np.ndarray, time_s: float) -> None:
         """Append one BGR ``uint8`` frame (H, W, 3) shown at *time_s* (s since the first)."""
@@ -304,8 +307,12 @@ class VideoOut:
         frame.pts = max(pts, self._last_pts + 1)  # strictly increasing, in ms
         frame.time_base = Fraction(1, 1000)
         self._last_pts = frame.pts
-        for packet in self._stream.encode(frame):
-            self._av.mux(packet)
+        try:
+            for packet in self._stream.encode(frame):
+                self._av.mux(packet)
+        except BaseException:
+            self._failed = True
+            raise
 
     def close(self) -> None:
         """Finish the file (an unfinished MP4 does not play)."""
@@ -313,10 +320,17 @@ class VideoOut:
             self._cv.release()
             self._cv = None
         if self._av is not None:
+            container, self._av = self._av, None
+            if self._failed:
+                # After a failed write (ENOSPC) PyAV 18's next mux crashes the process
+                # (SIGSEGV): nothing more is written, the file is closed and the write's error,
+                # already raised, names it.
+                with contextlib.suppress(OSError):
+                    container.close()
+                return
             for packet in self._stream.encode():
-                self._av.mux(packet)
-            self._av.close()
-            self._av = None
+                container.mux(packet)
+            container.close()
 
 
 #: Frames decoded ahead of the one being measured (video files and folders).
@@ -503,7 +517,7 @@ def measure_source(
                     stem = Path(frame.source).stem
                     for sub, picture in (("annotated", annotated), ("birdseye", bird)):
                         (out / sub).mkdir(parents=True, exist_ok=True)
-                        cv2.imwrite(str(out / sub / f"{stem}.png"), picture)
+                        write_image(out / sub / f"{stem}.png", picture)  # a full disk said, naming it
             summary.n_frames += 1
             summary.n_objects += len(rows)
             summary.elapsed_s = summary.last_frame_s = time.perf_counter() - start
@@ -518,6 +532,8 @@ def measure_source(
             reader.close()
             if isinstance(reader, LatestFrame):
                 summary.n_dropped = reader.n_dropped
+        # a video's end that fails no frame (FrameSource.notes; a source of one's own may have none)
+        summary.warnings.extend(getattr(source, "notes", ()))
         if options.selfcal != "none":
             summary.selfcal = {
                 "selfcal": options.selfcal,

@@ -1,0 +1,154 @@
+"""How a video's end is said: cut partway into its last frames, or a frame count that claims too many.
+
+Real files from OpenCV's writer (MJPG, 64x48, 20 frames at 10 fps), cut or
+patched with plain file operations, read by OpenCV's real FFmpeg reader.
+Measured with OpenCV 5.1: an AVI's count is its header's (exact), an MKV's
+is estimated from its duration (the Segment's ``Duration``, written at the
+start, so a cut MKV still claims all 20); a cut through the last frame's
+JPEG header leaves that part held (it fails as a corrupt frame does), a cut
+further into an AVI's frame decodes what is there (grey below: not told), a
+cut anywhere in an MKV's last frame drops the frame.
+"""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from camrange.camera import Camera, Pinhole, Pose, save_camera
+from camrange.measure.sources import open_source
+
+N = 20
+
+
+def _video(path: Path) -> Path:
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (64, 48))
+    rng = np.random.default_rng(1)
+    for _ in range(N):
+        out.write(rng.integers(0, 255, (48, 64, 3), dtype=np.uint8))
+    out.release()
+    return path
+
+
+def _starts(data: bytes) -> list[int]:
+    """Offsets of the frames' JPEG data (SOI markers)."""
+    starts = [i for i in range(len(data) - 2) if data[i : i + 3] == b"\xff\xd8\xff"]
+    assert len(starts) == N
+    return starts
+
+
+def _cut(clean: Path, path: Path, frame: int, fraction: float) -> Path:
+    """*clean* cut *fraction* of a frame's length into frame *frame*."""
+    data = clean.read_bytes()
+    starts = _starts(data)
+    path.write_bytes(data[: starts[frame] + int(fraction * (starts[1] - starts[0]))])
+    return path
+
+
+def _failures(path: Path) -> list[tuple[int, str]]:
+    return [(f.index, f.error) for f in open_source(path).frames() if f.image is None]
+
+
+@pytest.mark.parametrize("suffix", [".avi", ".mkv"])
+def test_a_whole_file_ends_with_nothing_said(tmp_path, suffix):
+    source = open_source(_video(tmp_path / f"v{suffix}"))
+    assert [f.error for f in source.frames()] == [""] * N and source.notes == []
+
+
+def test_an_avi_cut_at_its_last_frame_is_said_as_cut(tmp_path):
+    """The count is the AVI header's own: 19 frames of 20 is a cut (it ended in silence)."""
+    video = _cut(_video(tmp_path / "clean.avi"), tmp_path / "v.avi", N - 1, 0.0)
+    assert _failures(video) == [
+        (19, "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there")
+    ]
+
+
+def test_an_avi_cut_through_the_last_frames_header_is_not_said_as_only_corrupt(tmp_path):
+    """The header's part is held and fails as a corrupt frame does: it was said ``(corrupt?)``."""
+    video = _cut(_video(tmp_path / "clean.avi"), tmp_path / "v.avi", N - 1, 0.01)
+    assert _failures(video) == [
+        (19, "frame 19 could not be decoded (corrupt, or the file ends partway into it?)")
+    ]
+
+
+def test_an_avi_cut_partway_into_its_second_last_frame_says_the_last_one_missing(tmp_path):
+    video = _cut(_video(tmp_path / "clean.avi"), tmp_path / "v.avi", N - 2, 0.5)
+    assert _failures(video) == [
+        (19, "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there")
+    ]
+
+
+NOTE = (
+    "{}: the video ends after frame 18, short of a claimed 20 frames (its last frame cut off, or a "
+    "frame count one too high?)"
+)
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.5, 0.99])
+def test_an_mkv_a_frame_short_of_its_estimated_count_is_a_note_not_a_failure(tmp_path, fraction):
+    """A frame short of an estimated count may be a cut or a count a frame high: noted (it was silent)."""
+    video = _cut(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N - 1, fraction)
+    source = open_source(video)
+    assert [f.index for f in source.frames() if f.image is not None] == list(range(N - 1))
+    assert source.notes == [NOTE.format(video)]
+
+
+def test_cli_measure_warns_of_an_mkv_a_frame_short_and_exits_0(tmp_path, cli):
+    video = _cut(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N - 1, 0.5)
+    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), tmp_path / "cam.json")
+    out = tmp_path / "out"
+    code, _, err = cli("measure", video, "--camera", camera, "--detector", "synth:", "--out", out)
+    assert code == 0, err
+    assert f"camrange: warning: {NOTE.format(video)}" in err.splitlines()
+    assert NOTE.format(video) in (out / "summary.json").read_text()
+
+
+def _claim(clean: Path, path: Path, n_claimed: int) -> Path:
+    """*clean* (an MKV) whose Segment Duration (EBML 0x4489, a float) claims *n_claimed* frames."""
+    data = bytearray(clean.read_bytes())
+    at = data.find(b"\x44\x89")
+    size = data[at + 2] & 0x7F
+    fmt = ">d" if size == 8 else ">f"
+    (duration,) = struct.unpack(fmt, bytes(data[at + 3 : at + 3 + size]))
+    data[at + 3 : at + 3 + size] = struct.pack(fmt, duration * n_claimed / N)
+    path.write_bytes(bytes(data))
+    return path
+
+
+def test_an_mkv_claiming_a_frame_more_names_no_frame_past_its_own(tmp_path):
+    """Its last frame corrupt: said as frame 19 and the end, not ``frames 19 to 20 of 21`` (no frame 20)."""
+    clean = _video(tmp_path / "clean.mkv")
+    data = bytearray(_claim(clean, tmp_path / "c.mkv", N + 1).read_bytes())
+    last = _starts(bytes(data))[-1]
+    data[last : last + 600] = bytes(600)  # its JPEG header and the start of its data
+    video = tmp_path / "v.mkv"
+    video.write_bytes(bytes(data))
+    assert open_source(video).n_frames == N + 1
+    assert _failures(video) == [
+        (
+            19,
+            "frame 19 could not be decoded, and the video ends there, short of a claimed 21 frames "
+            "(corrupt, or truncated video?)",
+        )
+    ]
+
+
+def test_a_bogus_frame_count_is_said_as_claimed(tmp_path):
+    """An AVI whose header claims 2000 frames for its 20: the count is not stated as a fact."""
+    data = bytearray(_video(tmp_path / "clean.avi").read_bytes())
+    for chunk, offset in ((b"avih", 16), (b"strh", 32)):  # dwTotalFrames, the stream's dwLength
+        at = data.find(chunk) + 8 + offset
+        data[at : at + 4] = struct.pack("<I", 2000)
+    video = tmp_path / "v.avi"
+    video.write_bytes(bytes(data))
+    assert _failures(video) == [
+        (
+            20,
+            "frames 20 to 119 of a claimed 2000 could not be decoded (truncated video, or 100 corrupt "
+            "frames in a row?); stopping there",
+        )
+    ]
