@@ -210,7 +210,7 @@ INPUTS: dict[tuple[str, str], tuple[tuple[str, ...], str, int, str]] = {
         ("eval", "kitti", "{kitti}", "--calib", "{denied}"),
         "calib.txt",
         2,
-        "camrange: error: --calib {denied}: cannot read the KITTI calib: Permission denied",
+        "camrange: error: cannot read KITTI calib {denied}: Permission denied",
     ),
     ("eval synth", "dirs"): (
         ("eval", "synth", "{denied}"),

@@ -58,6 +58,34 @@ TINY = "the smallest number other than 0 is +-5e-324"
 )
 def test_a_shortened_number_keeps_its_exponent_in_view(text, shown):
     assert shown_cell(text) == shown
+
+
+ZEROS_1 = "0." + "0" * 400 + "1"  # 403 characters: 1e-401, too small for a float
+
+
+@pytest.mark.parametrize(
+    ("text", "shown"),
+    [
+        # a fraction its first 16 characters show as 0: its last nonzero digit kept in view (it was
+        # "'0.00000000000000'... (403 characters)", a 0 to read, as the exponent was before)
+        (ZEROS_1, "'0.00000000000000'...'0000000000000001' (403 characters)"),
+        ("-" + ZEROS_1, "'-0.0000000000000'...'0000000000000001' (404 characters)"),
+        ("." + "0" * 400 + "25", "'.000000000000000'...'0000000000000025' (403 characters)"),
+        # zeros after it: said to follow ("..." after the digit)
+        (ZEROS_1 + "0" * 50, "'0.00000000000000'...'0000000000000001'... (453 characters)"),
+        # the digit within 32 characters: one piece (the whole of it when it ends there)
+        ("0." + "0" * 20 + "7", "'0.000000000000000000007'"),
+        ("0." + "0" * 20 + "7" + "0" * 20, "'0.000000000000000000007'... (43 characters)"),
+        # as before: a nonzero digit among the first 16 characters, an integer, a fraction of zeros
+        ("-" + "9" * 400 + ".5", "'-999999999999999'... (403 characters)"),
+        ("1." + "0" * 400 + "1", "'1.00000000000000'... (403 characters)"),
+        ("0." + "0" * 400, "'0.00000000000000'... (402 characters)"),
+        ("0" * 400, "'0000000000000000'... (400 characters)"),
+    ],
+)
+def test_a_shortened_fraction_keeps_its_last_nonzero_digit_in_view(text, shown):
+    assert shown_cell(text) == shown
+    assert written_number(f" {text} ") == shown
     assert written_number(text) == (text if len(text) <= 20 else shown)
 
 
@@ -97,9 +125,10 @@ def test_a_long_number_is_said_with_its_exponent_by_a_flag_a_camera_file_and_a_t
             "f.json: the document is out of range, got '1000000000000000'... (403 characters)",
         ),
         ('{"a": [1e-400]}', "f.json: a[0] is too small to be told from 0, got 1e-400"),  # was 0.0
-        (
+        (  # its 1 in view: it was "'0.00000000000000'... (403 characters)", a 0 to read
             '{"a": 0.' + "0" * 400 + "1}",
-            "f.json: a is too small to be told from 0, got '0.00000000000000'... (403 characters)",
+            "f.json: a is too small to be told from 0, got '0.00000000000000'...'0000000000000001' "
+            "(403 characters)",
         ),
     ],
 )

@@ -23,7 +23,9 @@ refused naming the field, by its path in the document
 (``annotations[3].bbox``), for every JSON input camrange reads. A number is
 said as written up to 20 characters (``1e999``), else as tables say a cell
 (:func:`shown_cell`: ``'1000000000000000'... (401 characters)``, with its
-exponent kept in view: ``'1.00000000000000'...'e999' (26 characters)``),
+exponent kept in view: ``'1.00000000000000'...'e999' (26 characters)``, and a
+fraction's last nonzero digit: ``'0.00000000000000'...'0000000000000001' (403
+characters)``),
 never as the ``inf`` or the ``0.0`` a float makes of it (:func:`written_number`).
 """
 
@@ -232,6 +234,9 @@ MAX_WHOLE = 2**63 - 1
 #: A number written with an exponent (``1.000e999``): group 1 is the exponent.
 _WITH_EXPONENT = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)", re.ASCII)
 
+#: A number with a fraction and no exponent (``0.000...0001``): group 1 ends at its last nonzero digit.
+_FRACTION = re.compile(r"[+-]?[0-9]*\.([0-9]*[1-9])?0*", re.ASCII)
+
 #: Characters of a long cell shown at its start (and, for a number's exponent, at most at its end).
 _SHOWN = 16
 
@@ -242,9 +247,14 @@ def shown_cell(cell: str) -> str:
     A number whose exponent begins after the first 16 characters keeps it in
     view after them (``'1.00000000000000'...'e999' (26 characters)``): what
     makes it too large or too small is there; an exponent of more than 16
-    characters is said by its last 16. Other cells (text, a number without
-    an exponent or with its ``e`` among the first 16 characters) are said by
-    their first 16 characters and their length.
+    characters is said by its last 16. A fraction without an exponent whose
+    first 16 characters are zeros (and a sign, a point) keeps its last
+    nonzero digit in view too, with the 15 characters before it
+    (``'0.00000000000000'...'0000000000000001' (403 characters)``:
+    0.000...1, not a 0), and ``...`` after it if zeros follow; up to 32
+    characters these are said in one piece. Other cells (text, an integer,
+    a number with its ``e`` among the first 16 characters or a nonzero digit
+    there) are said by their first 16 characters and their length.
 
     Examples
     --------
@@ -252,18 +262,33 @@ def shown_cell(cell: str) -> str:
     ("'abc'", "'9999999999999999'... (400 characters)")
     >>> shown_cell("1." + "0" * 22 + "e999"), shown_cell("-1" + "0" * 30 + "E-400")
     ("'1.00000000000000'...'e999' (28 characters)", "'-100000000000000'...'E-400' (37 characters)")
+    >>> shown_cell("0." + "0" * 400 + "1")
+    "'0.00000000000000'...'0000000000000001' (403 characters)"
+    >>> shown_cell("0." + "0" * 400 + "25" + "0" * 30)
+    "'0.00000000000000'...'0000000000000025'... (434 characters)"
     """
     if len(cell) <= 20:
         return repr(cell)
     number = _WITH_EXPONENT.fullmatch(cell)
-    if number is None or number.start(1) < _SHOWN:  # no exponent, or its e among the first characters
-        return _shortened(cell[:_SHOWN], len(cell))
-    return _shortened(cell[:_SHOWN], len(cell), number.group(1)[-_SHOWN:])
+    if number is not None and number.start(1) >= _SHOWN:  # its e past the first characters
+        return _shortened(cell[:_SHOWN], len(cell), number.group(1)[-_SHOWN:])
+    fraction = _FRACTION.fullmatch(cell)
+    last = fraction.end(1) if fraction is not None else -1  # past the last nonzero digit (-1: none)
+    if any(c in "123456789" for c in cell[:_SHOWN]):  # its head says it is no 0 (-9999...9.5)
+        last = -1
+    if last == len(cell) and last <= 2 * _SHOWN:
+        return repr(cell)
+    if last > 2 * _SHOWN:
+        return _shortened(cell[:_SHOWN], len(cell), cell[last - _SHOWN : last], last < len(cell))
+    return _shortened(cell[: max(_SHOWN, last)], len(cell))
 
 
-def _shortened(head: str, n_characters: int, tail: str = "") -> str:
-    """The shortened form of a long cell or number: its first characters (and last), and how many it has."""
-    shown_tail = repr(tail) if tail else ""
+def _shortened(head: str, n_characters: int, tail: str = "", more: bool = False) -> str:
+    """The shortened form of a long cell or number: its first characters (and last), and how many it has.
+
+    With *more*, characters follow the *tail* (``...`` after it).
+    """
+    shown_tail = repr(tail) + ("..." if more else "") if tail else ""
     return f"{head!r}...{shown_tail} ({n_characters} characters)"
 
 
@@ -406,7 +431,10 @@ def _may_hold_beyond_float(text: str) -> bool:
     leaves more than 200 digits to write. Without either, json reads the
     floats itself: Python's ``parse_float`` for each made a COCO file of a
     million floats twice as slow to read, a regex took a third of json's time,
-    this a twentieth.
+    this a twentieth. A string's digits count too (a COCO RLE ``counts``
+    string holds ``e000``): such a document is read the slow way, right and
+    somewhat slower (a scan that tells a string's shapes from a number's took
+    a hundred lines to gain 6 % on 100,000 RLE annotations: not kept).
     """
     shape = text.encode("utf-8", "surrogatepass").translate(_DIGITS_AS_ZEROS, b"+-")
     return b"e000" in shape or b"0" * 200 in shape

@@ -120,7 +120,12 @@ ROW_AFTER_FRAME = " 1 Car 0 0 -1.5 100.0 150.0 200.0 220.0 1.5 1.6 3.9 -3.0 1.6 
         ("0x10", "'0x10'"),
         ("1.0", "'1.0'"),
         ("1" * 30 + "e3", "'1111111111111111'...'e3' (32 characters)"),  # as tables show a number
+        # a sign is no part of a frame number (the devkit writes them with %d): "+1" was refused and
+        # "-0" read as 0; both are refused now, alike
         ("+1", "'+1'"),
+        ("-0", "'-0'"),
+        ("-000", "'-000'"),
+        ("+0", "'+0'"),
         ("--1", "'--1'"),
     ],
 )
@@ -170,9 +175,9 @@ def test_a_tracking_frame_no_frame_index_can_be_is_said_as_such(tmp_path, frame,
     assert str(info.value) == f"{path}:5: {message}"
 
 
-@pytest.mark.parametrize(("frame", "index"), [(INT64_MAX, 2**63 - 1), ("007", 7), ("-0", 0), ("000", 0)])
+@pytest.mark.parametrize(("frame", "index"), [(INT64_MAX, 2**63 - 1), ("007", 7), ("000", 0), ("0", 0)])
 def test_a_tracking_frame_up_to_the_bound_is_read(tmp_path, frame, index):
-    """``-0`` is 0, as a whole-number flag reads it; leading zeros as KITTI writes frames in names."""
+    """Digits alone, leading zeros too (as KITTI writes frames in file names)."""
     from camrange.detect.labels.kitti import read_kitti_tracking_label
 
     frames = read_kitti_tracking_label(_sequence(tmp_path, frame + ROW_AFTER_FRAME))

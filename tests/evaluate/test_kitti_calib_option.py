@@ -36,7 +36,6 @@ def test_a_good_calib_serves_every_frame(cli, kitti, tmp_path):
     [
         ("P2: 1 2 3\n", "P2 must have 12 values, got 3"),
         ("P0: 1 0 0 0 0 1 0 0 0 0 1 0\n", "no P2 line"),
-        (None, "no such calib file"),
     ],
 )
 def test_a_bad_calib_is_one_line_exit_2(cli, kitti, tmp_path, text, message):
@@ -48,9 +47,40 @@ def test_a_bad_calib_is_one_line_exit_2(cli, kitti, tmp_path, text, message):
     assert err == f"camrange: error: --calib {calib}: {message}\n"
 
 
-def test_a_folder_as_calib_is_refused(cli, kitti, tmp_path):
-    code, _, err = cli("eval", "kitti", kitti, "--calib", tmp_path)
-    assert code == 2 and err == f"camrange: error: --calib {tmp_path}: is a folder, not a KITTI calib file\n"
+@pytest.mark.parametrize(
+    ("make", "reason"),
+    [
+        (lambda path: None, "no such file"),  # was "--calib F: no such calib file"
+        (
+            lambda path: path.mkdir(),
+            "a folder, not a file",
+        ),  # was "... F: is a folder, not a KITTI calib file"
+        (lambda path: path.symlink_to(path.parent / "nowhere"), "no such file"),
+    ],
+    ids=["missing", "folder", "dangling-link"],
+)
+def test_a_calib_that_cannot_be_read_is_said_as_from_kitti_says_it(cli, kitti, tmp_path, make, reason):
+    """As every input that cannot be read is said (``cannot read camera file F: no such file``)."""
+    calib = tmp_path / "calib.txt"
+    make(calib)
+    said = f"camrange: error: cannot read KITTI calib {calib}: {reason}\n"
+    code, out, err = cli("eval", "kitti", kitti, "--calib", calib)
+    assert (code, out, err) == (2, "", said)
+    code, out, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert (code, out, err) == (2, "", said)
+
+
+def test_a_calib_without_read_permission_is_said_as_from_kitti_says_it(cli, kitti, tmp_path, monkeypatch):
+    from tests.denied import deny_reading
+
+    calib = tmp_path / "calib.txt"
+    calib.write_text(P2)
+    deny_reading(monkeypatch, calib)
+    said = f"camrange: error: cannot read KITTI calib {calib}: Permission denied\n"  # was "--calib F: cannot
+    code, out, err = cli("eval", "kitti", kitti, "--calib", calib)  # read the KITTI calib: Permission denied"
+    assert (code, out, err) == (2, "", said)
+    code, out, err = cli("camera", "from-kitti", calib, "--size", "1242x375", "--height-m", "1.65")
+    assert (code, out, err) == (2, "", said)
 
 
 def test_without_calib_the_skip_reason_suggests_the_option(cli, kitti):

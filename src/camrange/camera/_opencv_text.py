@@ -11,8 +11,10 @@ checks that use them, and their messages, are in :mod:`camrange.camera.io`.
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Iterator
+from typing import NamedTuple
 
 from camrange.tables import is_plain_number
 from camrange.textfiles import written_number
@@ -20,6 +22,8 @@ from camrange.textfiles import written_number
 __all__ = [
     "READ_MATRICES",
     "READ_SCALARS",
+    "KeyCensus",
+    "key_census",
     "non_decimal",
     "with_long_integers_as_floats",
     "written_nodes",
@@ -134,8 +138,11 @@ _DATA_TOKENS = {
 #: An item of a YAML block list of numbers (``- 500``), up to the gap before the next.
 _YAML_BLOCK_ITEM = re.compile(r"-[ \t]+([^\s#\[\]{},]+)[ \t]*(?=[#\r\n]|\Z)")
 
-#: A key of an OpenCV file: its name, its depth (1: the top level) and where its value begins.
-_Key = tuple[str, int, int]
+#: A key of an OpenCV file: its name, its depth (1: the top level), where its value begins, and
+#: which map holds it (a number each map, sequence and bracket gets as it opens, in text order).
+_Key = tuple[str, int, int, int]
+#: The last "key" of YAML whose brackets do not close as OpenCV reads them: the keys stop there.
+_STOPPED: _Key = ("", -1, -1, -1)
 
 
 def _skip(gap: re.Pattern[str], text: str, at: int) -> int:
@@ -146,27 +153,32 @@ def _skip(gap: re.Pattern[str], text: str, at: int) -> int:
 
 def _json_keys(text: str) -> Iterator[_Key]:
     """The keys of OpenCV JSON *text*, in order, each at its depth (the brackets around it)."""
-    depth = 0
+    owners = [0]  # the open brackets' numbers (0: none open)
+    opened = 0
     for token in _JSON_TOKENS.finditer(text):
         first = token.group(0)[0]
         if token.group(2):
-            yield token.group(1), depth, token.end()
+            yield token.group(1), len(owners) - 1, token.end(), owners[-1]
         elif first in "[{":
-            depth += 1
-        elif first in "]}":
-            depth -= 1
+            opened += 1
+            owners.append(opened)
+        elif first in "]}" and len(owners) > 1:
+            owners.pop()
 
 
 def _xml_keys(text: str) -> Iterator[_Key]:
     """The elements of OpenCV XML *text*, in order, each at its depth (``opencv_storage`` at 0)."""
-    depth = 0
+    owners = [0]  # the open elements' numbers (0: none open)
+    opened = 0
     for token in _XML_TOKENS.finditer(text):
         name, closed = token.groups()
         if name is not None:
-            yield name, depth, token.end()
-            depth += not closed
-        elif token.group(0).startswith("</"):
-            depth -= 1
+            yield name, len(owners) - 1, token.end(), owners[-1]
+            if not closed:
+                opened += 1
+                owners.append(opened)
+        elif token.group(0).startswith("</") and len(owners) > 1:
+            owners.pop()
 
 
 def _yaml_keys(text: str) -> Iterator[_Key]:
@@ -177,12 +189,16 @@ def _yaml_keys(text: str) -> Iterator[_Key]:
     deeper. OpenCV's YAML has no multi-line string or map to get wrong.
     """
     columns: list[int] = []  # of the open block maps and sequences
+    owners: list[int] = []  # their numbers
+    opened = itertools.count(1)
 
     def level(column: int) -> int:
         while columns and columns[-1] > column:
             columns.pop()
+            owners.pop()
         if not columns or columns[-1] < column:
             columns.append(column)
+            owners.append(next(opened))
         return len(columns)
 
     start, size = 0, len(text)
@@ -205,27 +221,31 @@ def _yaml_keys(text: str) -> Iterator[_Key]:
             if dash == "-":
                 level(line.start(1) - start + i)
         if line.group(2):
-            yield line.group(2).rstrip(" "), level(line.start(2) - start), line.end(3)
+            depth = level(line.start(2) - start)
+            yield line.group(2).rstrip(" "), depth, line.end(3), owners[-1]
         if text.startswith(("[", "{"), line.end()):  # brackets, over lines maybe
             keys: list[_Key] = []
-            end = _yaml_flow_end(text, line.end(), len(columns), keys)
+            end = _yaml_flow_end(text, line.end(), len(columns), keys, opened)
             yield from keys
             if end < 0:
+                yield _STOPPED
                 return
             end = text.find("\n", end)
             end = size if end < 0 else end
         start = end + 1
 
 
-def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key]) -> int:
+def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key], opened: Iterator[int]) -> int:
     """Where the YAML brackets opened at *at* close (-1: never, or not as OpenCV reads them).
 
-    Their keys go to *keys*, each *base* plus its brackets deep. A token is
+    Their keys go to *keys*, each *base* plus its brackets deep, each bracket
+    numbered by *opened* as it opens. A token is
     told by its first character, as OpenCV's parser tells it: a bracket or a
     quote begins a value, not a word (``[ x[y, 2 ]`` is two items); a key of
     a ``{}`` is its text up to ':'; a '#' where a token begins, a comment.
     """
     brackets: list[str] = []
+    owners: list[int] = []  # the brackets' numbers
     expect = "value"  # a value, a key (in braces), or what ends one: ',' or a closing bracket
     while True:
         at = _skip(_YAML_GAP, text, at)
@@ -235,6 +255,7 @@ def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key]) -> int:
         if c in "]}":
             if not brackets or "[{"["]}".index(c)] != brackets.pop():
                 return -1
+            owners.pop()
             at += 1
             if not brackets:
                 return at
@@ -248,7 +269,7 @@ def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key]) -> int:
             key = _YAML_FLOW_KEY.match(text, at)
             if key is None:
                 return -1
-            keys.append((key.group(1).rstrip(" "), base + len(brackets), key.end()))
+            keys.append((key.group(1).rstrip(" "), base + len(brackets), key.end(), owners[-1]))
             at, expect = key.end(), "value"
         elif expect == "value":
             token = _YAML_FLOW_VALUE.match(text, at)
@@ -257,11 +278,69 @@ def _yaml_flow_end(text: str, at: int, base: int, keys: list[_Key]) -> int:
             at = token.end()
             if token.group(1):
                 brackets.append(token.group(1))
+                owners.append(next(opened))
                 expect = "key" if token.group(1) == "{" else "value"
             elif not token.group(2):  # a tag is followed by its value
                 expect = "end"
         else:
             return -1
+
+
+def _syntax(text: str) -> str:
+    """``"<"`` (XML), ``"{"`` (JSON) or ``""`` (YAML), as OpenCV tells them: by the first character."""
+    first = re.match(r"\s*(.?)", text)
+    syntax = first.group(1) if first else ""
+    return syntax if syntax in ("<", "{") else ""
+
+
+def _keys(text: str, syntax: str) -> Iterator[_Key]:
+    """The keys of OpenCV *text* of *syntax* (:func:`_syntax`), in order."""
+    return _xml_keys(text) if syntax == "<" else _json_keys(text) if syntax == "{" else _yaml_keys(text)
+
+
+class KeyCensus(NamedTuple):
+    """What the text of an OpenCV file says of its keys (:func:`key_census`)."""
+
+    #: How many keys it writes, at any depth.
+    keys: int
+    #: Whether one map may hold a key twice (its name the same, bar quotes and spaces around it).
+    repeated: bool
+    #: Whether every key was found: False for YAML whose brackets do not close as OpenCV reads them.
+    complete: bool
+
+
+def key_census(text: str) -> KeyCensus:
+    r"""How many keys OpenCV *text* writes, and whether one of its maps may hold a key twice.
+
+    One pass over the text, linear in its size, where ``cv2.FileStorage``
+    reaches the n-th key of a map and the n-th item of a sequence by
+    stepping over those before it (a check of every node through it is
+    quadratic: 40,000 top-level keys took 3.7 s). Each key is told by the
+    map that holds it (each map, sequence and bracket is one as it opens;
+    XML's ``_``, an item of a sequence, is no key), and compared generously
+    (``"b"`` and ``b`` are one): a repeat said here may not be one to
+    OpenCV, which has the last word; none said here is none, if the census
+    is *complete*.
+
+    Examples
+    --------
+    >>> key_census("a: 1\nb: [ { n: 1 }, { n: 2 } ]\nc: { n: 1, n: 2 }\n")
+    KeyCensus(keys=7, repeated=True, complete=True)
+    >>> key_census('{"a": [{"n": 1}, {"n": 2}], "b": {"n": 3}}')
+    KeyCensus(keys=5, repeated=False, complete=True)
+    """
+    seen: set[tuple[int, str]] = set()
+    keys, repeated, complete = 0, False, True
+    for key in _keys(text, _syntax(text)):
+        if key is _STOPPED:
+            complete = False
+            break
+        keys += 1
+        told = (key[3], key[0].strip().strip("\"'"))
+        if told[1] != "_":  # an item of an XML sequence, not a key
+            repeated = repeated or told in seen
+            seen.add(told)
+    return KeyCensus(keys, repeated, complete)
 
 
 def written_nodes(text: str) -> dict[str, list[str]]:
@@ -281,14 +360,12 @@ def written_nodes(text: str) -> dict[str, list[str]]:
     >>> written_nodes('{"n": {"image_width": 7}, "camera_matrix": {"data": [ 01, 2 ]}}')
     {'camera_matrix': ['01', '2']}
     """
-    first = re.match(r"\s*(.?)", text)
-    syntax = first.group(1) if first else ""
-    keys = _xml_keys(text) if syntax == "<" else _json_keys(text) if syntax == "{" else _yaml_keys(text)
-    syntax = syntax if syntax in "<{" else ""
+    syntax = _syntax(text)
+    keys = _keys(text, syntax)
     written: dict[str, list[str]] = {}
     seen: set[str] = set()
     matrix = None  # the top-level matrix being read, until the next top-level key
-    for name, depth, at in keys:
+    for name, depth, at, _ in keys:
         if depth == 1:
             matrix = name if name in READ_MATRICES and name not in seen else None
             if name in READ_SCALARS and name not in seen:  # FileStorage reads the first of a repeat

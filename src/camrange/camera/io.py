@@ -35,6 +35,7 @@ import json
 import math
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +44,7 @@ import numpy as np
 from camrange.camera._math import MAX_IMAGE_SIDE_PX
 from camrange.camera._opencv_text import (
     READ_SCALARS,
+    key_census,
     non_decimal,
     with_long_integers_as_floats,
     written_nodes,
@@ -525,12 +527,34 @@ def _holds_maps(seq: Any) -> bool:
     return False
 
 
-def _repeated_field(fs: Any) -> str | None:
+#: Files of at most this many keys are walked through FileStorage whatever their text says (a
+#: walk of a few milliseconds); larger ones only when their text shows a repeat (:func:`key_census`).
+_WALKED_KEYS = 1000
+
+
+def _repeated_field(fs: Any, text: str | None = None) -> str | None:
     """The first key given twice in one map of an open ``cv2.FileStorage``, by its field; None if none.
 
     Sequences that hold no maps (:func:`_holds_maps`) are not walked, nor an
-    opencv-matrix's ``data``: their numbers have no keys.
+    opencv-matrix's ``data``: their numbers have no keys. With the file's
+    *text*, its :func:`key_census` decides first, in linear time: a file of
+    more than :data:`_WALKED_KEYS` keys whose text holds no repeat is not
+    walked (``getNode`` and ``at`` step over the keys and items before the
+    one they reach: 40,000 top-level keys took 3.7 s, a list of 20,000 maps
+    1.8 s); one whose text holds a repeat the short walk does not reach (a
+    map in the middle of a long list) is walked through every sequence.
     """
+    census = key_census(text) if text is not None else None
+    if census is not None and census.complete and not census.repeated and census.keys > _WALKED_KEYS:
+        return None
+    found = _walk_for_repeats(fs, _holds_maps)
+    if found is None and census is not None and census.repeated:
+        found = _walk_for_repeats(fs, lambda seq: seq.size() > 0)
+    return found
+
+
+def _walk_for_repeats(fs: Any, walked: Callable[[Any], bool]) -> str | None:
+    """The first key given twice in one map of *fs*, walking the sequences *walked* says; None if none."""
     stack: list[tuple[Any, str]] = [(fs.root(), "")]
     while stack:
         node, field = stack.pop()
@@ -544,7 +568,7 @@ def _repeated_field(fs: Any) -> str | None:
             matrix = "dt" in seen  # an opencv-matrix
             children = [key for key in keys if not (matrix and key == "data")]
             stack.extend((node.getNode(key), field_name(field, key)) for key in reversed(children))
-        elif node.isSeq() and _holds_maps(node):
+        elif node.isSeq() and walked(node):
             stack.extend((node.at(i), field_name(field, i)) for i in reversed(range(node.size())))
     return None
 
@@ -697,7 +721,8 @@ def _opencv_pinhole(
             raise CamrangeError(f"{path}: not an OpenCV FileStorage file")
         if guessed and not (fs.root().isMap() and "camera_matrix" in fs.root().keys()):
             raise CamrangeError(f"{path}: {_NEITHER}")
-        repeated = _repeated_field(fs)  # FileStorage reads the first of a key given twice: which is meant?
+        # FileStorage reads the first of a key given twice: which is meant?
+        repeated = _repeated_field(fs, text)
         if repeated is not None:
             raise CamrangeError(f"{path}: {repeated} is given more than once")
         k = _yaml_matrix(fs, "camera_matrix", path)

@@ -231,13 +231,11 @@ def kitti(
         try:
             check_kitti_calib(calib)
         except CamrangeError as exc:
-            # as an output's refusal reads (`--out F: cannot write the camera file: ...`), not
-            # `--calib cannot read KITTI calib F: Permission denied`
-            unreadable = f"cannot read KITTI calib {calib}: "
+            # a file that cannot be read is said as every input is, and as `camera from-kitti`
+            # says it (`cannot read KITTI calib F: no such file`); what is wrong in it after the
+            # option (`--calib F: no P2 line`)
             said = str(exc)
-            if said.startswith(unreadable):
-                said = f"{calib}: cannot read the KITTI calib: {said[len(unreadable) :]}"
-            raise CamrangeError(f"--calib {said}") from exc
+            raise CamrangeError(said if said.startswith("cannot read ") else f"--calib {said}") from exc
     if report is not None:
         check_out_folder("--report", report)
     head: dict[str, Any] = {

@@ -416,16 +416,17 @@ def check_kitti_calib(path: str | Path) -> Path:
     Raises
     ------
     CamrangeError
-        Naming the file and the problem: missing, a folder, unreadable
-        (``cannot read KITTI calib F: Permission denied``), no P2 line or a
-        malformed one.
+        Naming the file and the problem: missing, a folder or unreadable, as
+        every input is said (``cannot read KITTI calib F: no such file``,
+        ``... F: a folder, not a file``, ``... F: Permission denied``, the
+        words of ``camera from-kitti``), no P2 line or a malformed one.
     """
     path = Path(path)
     mode, refusal = look(path)
-    if mode is None and refusal is None:
-        raise CamrangeError(f"{path}: no such calib file")
+    if mode is None and refusal is None:  # a dangling link, a file on the way, a NUL in the name too
+        raise CamrangeError(f"cannot read KITTI calib {path}: {os_reason(FileNotFoundError())}")
     if mode is not None and stat.S_ISDIR(mode):  # refused (a folder on the way): the reader says it
-        raise CamrangeError(f"{path}: is a folder, not a KITTI calib file")
+        raise CamrangeError(f"cannot read KITTI calib {path}: {os_reason(IsADirectoryError())}")
     read_kitti_calib(path, *KITTI_IMAGE_SIZE_WH)
     return path
 

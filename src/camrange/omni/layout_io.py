@@ -33,7 +33,7 @@ from camrange.errors import CamrangeError
 from camrange.omni._files import read_csv_rows, read_text
 from camrange.omni.layout import Boundaries
 from camrange.tables import read_number
-from camrange.textfiles import loads_json
+from camrange.textfiles import loads_json, shown_cell, underflows
 
 __all__ = ["AnnotatedLayout", "read_boundaries", "read_boundary_csv", "read_layout_json"]
 
@@ -190,7 +190,9 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
         Unreadable or non-UTF-8 file, missing columns, a bad number or kind
         (naming the line as an editor numbers it: blank lines, spaces only
         too, are skipped but counted, and the header is the first non-blank
-        line), or floor points none of which is below the horizon.
+        line), a pixel too small to be told from 0 (``u '1e-400' is too small
+        to be told from 0``, as label files say it), or floor points none of
+        which is below the horizon.
     """
     path = Path(path)
     header, rows = read_csv_rows(path, strict=True)  # lines as an editor numbers them; a row per line
@@ -207,6 +209,10 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
         u, v = read_number(u_text), read_number(v_text)  # float() reads "1_0" as 10, and no "1.#INF"
         if u is None or v is None:
             raise CamrangeError(f"{path}:{line}: u and v must be numbers")
+        for name, value, text in (("u", u, u_text), ("v", v, v_text)):
+            if value == 0 and underflows(text):  # 1e-400 was 0.0 in silence, as in tables and label files
+                said = shown_cell(text.strip())
+                raise CamrangeError(f"{path}:{line}: {name} {said} is too small to be told from 0")
         if not (math.isfinite(u) and math.isfinite(v) and -0.5 <= v <= height - 0.5):
             raise CamrangeError(f"{path}:{line}: pixel ({u}, {v}) is outside the {width}x{height} panorama")
         pts[kind].append((u, v))

@@ -194,8 +194,8 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
     ------
     CamrangeError
         Naming the file and line of a malformed row or an unknown class, or
-        of a frame that is no frame number: not in ASCII digits (``1e3``,
-        ``0x10``), negative (``frame must be 0 or more, got -1``), or beyond
+        of a frame that is no frame number: not in ASCII digits alone (``1e3``,
+        ``0x10``, a sign: ``+1``, ``-0``), negative (``frame must be 0 or more, got -1``), or beyond
         a 64-bit integer (``frame must be at most 9223372036854775807, got
         ...``, :data:`~camrange.textfiles.MAX_WHOLE`, as the whole-number
         flags; said as :func:`~camrange.textfiles.written_number` says a number).
@@ -218,16 +218,22 @@ def read_kitti_tracking_label(path: str | Path, include_dontcare: bool = False) 
 
 
 def _frame(path: Path, number: int, text: str) -> int:
-    """The frame number *text* of line *number*: ASCII digits, from 0 to :data:`MAX_WHOLE`."""
+    """The frame number *text* of line *number*: ASCII digits alone, from 0 to :data:`MAX_WHOLE`.
+
+    A sign is no part of a frame number (KITTI's files write them with
+    ``%d``): ``+1`` and ``-0`` are refused alike, as not in digits; ``-1``
+    as negative, which it is.
+    """
     digits = text.removeprefix("-")
-    if not (digits.isascii() and digits.isdigit()):  # int() takes '1_0' and '١'
+    negative = digits != text and digits.isascii() and digits.isdigit() and digits.strip("0") != ""
+    if negative:  # -1, not "not a whole number in digits": it is one, below 0
+        raise CamrangeError(f"{path}:{number}: frame must be 0 or more, got {written_number(text)}")
+    if not (text.isascii() and text.isdigit()):  # int() takes '1_0', '+1' and '١'
         # not "'1e3' is not a whole number": it is one, not written in digits (as the flags say)
         raise CamrangeError(
             f"{path}:{number}: frame must be a whole number in digits, got {shown_cell(text)}"
         )
-    digits = digits.lstrip("0")
-    if digits and text.startswith("-"):  # -1, not "not a whole number in digits"; -0 is 0, as flags read it
-        raise CamrangeError(f"{path}:{number}: frame must be 0 or more, got {written_number(text)}")
+    digits = text.lstrip("0")
     if len(digits) > len(str(MAX_WHOLE)) or int(digits or "0") > MAX_WHOLE:  # never int() of 4000 digits
         raise CamrangeError(f"{path}:{number}: frame must be at most {MAX_WHOLE}, got {written_number(text)}")
     return int(digits or "0")
