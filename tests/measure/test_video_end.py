@@ -152,3 +152,43 @@ def test_a_bogus_frame_count_is_said_as_claimed(tmp_path):
             "frames in a row?); stopping there",
         )
     ]
+
+
+def _damaged(clean: Path, path: Path, start: int, stop: int) -> Path:
+    data = bytearray(clean.read_bytes())
+    data[start:stop] = bytes(stop - start)
+    path.write_bytes(bytes(data))
+    return path
+
+
+def test_a_whole_avi_that_reads_short_is_not_said_as_truncated(tmp_path):
+    """A damaged chunk header hides its frame from the reads: the file is whole, not cut.
+
+    Its RIFF chunk ends where the file does (sweep S1: 'truncated video?' was said of a file
+    with a damaged frame in its middle). A zeroed '00dc' header (8 bytes before frame 10's
+    JPEG data) leaves 19 reads and no failed one; zeros from frame 9's data through frame 10's
+    header fail frame 9, and the reads end a frame short again.
+    """
+    clean = _video(tmp_path / "clean.avi")
+    starts = _starts(clean.read_bytes())
+    header = _damaged(clean, tmp_path / "h.avi", starts[10] - 8, starts[10])
+    assert _failures(header) == [
+        (
+            19,
+            "frame 19 of a claimed 20 could not be decoded (the file is whole: a damaged frame "
+            "skipped?); stopping there",
+        )
+    ]
+    both = _damaged(clean, tmp_path / "b.avi", starts[9] + 50, starts[10] + 20)
+    assert _failures(both) == [
+        (9, "frame 9 could not be decoded (corrupt?)"),
+        (
+            19,
+            "frame 19 of a claimed 20 could not be decoded (the file is whole: a frame lost with the corrupt "
+            "ones before it?); stopping there",
+        ),
+    ]
+    # cut at frame 19: its RIFF chunk runs past the file's end, so cut it is
+    assert _failures(_cut(clean, tmp_path / "c.avi", N - 1, 0.0))[0][1].endswith(
+        "(truncated video?); stopping there"
+    )

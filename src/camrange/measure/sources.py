@@ -346,6 +346,7 @@ class _Video(FrameSource):
             index = 0
             bad_from: int | None = None  # first frame of the run that could not be decoded
             held_to: int | None = None  # its last failed read that held a frame's data (see below)
+            corrupt_before = 0  # frames of corrupt stretches the reads went on after
             while True:
                 wanted = index % self.stride == 0
                 if wanted:
@@ -358,6 +359,7 @@ class _Video(FrameSource):
                         if _wants_any(bad_from, index, self.stride):
                             yield _undecodable(self.name, bad_from, index, clock)
                         clock.skip(index - bad_from)
+                        corrupt_before += index - bad_from
                         bad_from = None
                     time_s = clock(cap.get(cv2.CAP_PROP_POS_MSEC))
                     if wanted:
@@ -416,7 +418,7 @@ class _Video(FrameSource):
                 n_held = present - bad_from
                 short = claimed is not None and present < claimed
                 if short and claimed is not None:  # (claimed: for the type checker)
-                    yield from self._end_short(bad_from, present, index, claimed, clock)
+                    yield from self._end_short(bad_from, present, index, claimed, clock, corrupt_before)
                 elif n_held and _wants_any(bad_from, present, self.stride):
                     # the last frames were there but would not decode: corrupt, as in the middle
                     yield _undecodable(self.name, bad_from, present, clock, at_end=True)
@@ -425,20 +427,38 @@ class _Video(FrameSource):
             cap.release()
 
     def _end_short(
-        self, bad_from: int, present: int, index: int, claimed: int, clock: FrameClock
+        self,
+        bad_from: int,
+        present: int,
+        index: int,
+        claimed: int,
+        clock: FrameClock,
+        corrupt_before: int = 0,
     ) -> Iterator[Frame]:
         """The end of a file that holds *present* of its *claimed* frames, failing from *bad_from*.
 
-        *index* is the reads made. A failure (said whatever the stride, as a cut
-        is), or for an estimated count a frame short only, a note (:attr:`notes`).
+        *index* is the reads made, *corrupt_before* the frames of earlier corrupt
+        stretches. A failure (said whatever the stride, as a cut is), or for an
+        estimated count a frame short only, a note (:attr:`notes`).
         """
         n_held, where = present - bad_from, f"{self.name}#{bad_from}"
+        # a damaged frame's read may take the next frame's packet with it, or a damaged chunk
+        # header hide a frame (MJPEG in AVI): the reads then end short of a whole file's count
+        whole = _riff_whole(Path(str(self.target))) if self.exact_count else None
+        lost = 0 < claimed - present <= corrupt_before
         if clock.ended_early(present, claimed, n_held) or (self.exact_count and not n_held):
+            cause = "truncated video?"
+            if whole:  # its RIFF chunks end where the file does: not cut
+                cause = "the file is whole: " + (
+                    "a frame lost with the corrupt ones before it?" if lost else "a damaged frame skipped?"
+                )
+            elif lost:
+                cause = "truncated video, or a frame lost with the corrupt ones before it?"
             why = (  # the reads gave up within the claimed frames: a long corrupt stretch too?
                 f"frames {bad_from} to {index - 1} of a claimed {claimed} could not be decoded "
                 f"(truncated video, or {MAX_UNDECODABLE_FRAMES} corrupt frames in a row?)"
                 if index < claimed
-                else f"frame {bad_from} of a claimed {claimed} could not be decoded (truncated video?)"
+                else f"frame {bad_from} of a claimed {claimed} could not be decoded ({cause})"
             )
             yield Frame(bad_from, clock.next_s(), where, None, f"{why}; stopping there")
         elif n_held and self.exact_count:
@@ -464,6 +484,43 @@ class _Video(FrameSource):
                 f"{self.name}: the video ends after frame {present - 1}, short of a claimed {claimed} "
                 "frames (its last frame cut off, or a frame count one too high?)"
             )
+
+
+def _riff_whole(path: Path) -> bool | None:
+    """Whether the RIFF file *path* (an AVI) ends where its chunks say, ``False`` if one runs past it.
+
+    An AVI is one ``RIFF`` chunk (more past 1 GB, OpenDML's ``AVIX``), each with its size:
+    a file cut short ends inside the last one. ``None`` where that cannot be told (not
+    RIFF, a size left unwritten by a crashed recorder, other data after the chunks).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = Path(d) / "v.avi"
+    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI " + b"LIST")
+    ...     whole = _riff_whole(p)
+    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI ")
+    ...     whole, _riff_whole(p)
+    (True, False)
+    """
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as f:
+            at = 0
+            while at + 8 <= size:
+                f.seek(at)
+                head = f.read(8)
+                n = int.from_bytes(head[4:8], "little")
+                if head[:4] != b"RIFF" or n < 4:
+                    return None  # not RIFF, or a size a crashed recorder left unwritten
+                end = at + 8 + n
+                if end > size:
+                    return False
+                at = end + (n & 1)  # chunks are padded to an even size (the last one may not be)
+            return True if at >= size else None
+    except OSError:
+        return None
 
 
 def _wants_any(first: int, end: int, stride: int) -> bool:
