@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import typer
 
 from camrange import __version__
+from camrange.cli import _signals
 from camrange.cli._flags import apply_flag_conventions
 from camrange.cli._stdout import named_stdout
 from camrange.errors import EXIT_USER_ERROR, CamrangeError
@@ -152,21 +153,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     -------
     int
         0 on success, 1 when items of a batch failed, 2 for a user's mistake
-        (or a file the system refuses), 130 on Ctrl-C.
+        (or a file the system refuses), 130 on Ctrl-C, 143 on SIGTERM and 129 on
+        SIGHUP, which end a run as Ctrl-C does (:mod:`camrange.cli._signals`).
     """
     args = list(sys.argv[1:] if argv is None else argv)
     empty = _empty_argument(args)
     if empty:  # Path("") is ".": `svf "$DIR"` with DIR unset measured the working folder
         typer.echo(f"camrange: error: {empty}", err=True)
         return EXIT_USER_ERROR
-    _quiet_libraries()
+    with _signals.terminated_as_interrupted():  # kill, timeout, docker stop: as Ctrl-C, said
+        code = _run(args)
+        if _signals.received():  # Typer returns Ctrl-C as 130, saying nothing: said here, once
+            return _signals.say()
+        return code
+
+
+def _run(args: list[str]) -> int:
+    """:func:`main` after its argument check: the command, and its failure said in one line."""
     try:
+        _quiet_libraries()  # cv2's import: Ctrl-C there is said as anywhere else
         with named_stdout():  # a closed or full stdout is said as such, not lost with exit code 0
             result = app(args=args, prog_name="camrange", standalone_mode=False)
     except CamrangeError as exc:
         typer.echo(f"camrange: error: {exc}", err=True)
         return EXIT_USER_ERROR
     except typer.Exit as exc:
+        if isinstance(exc.__cause__, KeyboardInterrupt):  # Typer's form of Ctrl-C: said, as measure says it
+            return _signals.say(exc=exc.__cause__)
         return int(exc.exit_code or 0)
     except typer.TyperException as exc:  # usage errors: unknown option, bad value, ...
         # one line, as for every other mistake (click's own form is three: usage, hint, error)
@@ -178,12 +191,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(getattr(exc, "exit_code", EXIT_USER_ERROR))
         typer.echo(f"camrange: error: {message}{hint}", err=True)
         return int(getattr(exc, "exit_code", EXIT_USER_ERROR))
-    except typer.Abort:
-        typer.echo("camrange: interrupted", err=True)
-        return 130
-    except KeyboardInterrupt:
-        typer.echo("camrange: interrupted", err=True)
-        return 130
+    except typer.Abort as exc:
+        return _signals.say(exc=exc.__cause__ or KeyboardInterrupt())
+    except KeyboardInterrupt as exc:
+        return _signals.say(exc=exc)
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         typer.echo(f"camrange: error: {where}{exc.strerror or exc}", err=True)

@@ -2,6 +2,6 @@
 
 import sys
 
-from camrange.cli import main
+from camrange._console import main
 
 sys.exit(main())

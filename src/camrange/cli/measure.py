@@ -21,6 +21,7 @@ from typing import Annotated, Any
 
 import typer
 
+from camrange.cli import _signals
 from camrange.cli._output import batch_end, dump_json, echo_json, to_jsonable
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder, writing
@@ -278,9 +279,8 @@ def measure(
             f"{summary.n_frames} frame(s){newest}, {summary.n_objects} object(s), "
             f"{len(summary.failures)} failed, {summary.fps:.1f} fps{fitted}{where}"
         )
-    if summary.interrupted:
-        typer.echo("camrange: interrupted; every frame before the last is written", err=True)
-        return 130
+    if summary.interrupted:  # Ctrl-C, or SIGTERM/SIGHUP (camrange.cli._signals): 130, 143, 129
+        return _signals.say("every frame before the last is written")
     item = "image" if source.kind in ("image", "folder") else "frame"  # as svf and calibrate say it
     return batch_end(summary.n_frames, len(summary.failures), item, "measured")
 
