@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -385,4 +386,9 @@ def _print_table(rows: list[dict[str, Any]]) -> None:
             cell(row, "bearing_deg", "{:+.1f}"),
             str(row["status"]),
         )
-    Console().print(table)
+    console = Console()
+    if not console.is_terminal and "COLUMNS" not in os.environ:
+        # no terminal to fit (a pipe, a file): the table at its own width, every header and
+        # status whole (at rich's 80 columns `distance_m` read `distance…`, `no_estimate` `no_estim…`)
+        console = Console(width=max(80, table.__rich_measure__(console, console.options).maximum))
+    console.print(table)
