@@ -1,8 +1,10 @@
 import json
 
+import cv2
 import numpy as np
 import pytest
 
+from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.detect.labels import (
     KITTI_CLASSES,
     read_class_names,
@@ -225,3 +227,19 @@ def test_yolo_confidence_is_a_probability(tmp_path, conf):
     p.write_text(f"0 0.5 0.5 0.2 0.2 0.5\n0 0.5 0.5 0.2 0.2 {conf}\n")
     with pytest.raises(CamrangeError, match=rf"a\.txt:2: confidence must be in \[0, 1\], got {conf}"):
         read_yolo_txt(p, (640, 480))
+
+
+def test_a_names_file_naming_a_class_twice_is_refused_before_any_frame(tmp_path, cli):
+    """Every frame was skipped (`class_names: 'car' is given twice`), the file never named."""
+    labels = tmp_path / "labels"
+    labels.mkdir()
+    (labels / "classes.txt").write_text("car\n\nperson\ncar\n")
+    with pytest.raises(CamrangeError, match=r"classes\.txt:4: 'car' is given twice \(lines 1 and 4\)"):
+        read_class_names(labels / "classes.txt")
+    image = tmp_path / "a.png"
+    cv2.imwrite(str(image), np.zeros((48, 64, 3), np.uint8))
+    (labels / "a.txt").write_text("0 0.5 0.5 0.2 0.2\n")
+    cam = tmp_path / "cam.json"
+    save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), cam)
+    code, _, err = cli("measure", tmp_path, "--camera", cam, "--detector", f"labels:{labels}")
+    assert code == 2 and err.strip().endswith("classes.txt:4: 'car' is given twice (lines 1 and 4)"), err

@@ -32,10 +32,21 @@ def read_class_names(path: str | Path) -> tuple[str, ...]:
     Raises
     ------
     CamrangeError
-        If the file cannot be read or is not UTF-8 text.
+        If the file cannot be read or is not UTF-8 text, or names a class twice
+        (``classes.txt:2: 'car' is given twice (lines 1 and 2)``: its boxes would be
+        read under one id only).
     """
     text = read_text(Path(path), "class names file")
-    return tuple(line.strip() for line in text.splitlines() if line.strip())
+    names: dict[str, int] = {}
+    for number, line in enumerate(text.splitlines(), 1):
+        name = line.strip()
+        if not name:
+            continue
+        if name in names:
+            first = names[name]
+            raise CamrangeError(f"{path}:{number}: {name!r} is given twice (lines {first} and {number})")
+        names[name] = number
+    return tuple(names)
 
 
 def read_yolo_txt(
