@@ -243,3 +243,15 @@ def test_a_names_file_naming_a_class_twice_is_refused_before_any_frame(tmp_path,
     save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), cam)
     code, _, err = cli("measure", tmp_path, "--camera", cam, "--detector", f"labels:{labels}")
     assert code == 2 and err.strip().endswith("classes.txt:4: 'car' is given twice (lines 1 and 4)"), err
+
+
+def test_coco_categories_of_one_name_are_refused_naming_the_file(tmp_path):
+    doc = {
+        "images": [{"id": 1, "file_name": "a.png", "width": 64, "height": 48}],
+        "annotations": [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [1, 1, 5, 5]}],
+        "categories": [{"id": 1, "name": "car"}, {"id": 7, "name": "car"}],
+    }
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(CamrangeError, match=r"r\.json: categories 1 and 7 are both named 'car'"):
+        read_coco_json(path)  # was `class_names: 'car' is given twice`, naming no file

@@ -156,6 +156,12 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
     except (KeyError, TypeError, ValueError) as exc:
         raise CamrangeError(f"{path}: malformed 'images' or 'categories' ({exc!r})") from exc
     names = tuple(name for _, name in categories)
+    if len(set(names)) < len(names):  # one id per name: its boxes would be read as one class
+        seen: dict[str, int] = {}
+        for cid, name in categories:
+            if name in seen:
+                raise CamrangeError(f"{path}: categories {seen[name]} and {cid} are both named {name!r}")
+            seen[name] = cid
     category_index = {cid: i for i, (cid, _) in enumerate(categories)}
     per_image: dict[int, list[tuple[list[float], float, int]]] = {i: [] for i in images}
     for k, ann in enumerate(doc["annotations"]):
