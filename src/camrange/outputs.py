@@ -11,7 +11,9 @@ file ``>`` sent it to), in one line, before any work.
 
 Outputs written late say what the system refused naming the file
 (:func:`writing`, :func:`write_image`): a full disk, ``out/results.jsonl: No
-space left on device``.
+space left on device``. A picture or a document written whole at once
+(:func:`write_file`) goes to a temporary name beside it, renamed over it once
+complete: killed or refused, it is whole or absent, never cut.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import secrets
 import stat
 import sys
 from collections.abc import Iterator, Mapping, Sequence
@@ -39,6 +42,7 @@ __all__ = [
     "is_stdout",
     "same_file",
     "working_folder_removed",
+    "write_file",
     "write_image",
     "writing",
 ]
@@ -76,8 +80,51 @@ def write_image(path: Path, image: np.ndarray) -> None:
     ok, data = cv2.imencode(path.suffix, image)
     if not ok:  # pragma: no cover - a suffix OpenCV cannot encode: the callers name .png
         raise ValueError(f"cannot encode an image as {path.suffix!r}")
-    with writing(path):
-        path.write_bytes(data.tobytes())
+    write_file(path, data.tobytes())
+
+
+def write_file(path: Path, data: bytes) -> None:
+    """Write *data* to *path* whole or not at all: to a temporary name beside it, then renamed over it.
+
+    The temporary file (``.NAME.RANDOM.tmp``, hidden, in *path*'s folder: a
+    rename within one file system is atomic) is removed when the write fails
+    or is interrupted (``KeyboardInterrupt`` too), and an existing *path* is
+    kept as it was. Only a process killed outright (``SIGKILL``) between the
+    two steps leaves it behind, and *path* is still whole or absent. A link
+    is written through, its target replaced; a target that is no regular
+    file (``/dev/null``, a named pipe) is written in place, as there is no
+    file to replace. Not synced to the disk: whole against a killed process,
+    not against a power cut.
+
+    Raises
+    ------
+    OSError
+        Naming *path*, never the temporary name: ``out/a.png: No space left on
+        device`` (:data:`WRITE_ERRNOS`), ``out/a.png: Permission denied``.
+    """
+    target = Path(os.path.realpath(path)) if os.path.islink(path) else path
+    try:
+        in_place = not stat.S_ISREG(os.stat(target).st_mode)
+    except OSError:  # absent (or not to be looked at: the open below says why)
+        in_place = False
+    if in_place:
+        with writing(path):
+            path.write_bytes(data)
+        return
+    temp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        with writing(path):
+            # O_EXCL: never another file of that name; 0o666 less the umask, as open() gives
+            fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(data)
+            os.replace(temp, target)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+        if isinstance(exc, OSError) and str(temp) in (exc.filename, exc.filename2):
+            raise OSError(exc.errno, exc.strerror, str(path)) from exc  # the temporary name means nothing
+        raise
 
 
 def is_dash(path: Path) -> bool:

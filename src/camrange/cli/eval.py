@@ -11,7 +11,6 @@ Commands:
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from collections.abc import Callable, Iterable, Sequence
@@ -349,15 +348,12 @@ def _run(
     method = head["method"]
     results: list[FrameResult] = []
     skipped: list[dict[str, str]] = []
-    writer = None
-    handle = None
+    table = None
     if report is not None:
-        from camrange.evaluate.report import OBJECT_COLUMNS, object_rows
+        from camrange.evaluate.report import ObjectsCsv
 
         report.mkdir(parents=True, exist_ok=True)
-        handle = (report / "objects.csv").open("w", newline="", encoding="utf-8")
-        writer = csv.writer(handle)
-        writer.writerow(OBJECT_COLUMNS)
+        table = ObjectsCsv(report / "objects.csv")  # a frame's rows in one write; a full disk named
     try:
         for item in items:
             if isinstance(item, FrameSkipped):
@@ -365,12 +361,11 @@ def _run(
                 typer.echo(f"camrange: skipped {item.frame}: {item.reason}", err=True)
                 continue
             results.append(item)
-            if writer is not None and handle is not None:
-                writer.writerows(object_rows(item))
-                handle.flush()
+            if table is not None:
+                table.write_frame(item)
     finally:
-        if handle is not None:
-            handle.close()
+        if table is not None:
+            table.close()
     for line in warnings[said:]:
         typer.echo(f"camrange: warning: {line}", err=True)
     _warn_rolled(results)

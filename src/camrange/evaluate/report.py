@@ -1,7 +1,9 @@
 """Evaluation report: per-object CSV, a Markdown table and two figures.
 
 * ``objects.csv`` - one row per object (frame, class, truncation, occlusion,
-  true distance, each method's estimate and status), written frame by frame;
+  true distance, each method's estimate and status), written frame by frame
+  (:class:`ObjectsCsv`: a frame's rows in one write, whole lines even when the
+  disk fills);
 * ``report.md`` - the metrics of each method overall, per range bin, on the
   clearly visible subset and per class;
 * ``error_vs_distance.png`` - signed relative error against the true
@@ -11,22 +13,29 @@
   identity line.
 
 The figures need matplotlib (extra ``plot``), imported only here, with the
-Agg backend.
+Agg backend. ``report.md`` and the figures are each written whole or not at
+all (:func:`camrange.outputs.write_file`); a file the system refuses (a full
+disk) is named: ``rep/objects.csv: No space left on device``.
 """
 
 from __future__ import annotations
 
+import contextlib
+import csv
+import io
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from types import TracebackType
 from typing import Any
 
 import numpy as np
 
 from camrange.errors import require
 from camrange.evaluate.frames import EVAL_METHODS, FrameResult, ObjectSet
+from camrange.outputs import write_file, writing
 
-__all__ = ["OBJECT_COLUMNS", "markdown_report", "object_rows", "plot_report", "write_report"]
+__all__ = ["OBJECT_COLUMNS", "ObjectsCsv", "markdown_report", "object_rows", "plot_report", "write_report"]
 
 #: Relative errors beyond this (%) are drawn at the edge of the error plot.
 ERROR_CLIP_PCT = 150.0
@@ -69,6 +78,74 @@ def object_rows(result: FrameResult) -> list[list[str]]:
             ]
         )
     return rows
+
+
+class ObjectsCsv:
+    """``objects.csv`` written frame by frame: each frame's rows in one write, on disk before the next.
+
+    The header is written on opening. A frame's rows go to the file in one
+    unbuffered write, so a process killed between frames leaves whole lines;
+    a write the system refuses part way (a full disk) is cut back to the end
+    of the frame before, and raised naming the file.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write (replaced if it exists).
+
+    Raises
+    ------
+    OSError
+        Naming *path*: ``rep/objects.csv: No space left on device``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d, ObjectsCsv(Path(d) / "objects.csv") as table:
+    ...     table.path.read_text().startswith("frame,class_name,")
+    True
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._file = path.open("wb", buffering=0)  # no buffer: what write returns is in the file
+        self._end = 0  # the end of the last whole frame
+        try:
+            self._write([list(OBJECT_COLUMNS)])
+        except BaseException:
+            self._file.close()
+            raise
+
+    def write_frame(self, result: FrameResult) -> None:
+        """Append the rows of one frame (:func:`object_rows`)."""
+        self._write(object_rows(result))
+
+    def _write(self, rows: list[list[str]]) -> None:
+        text = io.StringIO(newline="")
+        csv.writer(text).writerows(rows)
+        data = memoryview(text.getvalue().encode("utf-8"))
+        try:
+            with writing(self.path):
+                done = 0
+                while done < len(data):  # one write but where the system takes part of it
+                    done += self._file.write(data[done:]) or 0
+        except BaseException:  # a full disk, or Ctrl-C between two parts: whole lines only
+            with contextlib.suppress(OSError):
+                self._file.truncate(self._end)
+            raise
+        self._end += len(data)
+
+    def close(self) -> None:
+        """Close the file."""
+        self._file.close()
+
+    def __enter__(self) -> ObjectsCsv:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, value: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
 
 
 def _f(value: Any, digits: int = 3) -> str:
@@ -166,7 +243,7 @@ def plot_report(directory: Path, objects: ObjectSet) -> dict[str, Path]:
     ax.legend()
     ax.grid(alpha=0.3)
     out["error_vs_distance"] = directory / "error_vs_distance.png"
-    fig.savefig(out["error_vs_distance"], dpi=120, bbox_inches="tight")
+    _save_figure(fig, out["error_vs_distance"])
     plt.close(fig)
 
     fig, axes = plt.subplots(1, len(EVAL_METHODS), figsize=(12, 4.2), sharex=True, sharey=True)
@@ -187,9 +264,16 @@ def plot_report(directory: Path, objects: ObjectSet) -> dict[str, Path]:
         ax.grid(alpha=0.3)
     np.atleast_1d(axes)[0].set_ylabel("estimated distance (m)")
     out["estimate_vs_truth"] = directory / "estimate_vs_truth.png"
-    fig.savefig(out["estimate_vs_truth"], dpi=120, bbox_inches="tight")
+    _save_figure(fig, out["estimate_vs_truth"])
     plt.close(fig)
     return out
+
+
+def _save_figure(fig: Any, path: Path) -> None:
+    """Save a matplotlib figure as the PNG *path*, whole or not at all, an ``OSError`` naming it."""
+    data = io.BytesIO()
+    fig.savefig(data, format="png", dpi=120, bbox_inches="tight")
+    write_file(path, data.getvalue())
 
 
 def write_report(directory: str | Path, objects: ObjectSet, doc: Mapping[str, Any]) -> dict[str, Path]:
@@ -203,5 +287,5 @@ def write_report(directory: str | Path, objects: ObjectSet, doc: Mapping[str, An
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     md = directory / "report.md"
-    md.write_text(markdown_report(doc), encoding="utf-8")
+    write_file(md, markdown_report(doc).encode("utf-8"))
     return {"markdown": md, "objects": directory / "objects.csv", **plot_report(directory, objects)}

@@ -4,7 +4,10 @@
 :func:`measure_source` runs a whole :class:`~camrange.measure.sources.FrameSource`
 with incremental output: each frame's rows are written and flushed, and its
 pictures saved, before the next frame is read, so memory stays flat on long
-videos and a crash or Ctrl-C loses at most the frame in flight.
+videos and a crash or Ctrl-C loses at most the frame in flight. That frame's
+rows may be written without its pictures (they follow the rows); each picture
+is whole or absent (:func:`camrange.outputs.write_file`), and an output video
+plays up to its last fragment, about a second before the end (:class:`VideoOut`).
 """
 
 from __future__ import annotations
@@ -242,6 +245,18 @@ def _rows(
 
 VideoEncoder = Literal["auto", "pyav", "opencv"]
 
+#: The longest fragment of an output video (s): what a killed run loses of it, at most (and x264's delay).
+FRAGMENT_S = 1.0
+
+#: PyAV's MP4 muxer options: fragments of at most FRAGMENT_S, each flushed to the file when complete.
+#: Without ``flush_packets`` a fragment waited in the 256 KiB write buffer: cut mid-fragment, the
+#: decoder stopped there (a killed 100-frame video played 87 frames of the 90 its fragments held).
+FRAGMENTED_MP4 = {
+    "movflags": "frag_keyframe+empty_moov+default_base_moof",
+    "frag_duration": str(round(FRAGMENT_S * 1_000_000)),  # microseconds
+    "flush_packets": "1",
+}
+
 
 class VideoOut:
     """A video file written frame by frame, opened at the first frame (its size).
@@ -252,6 +267,17 @@ class VideoOut:
     plays at the input's pace. Without PyAV, OpenCV's MPEG-4 Part 2 (``mp4v``;
     desktop players, not browsers) at the nominal rate: this OpenCV build has
     no H.264 encoder.
+
+    PyAV writes a fragmented MP4 (``movflags=frag_keyframe+empty_moov+default_base_moof``,
+    as streaming servers do): the frames go to the file a fragment of at most
+    :data:`FRAGMENT_S` at a time, each fragment flushed whole, so a process
+    killed (``SIGKILL``) or a full disk leaves a file that plays up to the last
+    fragment written: at most about a second is lost, not the whole video (an
+    unfinished plain MP4 has no index, ``moov atom not found``). Fragments cut
+    at that time or at x264's own keyframes; a frame's cost is unchanged (the
+    keyframe interval is x264's). OpenCV's writer takes no container options
+    (``OPENCV_FFMPEG_WRITER_OPTIONS`` goes to its encoder only, OpenCV 5.1):
+    its MP4 plays only once :meth:`close` has written its index.
 
     Parameters
     ----------
@@ -289,7 +315,7 @@ class VideoOut:
         h, w = image.shape[:2]
         if self._av is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._av = av.open(str(self.path), "w")
+            self._av = av.open(str(self.path), "w", options=FRAGMENTED_MP4)
             self._stream = self._av.add_stream("libx264", rate=Fraction(self.fps).limit_denominator(1001))
             # yuv420p needs even sides: an odd row or column is padded by repeating the last one
             self._stream.width, self._stream.height = w + w % 2, h + h % 2
@@ -368,7 +394,10 @@ def measure_source(
     MeasureSummary
         Frames that could not be read or measured are listed in ``failures``;
         the run goes on past them. Ctrl-C ends the run cleanly with
-        ``interrupted=True`` and everything written so far kept.
+        ``interrupted=True`` and everything written so far kept. A frame is
+        counted (``n_frames``, ``n_objects``) when its rows are written, before
+        its pictures: the frame in flight at Ctrl-C may be counted, and in the
+        rows, without its annotated and bird's-eye pictures (or video frames).
 
     Raises
     ------
@@ -490,6 +519,12 @@ def measure_source(
             }
             if writer is not None:
                 writer.write_frame(frame_info, rows)
+            # counted with its rows: a frame interrupted in its pictures is in the totals as in the rows
+            summary.n_frames += 1
+            summary.n_objects += len(rows)
+            summary.elapsed_s = summary.last_frame_s = time.perf_counter() - start
+            if summary.n_frames == 1:
+                summary.first_frame_s = summary.last_frame_s
             annotated = bird = None
             if out is not None:
                 shown = smoothed_distances(distances, smoothed)
@@ -517,12 +552,8 @@ def measure_source(
                     stem = Path(frame.source).stem
                     for sub, picture in (("annotated", annotated), ("birdseye", bird)):
                         (out / sub).mkdir(parents=True, exist_ok=True)
-                        write_image(out / sub / f"{stem}.png", picture)  # a full disk said, naming it
-            summary.n_frames += 1
-            summary.n_objects += len(rows)
-            summary.elapsed_s = summary.last_frame_s = time.perf_counter() - start
-            if summary.n_frames == 1:
-                summary.first_frame_s = summary.last_frame_s
+                        # whole or absent, a full disk said naming it
+                        write_image(out / sub / f"{stem}.png", picture)
             if on_frame is not None:
                 on_frame(FrameResult(frame, detections, distances, rows, annotated, bird))
     except KeyboardInterrupt:

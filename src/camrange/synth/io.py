@@ -8,6 +8,11 @@ A frame saved under stem ``S`` in a folder is five files::
     S.range_m.npy    range along each pixel's ray (m), float32 (inf = sky, NaN = void)
     S.json           the document below (format "camrange-synth/1")
 
+Each file is written whole or not at all (a temporary name renamed over it:
+:func:`camrange.outputs.write_file`), the document last: a frame with its
+``.json`` is complete, and a run killed while writing one leaves at most
+whole images without it, which no reader lists (they look for the ``.json``).
+
 The JSON document (keys are stable; ``null`` stands for NaN/inf)::
 
     {
@@ -34,6 +39,7 @@ The JSON document (keys are stable; ``null`` stands for NaN/inf)::
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -44,6 +50,7 @@ import numpy as np
 from camrange import imagefiles
 from camrange.camera import camera_from_dict, camera_to_dict
 from camrange.errors import CamrangeError
+from camrange.outputs import write_file, write_image
 from camrange.semantic import LABEL_IDS
 from camrange.synth.render import Rendering
 from camrange.synth.scene import Box, Corridor, Cylinder, Opening, SceneObject, Street
@@ -152,6 +159,12 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
     -------
     Path
         The JSON document's path.
+
+    Raises
+    ------
+    OSError
+        A file could not be written, naming it (``out/s.png: No space left on
+        device``); the frame's ``.json`` is then not written.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -163,12 +176,12 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
     }
     if rendering.instance.max(initial=0) > 65535:
         raise ValueError("more than 65535 instances cannot be stored in a 16-bit PNG")
-    ok = cv2.imwrite(str(out / files["image"]), rendering.image)
-    ok &= cv2.imwrite(str(out / files["labels"]), rendering.labels)
-    ok &= cv2.imwrite(str(out / files["instance"]), rendering.instance.astype(np.uint16))
-    if not ok:
-        raise CamrangeError(f"could not write the images to {out}")
-    np.save(out / files["range_m"], rendering.range_m.astype(np.float32))
+    write_image(out / files["image"], rendering.image)  # cv2.imwrite said only False on a full disk
+    write_image(out / files["labels"], rendering.labels)
+    write_image(out / files["instance"], rendering.instance.astype(np.uint16))
+    ranges = io.BytesIO()
+    np.save(ranges, rendering.range_m.astype(np.float32))
+    write_file(out / files["range_m"], ranges.getvalue())
     doc = {
         "format": FORMAT,
         "kind": "street" if isinstance(rendering.scene, Street) else "corridor",
@@ -181,7 +194,8 @@ def save_rendering(rendering: Rendering, out_dir: str | Path, stem: str) -> Path
         "objects": [t.to_dict() for t in rendering.objects],
     }
     path = out / f"{stem}.json"
-    path.write_text(json.dumps(_nan_to_none(doc), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    text = json.dumps(_nan_to_none(doc), indent=2, allow_nan=False) + "\n"
+    write_file(path, text.encode("utf-8"))  # last: its frame's files are all there
     return path
 
 
