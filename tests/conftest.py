@@ -32,20 +32,47 @@ def data_path(*parts: str) -> Path:
     return path
 
 
+def write_mjpg(path: Path, n_frames: int, size_wh: tuple[int, int], seed: int = 1) -> Path:
+    """A real MJPG video (AVI, or MKV by *path*'s suffix) at 10 fps of distinct random frames."""
+    import cv2
+    import numpy as np
+
+    w, h = size_wh
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (w, h))
+    rng = np.random.default_rng(seed)
+    for _ in range(n_frames):
+        out.write(rng.integers(0, 255, (h, w, 3), dtype=np.uint8))
+    out.release()
+    return path
+
+
+def labelled_images(root: Path, stems: str) -> tuple[Path, Path, Path, Path]:
+    """A camera file, a folder of 64x48 grey images named by *stems* and their YOLO labels, and an out path.
+
+    Each image has one box (YOLO: class cx cy w h) for ``--detector labels:DIR``.
+    """
+    import cv2
+    import numpy as np
+
+    from camrange.camera import Camera, Pinhole, Pose, save_camera
+
+    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), root / "cam.json")
+    images, labels = root / "in", root / "labels"
+    images.mkdir()
+    labels.mkdir()
+    for stem in stems:
+        cv2.imwrite(str(images / f"{stem}.png"), np.full((48, 64, 3), 90, np.uint8))
+        (labels / f"{stem}.txt").write_text("0 0.5 0.7 0.2 0.4\n")
+    return camera, images, labels, root / "out"
+
+
 def write_cut_video(path: Path, n_frames: int = 20, keep_bytes: int = 0) -> Path:
     """A 320x240 MJPG video of random frames, cut after half its bytes plus *keep_bytes*.
 
     A real truncated file for OpenCV's real decoder: its container may still
     claim *n_frames* frames.
     """
-    import cv2
-    import numpy as np
-
-    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (320, 240))
-    rng = np.random.default_rng(0)
-    for _ in range(n_frames):
-        out.write(rng.integers(0, 255, (240, 320, 3), dtype=np.uint8))
-    out.release()
+    write_mjpg(path, n_frames, (320, 240), seed=0)
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2 + keep_bytes])
     return path

@@ -20,6 +20,7 @@ import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.measure.sources import MAX_UNDECODABLE_FRAMES, FrameClock, open_source
+from tests.conftest import write_mjpg
 
 N_FRAMES = 12
 #: How failures that reach the file's end say it: the file may end partway into the last of them
@@ -31,12 +32,7 @@ SHORT_OF_12 = "and the video ends there, short of a claimed 12 frames (corrupt, 
 
 def _video(path: Path, n_frames: int = N_FRAMES) -> Path:
     """A 160x120 MJPG video at 10 fps of distinct random frames."""
-    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (160, 120))
-    rng = np.random.default_rng(1)
-    for _ in range(n_frames):
-        out.write(rng.integers(0, 255, (120, 160, 3), dtype=np.uint8))
-    out.release()
-    return path
+    return write_mjpg(path, n_frames, (160, 120))
 
 
 def _corrupt(clean: Path, path: Path, bad: tuple[int, ...], n_frames: int = N_FRAMES) -> Path:

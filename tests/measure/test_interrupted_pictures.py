@@ -17,11 +17,9 @@ import sys
 import time
 from pathlib import Path
 
-import cv2
-import numpy as np
 import pytest
 
-from camrange.camera import Camera, Pinhole, Pose, save_camera
+from tests.conftest import labelled_images
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes here")
 
@@ -35,13 +33,7 @@ def _rows(path: Path) -> list[dict[str, object]]:
 
 
 def test_summary_counts_the_interrupted_frame_whose_rows_are_written(tmp_path):
-    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), tmp_path / "cam.json")
-    images, labels, out = tmp_path / "in", tmp_path / "labels", tmp_path / "out"
-    images.mkdir()
-    labels.mkdir()
-    for stem in "abc":
-        cv2.imwrite(str(images / f"{stem}.png"), np.full((48, 64, 3), 90, np.uint8))
-        (labels / f"{stem}.txt").write_text("0 0.5 0.7 0.2 0.4\n")  # one box (YOLO: class cx cy w h)
+    camera, images, labels, out = labelled_images(tmp_path, "abc")
     (out / "annotated").mkdir(parents=True)
     os.mkfifo(out / "annotated" / "b.png")  # frame 1's picture: writing it waits for a reader
     args = [sys.executable, "-m", "camrange", "measure", str(images), "--camera", str(camera)]

@@ -17,8 +17,8 @@ import cv2
 import numpy as np
 import pytest
 
-from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.outputs import write_file, write_image
+from tests.conftest import labelled_images
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="RLIMIT_FSIZE is POSIX")
 
@@ -85,13 +85,7 @@ def test_write_file_names_the_file_not_its_temporary_name(tmp_path):
 
 
 def test_a_measure_run_over_a_folder_leaves_no_temporary_files(tmp_path, cli):
-    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), tmp_path / "cam.json")
-    images, labels, out = tmp_path / "in", tmp_path / "labels", tmp_path / "out"
-    images.mkdir()
-    labels.mkdir()
-    for stem in "ab":
-        cv2.imwrite(str(images / f"{stem}.png"), np.full((48, 64, 3), 90, np.uint8))
-        (labels / f"{stem}.txt").write_text("0 0.5 0.7 0.2 0.4\n")
+    camera, images, labels, out = labelled_images(tmp_path, "ab")
     code, _, err = cli("measure", images, "--camera", camera, "--detector", f"labels:{labels}", "--out", out)
     assert code == 0, err
     for sub in ("annotated", "birdseye"):

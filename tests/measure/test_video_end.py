@@ -15,23 +15,17 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-import cv2
-import numpy as np
 import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, save_camera
 from camrange.measure.sources import open_source
+from tests.conftest import write_mjpg
 
 N = 20
 
 
 def _video(path: Path) -> Path:
-    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (64, 48))
-    rng = np.random.default_rng(1)
-    for _ in range(N):
-        out.write(rng.integers(0, 255, (48, 64, 3), dtype=np.uint8))
-    out.release()
-    return path
+    return write_mjpg(path, N, (64, 48))
 
 
 def _starts(data: bytes) -> list[int]:
