@@ -28,6 +28,8 @@ N_FRAMES = 12
 AT_END_OF_IT = "(corrupt, or the file ends partway into it?)"
 AT_END_OF_11 = "(corrupt, or the file ends partway into frame 11?)"
 SHORT_OF_12 = "and the video ends there, short of a claimed 12 frames (corrupt, or truncated video?)"
+#: An AVI whose RIFF chunks end where the file does is whole: its failed last frames are corrupt.
+WHOLE = "(corrupt?)"
 
 
 def _video(path: Path, n_frames: int = N_FRAMES) -> Path:
@@ -95,7 +97,7 @@ def test_corrupt_frames_up_to_the_end_are_corrupt_not_a_cut(tmp_path, clean):
     frames = list(open_source(_corrupt(clean, tmp_path / "v.avi", (9, 10, 11))).frames())
     assert [f.index for f in frames] == list(range(10))
     assert frames[-1].image is None
-    assert frames[-1].error == f"frames 9 to 11 could not be decoded {AT_END_OF_11}"
+    assert frames[-1].error == f"frames 9 to 11 could not be decoded {WHOLE}"
     assert frames[-1].time_s == pytest.approx(0.9)
 
 
@@ -242,7 +244,8 @@ def test_a_corrupt_last_frame_is_a_failed_item_and_a_clean_end_is_not(tmp_path, 
     frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", (N_FRAMES - 1,))).frames())
     assert [f.index for f in frames] == list(range(N_FRAMES))
     last = frames[-1]
-    assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded {AT_END_OF_IT}"
+    said = WHOLE if suffix == ".avi" else AT_END_OF_IT  # an MKV's size does not tell it whole
+    assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded {said}"
     assert last.source.endswith(f"v{suffix}#{N_FRAMES - 1}") and last.time_s == pytest.approx(1.1)
     assert all(f.image is not None for f in frames[:-1])
 
@@ -253,7 +256,7 @@ def test_a_corrupt_last_frame_is_reported_only_when_the_stride_wants_it(tmp_path
     frames = list(open_source(video, stride=N_FRAMES - 1).frames())  # 0 and 11
     assert [(f.index, f.error) for f in frames] == [
         (0, ""),
-        (11, f"frame 11 could not be decoded {AT_END_OF_IT}"),
+        (11, f"frame 11 could not be decoded {WHOLE}"),
     ]
 
 
@@ -341,7 +344,7 @@ def test_cli_measure_exits_1_on_a_corrupt_last_frame(tmp_path, cli, clean):
     video = _corrupt(clean, tmp_path / "v.avi", (N_FRAMES - 1,))
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
-    assert f"skipped {video}#11: frame 11 could not be decoded {AT_END_OF_IT}" in err
+    assert f"skipped {video}#11: frame 11 could not be decoded {WHOLE}" in err
 
 
 def _cut(clean: Path, path: Path, frame: int, extra_bytes: int = 0) -> Path:
@@ -370,7 +373,8 @@ def test_the_last_frames_corrupt_are_said_as_corrupt_in_any_container(tmp_path, 
     for bad in [(10, 11), (9, 10, 11)]:
         frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", bad)).frames())
         assert [f.index for f in frames] == list(range(bad[0] + 1))
-        assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded {AT_END_OF_11}"
+        said = WHOLE if suffix == ".avi" else AT_END_OF_11
+        assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded {said}"
         assert all(f.image is not None for f in frames[:-1])
 
 
@@ -427,7 +431,7 @@ def test_with_a_stride_a_cut_is_said_and_corrupt_last_frames_only_when_wanted(tm
     assert [(f.index, f.error) for f in frames] == [
         (0, ""),
         (4, ""),
-        (7, f"frames 7 to 11 could not be decoded {AT_END_OF_11}"),
+        (7, f"frames 7 to 11 could not be decoded {WHOLE}"),
     ]
 
 
@@ -435,7 +439,7 @@ def test_cli_measure_says_corrupt_last_frames_as_corrupt(tmp_path, cli, clean):
     video = _corrupt(clean, tmp_path / "v.avi", (9, 10, 11))
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
-    assert f"skipped {video}#9: frames 9 to 11 could not be decoded {AT_END_OF_11}" in err
+    assert f"skipped {video}#9: frames 9 to 11 could not be decoded {WHOLE}" in err
     assert "truncated" not in err
 
 
@@ -460,9 +464,9 @@ def _zero_tail(clean: Path, path: Path, frame: int) -> Path:
 def test_a_zeroed_tail_says_every_frame_lost_up_to_the_count(tmp_path, suffix):
     clean = _video(tmp_path / f"clean{suffix}")
     video = _zero_tail(clean, tmp_path / f"z{suffix}", 10)
-    said = (  # an AVI's count is its index's: frame 11 was there; an MKV's may be a frame high
-        f"frames 10 to {N_FRAMES - 1} of a claimed {N_FRAMES} could not be decoded "
-        "(corrupt, or truncated video?)"
+    said = (  # the AVI is whole by its RIFF size (zeroed, not cut): corrupt; an MKV's may be either
+        f"frame 10 could not be decoded, and the video ends there, short of a claimed {N_FRAMES} "
+        f"frames {WHOLE}"
         if suffix == ".avi"
         else f"frame 10 could not be decoded, {SHORT_OF_12}"
     )
@@ -484,6 +488,6 @@ def test_cli_measure_says_a_zeroed_tail(tmp_path, cli, clean):
     code, err = _measure_cli(cli, tmp_path, video)
     assert code == 1, err
     assert (
-        f"skipped {video}#10: frames 10 to 11 of a claimed 12 could not be decoded "
-        "(corrupt, or truncated video?)" in err
+        f"skipped {video}#10: frame 10 could not be decoded, and the video ends there, short of a "
+        f"claimed 12 frames {WHOLE}" in err
     )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from camrange.camera import Camera, Pinhole, Pose, save_camera
@@ -50,11 +51,11 @@ def _failures(path: Path) -> list[tuple[int, str]]:
 @pytest.mark.parametrize("suffix", [".avi", ".mkv"])
 def test_a_whole_file_ends_with_nothing_said(tmp_path, suffix):
     source = open_source(_video(tmp_path / f"v{suffix}"))
-    assert [f.error for f in source.frames()] == [""] * N and source.notes == []
+    assert [f.error for f in source.frames()] == [""] * N
 
 
 def test_an_avi_cut_at_its_last_frame_is_said_as_cut(tmp_path):
-    """The count is the AVI header's own: 19 frames of 20 is a cut (it ended in silence)."""
+    """Its RIFF chunk runs past the file's end: 19 frames of 20 is a cut (it ended in silence)."""
     video = _cut(_video(tmp_path / "clean.avi"), tmp_path / "v.avi", N - 1, 0.0)
     assert _failures(video) == [
         (19, "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there")
@@ -76,29 +77,16 @@ def test_an_avi_cut_partway_into_its_second_last_frame_says_the_last_one_missing
     ]
 
 
-NOTE = (
-    "{}: the video ends after frame 18, short of a claimed 20 frames (its last frame cut off, or a "
-    "frame count one too high?)"
-)
-
-
 @pytest.mark.parametrize("fraction", [0.0, 0.5, 0.99])
-def test_an_mkv_a_frame_short_of_its_estimated_count_is_a_note_not_a_failure(tmp_path, fraction):
-    """A frame short of an estimated count may be a cut or a count a frame high: noted (it was silent)."""
+def test_an_mkv_a_frame_short_of_its_estimated_count_is_silent(tmp_path, fraction):
+    """A cut or a count a frame high (an audio track's tail lengthens the duration): not told apart.
+
+    Sweep S2: a warning for it fired on clean MKVs and WebMs with audio; the end says nothing.
+    """
     video = _cut(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N - 1, fraction)
-    source = open_source(video)
-    assert [f.index for f in source.frames() if f.image is not None] == list(range(N - 1))
-    assert source.notes == [NOTE.format(video)]
-
-
-def test_cli_measure_warns_of_an_mkv_a_frame_short_and_exits_0(tmp_path, cli):
-    video = _cut(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N - 1, 0.5)
-    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), tmp_path / "cam.json")
-    out = tmp_path / "out"
-    code, _, err = cli("measure", video, "--camera", camera, "--detector", "synth:", "--out", out)
-    assert code == 0, err
-    assert f"camrange: warning: {NOTE.format(video)}" in err.splitlines()
-    assert NOTE.format(video) in (out / "summary.json").read_text()
+    frames = list(open_source(video).frames())
+    assert [f.index for f in frames if f.image is not None] == list(range(N - 1))
+    assert [f.error for f in frames if f.error] == []
 
 
 def _claim(clean: Path, path: Path, n_claimed: int) -> Path:
@@ -111,6 +99,16 @@ def _claim(clean: Path, path: Path, n_claimed: int) -> Path:
     data[at + 3 : at + 3 + size] = struct.pack(fmt, duration * n_claimed / N)
     path.write_bytes(bytes(data))
     return path
+
+
+def test_a_whole_mkv_whose_duration_claims_a_frame_more_is_silent(tmp_path, cli):
+    """As a clean MKV with an audio track a little longer than its video (sweep S2): exit 0, no word."""
+    video = _claim(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N + 1)
+    assert open_source(video).n_frames == N + 1
+    assert _failures(video) == []
+    camera = save_camera(Camera(Pinhole(60.0, 60.0, 31.5, 23.5, 64, 48), Pose(1.5)), tmp_path / "cam.json")
+    code, _, err = cli("measure", video, "--camera", camera, "--detector", "synth:", "--out", tmp_path / "o")
+    assert code == 0 and "warning" not in err, err
 
 
 def test_an_mkv_claiming_a_frame_more_names_no_frame_past_its_own(tmp_path):
@@ -142,8 +140,8 @@ def test_a_bogus_frame_count_is_said_as_claimed(tmp_path):
     assert _failures(video) == [
         (
             20,
-            "frames 20 to 119 of a claimed 2000 could not be decoded (truncated video, or 100 corrupt "
-            "frames in a row?); stopping there",
+            "frames 20 to 119 of a claimed 2000 could not be decoded (the file is whole: 100 corrupt "
+            "frames in a row, or a frame count too high?); stopping there",
         )
     ]
 
@@ -156,33 +154,45 @@ def _damaged(clean: Path, path: Path, start: int, stop: int) -> Path:
 
 
 def test_a_whole_avi_that_reads_short_is_not_said_as_truncated(tmp_path):
-    """A damaged chunk header hides its frame from the reads: the file is whole, not cut.
+    """Its RIFF chunk ends where the file does: not cut, whatever the reads (sweep S1 and S2).
 
-    Its RIFF chunk ends where the file does (sweep S1: 'truncated video?' was said of a file
-    with a damaged frame in its middle). A zeroed '00dc' header (8 bytes before frame 10's
-    JPEG data) leaves 19 reads and no failed one; zeros from frame 9's data through frame 10's
-    header fail frame 9, and the reads end a frame short again.
+    A zeroed '00dc' header (8 bytes before frame 10's JPEG data) hides that frame: 19 reads of
+    20 and no failed one (an index's empty frame, FFmpeg's for a dropped frame, reads alike);
+    zeros from frame 9's data through frame 10's header fail frame 9 and hide frame 10. Neither
+    end is a cut: 'truncated video?' was said, and after the session's first AVI rule 'a
+    damaged frame skipped?' of clean FFmpeg AVIs. The frames after a hidden one are numbered
+    one early (README, Known limits).
     """
     clean = _video(tmp_path / "clean.avi")
     starts = _starts(clean.read_bytes())
     header = _damaged(clean, tmp_path / "h.avi", starts[10] - 8, starts[10])
-    assert _failures(header) == [
-        (
-            19,
-            "frame 19 of a claimed 20 could not be decoded (the file is whole: a damaged frame "
-            "skipped?); stopping there",
-        )
-    ]
+    assert _failures(header) == []
     both = _damaged(clean, tmp_path / "b.avi", starts[9] + 50, starts[10] + 20)
-    assert _failures(both) == [
-        (9, "frame 9 could not be decoded (corrupt?)"),
-        (
-            19,
-            "frame 19 of a claimed 20 could not be decoded (the file is whole: a frame lost with the corrupt "
-            "ones before it?); stopping there",
-        ),
-    ]
+    assert _failures(both) == [(9, "frame 9 could not be decoded (corrupt?)")]
     # cut at frame 19: its RIFF chunk runs past the file's end, so cut it is
-    assert _failures(_cut(clean, tmp_path / "c.avi", N - 1, 0.0))[0][1].endswith(
-        "(truncated video?); stopping there"
-    )
+    cut = _failures(_cut(clean, tmp_path / "c.avi", N - 1, 0.0))
+    assert cut == [(19, "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there")]
+
+
+def test_a_clean_ffmpeg_avi_with_an_empty_frame_is_silent(tmp_path):
+    """FFmpeg's AVI muxer writes a 0-byte '00dc' chunk for a dropped frame (a gap in the times).
+
+    Its index counts 11 frames for the 10 that read (sweep S2: `frame 10 of a claimed 11 could
+    not be decoded (the file is whole: a damaged frame skipped?)`, exit 1, for a clean file).
+    """
+    av = pytest.importorskip("av")
+    path = tmp_path / "gap.avi"
+    with av.open(str(path), "w") as container:
+        stream = container.add_stream("mjpeg", rate=25)
+        stream.width, stream.height, stream.pix_fmt = 64, 48, "yuvj420p"
+        for pts in (0, 1, 2, 3, 5, 6, 7, 8, 9, 10):  # frame 4 dropped
+            frame = av.VideoFrame.from_ndarray(np.zeros((48, 64, 3), np.uint8), format="bgr24")
+            frame.pts = pts
+            for packet in stream.encode(frame):
+                container.mux(packet)
+        for packet in stream.encode():
+            container.mux(packet)
+    source = open_source(path)
+    assert source.n_frames == 11
+    frames = list(source.frames())
+    assert len(frames) == 10 and all(f.image is not None for f in frames)

@@ -563,8 +563,6 @@ def measure_source(
             reader.close()
             if isinstance(reader, LatestFrame):
                 summary.n_dropped = reader.n_dropped
-        # a video's end that fails no frame (FrameSource.notes; a source of one's own may have none)
-        summary.warnings.extend(getattr(source, "notes", ()))
         if options.selfcal != "none":
             summary.selfcal = {
                 "selfcal": options.selfcal,

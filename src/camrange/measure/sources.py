@@ -4,9 +4,6 @@ Every source yields :class:`Frame` records in order. A frame that cannot be
 decoded is yielded with ``image=None`` and an ``error`` message so that the
 caller reports it and carries on with the rest of the batch; only a source
 that cannot be opened at all raises :class:`~camrange.errors.CamrangeError`.
-A remark that fails no frame (a video that ends a frame short of a frame
-count that may be a frame high: cut, or the count's own error) is in the
-source's :attr:`FrameSource.notes` once its frames are read.
 """
 
 from __future__ import annotations
@@ -31,7 +28,6 @@ from camrange.paths import look
 
 __all__ = [
     "IMAGE_SUFFIXES",
-    "INDEXED_SUFFIXES",
     "STREAM_SCHEMES",
     "TIMESTAMPED_SCHEMES",
     "TIME_DECIMALS",
@@ -47,12 +43,6 @@ __all__ = [
 
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm"})
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv"})
-#: Video files whose frame count is their index's own (AVI's): a file that holds fewer frames is
-#: cut. MP4's and MOV's sample tables may count frames that an edit list trims (a trimmed phone
-#: video's count is often a frame or more high), and for MKV, WebM and MPEG OpenCV estimates the
-#: count from the duration and nominal rate, which may be a frame high (or far, for a variable
-#: rate): a file one frame short of those is a note, not a failure.
-INDEXED_SUFFIXES = frozenset({".avi"})
 #: Decimals of a frame's ``time_s`` (s): the microsecond, finer than the time bases of common
 #: containers (MKV's 1 ms, MPEG-TS's and most MP4s' 1/90000 s), so that times read ``0.4``, not
 #: the ``0.39999999999999997`` that float arithmetic on timestamps (or ``index / fps``) leaves.
@@ -110,9 +100,6 @@ class FrameSource(ABC):
     name: str
     n_frames: int | None
     fps: float
-    #: Remarks on the last pass of ``frames()`` that fail no frame (a video that may end a
-    #: frame short of its estimated count), each naming the source: warnings of the run.
-    notes: list[str] = field(default_factory=list, compare=False, repr=False, kw_only=True)
 
     @abstractmethod
     def frames(self) -> Iterator[Frame]:
@@ -209,15 +196,14 @@ class FrameClock:
         """Note *n_frames* frames lost before the next one (not decoded): its fallback time is later."""
         self._missed += int(n_frames)
 
-    def ended_early(self, n_read: int, n_claimed: int, n_undecoded: int = 0, slack: float = 2.5) -> bool:
+    def ended_early(self, n_read: int, n_claimed: int, n_undecoded: int = 0) -> bool:
         """Whether a capture that stopped after *n_read* frames is short of its *n_claimed*.
 
         ``CAP_PROP_FRAME_COUNT`` is exact where the container has an index (AVI,
         MP4) and an estimate, duration x fps, where it has none (MKV, WebM): a
         variable-rate MKV can claim 46 frames and hold 8. So a shortfall counts
         only when the last frame's time is also short of the claimed duration
-        (by more than *slack* frame intervals: a whole file's last frame is one
-        interval before it, the count rounded by up to half of one).
+        (by more than 2.5 frame intervals).
 
         Parameters
         ----------
@@ -229,9 +215,6 @@ class FrameClock:
         n_undecoded : int
             Of the *n_read*, the last ones, after the last frame timed, that
             could not be decoded: one nominal interval each.
-        slack : float
-            Frame intervals of the claimed duration that may follow the last
-            frame; 1.5 tells a constant-rate file one frame short (2 intervals).
 
         Returns
         -------
@@ -242,7 +225,7 @@ class FrameClock:
             return False
         if self.last_s is None:
             return True
-        return self.last_s + (n_undecoded + slack) / self.fps < n_claimed / self.fps
+        return self.last_s + (n_undecoded + 2.5) / self.fps < n_claimed / self.fps
 
 
 #: Network streams: how long opening, and then each read, may wait (FFmpeg's own
@@ -328,12 +311,11 @@ class _Video(FrameSource):
     network: bool = False  # a URL, opened through FFmpeg with timeouts
     stride: int = 1  # every stride-th frame is yielded (fps and n_frames are those of the yielded)
     claimed_frames: int | None = None  # the container's frame count (the truncation check)
-    exact_count: bool = False  # the count is the container's index (AVI): any shortfall is a cut
+    riff_file: bool = False  # an AVI: its RIFF chunks' sizes tell a cut file (_riff_whole)
     opened: _Opened = field(default_factory=_Opened, compare=False, repr=False)
 
     def frames(self) -> Iterator[Frame]:
         cap = self.opened.take() or _capture(self.target, self.network)
-        self.notes.clear()
         if not cap.isOpened():
             raise CamrangeError(f"cannot open {self.name}")
         fps = self.fps * self.stride if self.fps > 0 else 30.0  # the file's own rate
@@ -416,12 +398,13 @@ class _Video(FrameSource):
                     held_to = min(held_to, claimed - 1)
                 present = bad_from if held_to is None or held_to < bad_from else held_to + 1
                 n_held = present - bad_from
-                short = claimed is not None and present < claimed
-                if short and claimed is not None:  # (claimed: for the type checker)
-                    yield from self._end_short(bad_from, present, index, claimed, clock, corrupt_before)
+                riff = _riff_whole(Path(str(self.target))) if self.riff_file else None
+                if claimed is not None and present < claimed:
+                    yield from self._end_short(bad_from, present, index, claimed, clock, corrupt_before, riff)
                 elif n_held and _wants_any(bad_from, present, self.stride):
-                    # the last frames were there but would not decode: corrupt, as in the middle
-                    yield _undecodable(self.name, bad_from, present, clock, at_end=True)
+                    # the last frames were there but would not decode: corrupt, as in the middle (in
+                    # a file that is not known whole, a cut through the last frame's header too)
+                    yield _undecodable(self.name, bad_from, present, clock, at_end=not riff)
                 return
         finally:
             cap.release()
@@ -433,57 +416,60 @@ class _Video(FrameSource):
         index: int,
         claimed: int,
         clock: FrameClock,
-        corrupt_before: int = 0,
+        corrupt_before: int,
+        riff: bool | None,
     ) -> Iterator[Frame]:
         """The end of a file that holds *present* of its *claimed* frames, failing from *bad_from*.
 
         *index* is the reads made, *corrupt_before* the frames of earlier corrupt
-        stretches. A failure (said whatever the stride, as a cut is), or for an
-        estimated count a frame short only, a note (:attr:`notes`).
+        stretches, *riff* :func:`_riff_whole` of an AVI (None elsewhere). A failure,
+        said whatever the stride, as a cut is; nothing where the shortfall may be
+        the count's own (an index's empty frames, a duration that an audio track or
+        a variable rate lengthens).
         """
         n_held, where = present - bad_from, f"{self.name}#{bad_from}"
+        cut = riff is False  # an AVI that ends inside its RIFF chunk: cut for certain
         # a damaged frame's read may take the next frame's packet with it, or a damaged chunk
         # header hide a frame (MJPEG in AVI): the reads then end short of a whole file's count
-        whole = _riff_whole(Path(str(self.target))) if self.exact_count else None
         lost = 0 < claimed - present <= corrupt_before
-        if clock.ended_early(present, claimed, n_held) or (self.exact_count and not n_held):
+        if (cut and not n_held) or clock.ended_early(present, claimed, n_held):
             cause = "truncated video?"
-            if whole:  # its RIFF chunks end where the file does: not cut
+            if riff:  # its RIFF chunks end where the file does: not cut
                 cause = "the file is whole: " + (
-                    "a frame lost with the corrupt ones before it?" if lost else "a damaged frame skipped?"
+                    "a frame lost with the corrupt ones before it?" if lost else "frames lost to damage?"
                 )
-            elif lost:
+            elif lost and not cut:
                 cause = "truncated video, or a frame lost with the corrupt ones before it?"
-            why = (  # the reads gave up within the claimed frames: a long corrupt stretch too?
-                f"frames {bad_from} to {index - 1} of a claimed {claimed} could not be decoded "
-                f"(truncated video, or {MAX_UNDECODABLE_FRAMES} corrupt frames in a row?)"
-                if index < claimed
-                else f"frame {bad_from} of a claimed {claimed} could not be decoded ({cause})"
-            )
+            if index < claimed:  # the reads gave up within the claimed frames: a long corrupt stretch?
+                many = f"{MAX_UNDECODABLE_FRAMES} corrupt frames in a row"
+                reason = (
+                    f"the file is whole: {many}, or a frame count too high?"
+                    if riff
+                    else f"truncated video, or {many}?"
+                )
+                why = (
+                    f"frames {bad_from} to {index - 1} of a claimed {claimed} could not be decoded ({reason})"
+                )
+            else:
+                why = f"frame {bad_from} of a claimed {claimed} could not be decoded ({cause})"
             yield Frame(bad_from, clock.next_s(), where, None, f"{why}; stopping there")
-        elif n_held and self.exact_count:
-            # Held frames, then the end a frame or two short of an index's count: the frames
-            # after the held ones are lost as well (a zeroed tail leaves its first frame's data
-            # held; a cut through a frame's header, that part).
+        elif n_held and cut:
+            # Held frames, then the end a frame or two short of the count, in a cut file: the
+            # frames after the held ones are lost as well (a cut through a frame's header
+            # holds that part)
             why = (
                 f"frames {bad_from} to {claimed - 1} of a claimed {claimed} could not be decoded "
                 "(corrupt, or truncated video?)"
             )
             yield Frame(bad_from, clock.next_s(), where, None, why)
-        elif n_held:  # a count not from an index may be a frame or two high: none named past the file's
+        elif n_held:  # a count may be a frame or two high: none named past the file's own
             which = f"frame {bad_from}" if n_held == 1 else f"frames {bad_from} to {present - 1}"
+            cause = "corrupt?" if riff else "corrupt, or truncated video?"
             why = (
                 f"{which} could not be decoded, and the video ends there, short of a claimed "
-                f"{claimed} frames (corrupt, or truncated video?)"
+                f"{claimed} frames ({cause})"
             )
             yield Frame(bad_from, clock.next_s(), where, None, why)
-        elif clock.ended_early(present, claimed, 0, slack=1.5):
-            # a frame short of a count not from an index: its last frame cut off, or a count
-            # rounded up from the duration (MKV), or frames an edit list trims (MP4): a note
-            self.notes.append(
-                f"{self.name}: the video ends after frame {present - 1}, short of a claimed {claimed} "
-                "frames (its last frame cut off, or a frame count one too high?)"
-            )
 
 
 def _riff_whole(path: Path) -> bool | None:
@@ -694,14 +680,13 @@ def _open(spec: str | Path) -> FrameSource:
             raise CamrangeError(f"cannot open video {path} (not a video, or a codec this OpenCV lacks)")
         n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         fps = float(cap.get(cv2.CAP_PROP_FPS))
-        exact = suffix in INDEXED_SUFFIXES
         return _Video(
             "video",
             str(path),
             n if n > 0 else None,
             fps or 30.0,
             str(path),
-            exact_count=exact,
+            riff_file=suffix == ".avi",
             opened=_Opened(cap),
         )
     if not path.is_file():  # /dev/null, /dev/video0, a FIFO: not read
