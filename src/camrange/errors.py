@@ -96,16 +96,21 @@ def class_name_list(class_names: object, name: str = "class_names") -> list[str]
 
 
 def is_real_number(value: object) -> TypeGuard[float]:
-    """Whether *value* is one real number: an int or float (numpy's too), not a bool, str or array.
+    """Whether *value* is one real number: an int or float (numpy's too, and a 0-d array of one).
 
     ``True`` is an ``int`` to Python, and ``"1.5"`` and ``np.array([1.5])`` are
-    no numbers: each API check that takes a number asks this one question.
+    no numbers: each API check that takes a number asks this one question. A 0-d
+    array (``np.array(0.3)``, what ``np.asarray`` makes of a number) is one.
 
     Examples
     --------
     >>> [is_real_number(v) for v in (1, 2.5, np.float32(3), True, "1.5", np.array([1.5]), None)]
     [True, True, True, False, False, False, False]
+    >>> is_real_number(np.array(0.3)), is_real_number(np.array(True))
+    (True, False)
     """
+    if isinstance(value, np.ndarray):
+        return value.ndim == 0 and value.dtype.kind in "iuf"
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
@@ -130,6 +135,7 @@ def whole_number(name: str, value: object, minimum: int, maximum: int | None = N
     if not is_real_number(value):
         raise TypeError(f"{name} must be {wanted}, got {type(value).__name__} {value!r}")
     whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
+    whole = whole or (isinstance(value, np.ndarray) and value.dtype.kind in "iu")
     if not whole or value < minimum or (maximum is not None and value > maximum):
         raise ValueError(f"{name} must be {wanted}, got {value!r}")
     return int(value)

@@ -48,7 +48,7 @@ def test_bad_drawing_options_are_named(kwargs, error, match):
     ("xyxy", "names", "match"),
     [
         ([10, 10, 40, 50], ["car"], r"got one flat box \(4,\): write \[\[x1, y1, x2, y2\]\]"),
-        ([[10, 10, 40, 50, 1, 1, 5, 5]], ["car", "car"], r"expected shape \(\.\.\., 4\), got \(1, 8\)"),
+        ([[10, 10, 40, 50, 1, 1, 5, 5]], ["car", "car"], r"expected shape \(N, 4\), got \(1, 8\)"),
     ],
 )
 def test_boxes_must_be_n_by_4(xyxy, names, match):

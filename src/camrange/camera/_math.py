@@ -134,6 +134,8 @@ def whole_pixels(name: str, value: object, minimum: int = 1) -> int:
     ...
     ValueError: width must be a positive whole number of pixels, got nan
     """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value.item()  # np.array(640): what np.asarray makes of a number
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a whole number of pixels, got {type(value).__name__} {value!r}")
     number = int(value) if isinstance(value, numbers.Integral) else float(value)  # an int: exact, any size

@@ -138,7 +138,7 @@ def radius_of_angle(
     """
     check_projection(projection)
     theta = np.asarray(theta, dtype=np.float64)
-    return np.where(theta >= 0.0, _radius(projection, theta, k), np.nan)
+    return np.where(theta >= 0.0, _radius(projection, theta, k), np.nan)[()]  # a number in, a number out
 
 
 def _radius(projection: str, theta: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarray:
@@ -168,7 +168,7 @@ def angle_of_radius(
     r = np.asarray(r, dtype=np.float64)
     if projection == "kannala_brandt":
         return _kb_inverse(r, k)  # NaN for r < 0: only roots on the rising branch from 0
-    return np.where(r >= 0.0, _angle(projection, r, k), np.nan)
+    return np.where(r >= 0.0, _angle(projection, r, k), np.nan)[()]
 
 
 def _angle(projection: str, r: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarray:

@@ -165,7 +165,7 @@ class Lens:
             rho = np.polyval(self._poly(), t / self.max_zenith)
         else:
             rho = radius_of_angle(self.projection, t) / self._g_max()
-        return np.where(t >= 0, rho, np.nan)
+        return np.where(t >= 0, rho, np.nan)[()]  # a number in, a number out
 
     def radius_derivative(self, zenith: np.ndarray) -> np.ndarray:
         """``d rho / d theta`` (per rad) at zenith angles (rad), for the per-pixel solid angle.
@@ -177,7 +177,7 @@ class Lens:
             slope = np.polyval(np.polyder(self._poly()), t / self.max_zenith) / self.max_zenith
         else:
             slope = _DERIVATIVE[self.projection](t) / self._g_max()
-        return np.where(t >= 0, slope, np.nan)
+        return np.where(t >= 0, slope, np.nan)[()]
 
     def zenith(self, radius: np.ndarray) -> np.ndarray:
         """Zenith angle (rad) of normalised radii ``rho`` (inverse of :meth:`radius`).

@@ -378,7 +378,7 @@ def _check_fill(fill: float | Sequence[float] | np.ndarray, image: np.ndarray) -
         value = np.asarray(fill, dtype=np.float64)
     except (TypeError, ValueError):
         raise CamrangeError(f"fill must be a number or one number per channel, got {fill!r}") from None
-    if value.ndim == 1 and value.size == 4 and channels < 4 and value[3] == 0:
+    if value.ndim == 1 and value.size == 4 and channels in (1, 3) and value[3] == 0:
         value = value[:3]  # cv2.Scalar(b, g, r): the 4th slot is padding
     if value.ndim == 1 and value.size == 3 and channels == 1:
         if not (value == value[0]).all():
@@ -393,7 +393,7 @@ def _check_fill(fill: float | Sequence[float] | np.ndarray, image: np.ndarray) -
             f"fill must be one number or {channels} (one per channel), got {got}"
             + (
                 " (a 4th value is taken only as 0, OpenCV's Scalar padding)"
-                if value.size == 4 and channels < 4
+                if value.size == 4 and channels in (1, 3)
                 else ""
             )
         )

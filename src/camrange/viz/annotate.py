@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
-from camrange.errors import check_shape, is_real_number, whole_number
+from camrange.errors import is_real_number, whole_number
 
 __all__ = ["BAND_COLORS_BGR", "DISTANCE_BANDS_M", "annotate", "band_color", "distance_label"]
 
@@ -71,7 +71,8 @@ def _boxes(xyxy: ArrayLike) -> np.ndarray:
         raise ValueError("xyxy: expected shape (N, 4), got one flat box (4,): write [[x1, y1, x2, y2]]")
     if boxes.ndim != 2:
         raise ValueError(f"xyxy: expected shape (N, 4), got {boxes.shape}")
-    check_shape("xyxy", boxes, (4,))  # a row of 8 values is not two boxes
+    if boxes.shape[1] != 4:  # a row of 8 values is not two boxes
+        raise ValueError(f"xyxy: expected shape (N, 4), got {boxes.shape}")
     return boxes
 
 
@@ -102,7 +103,8 @@ def annotate(
     bands_m : sequence of float
         Band limits for the colours (:data:`DISTANCE_BANDS_M`).
     thickness : int
-        Line width (px), a whole number from 1 to 1000 (``2.0`` is 2).
+        Line width (px), a whole number from 1 to 1000 (``2.0`` is 2), or -1 for
+        filled boxes (OpenCV's ``cv2.FILLED``).
     font_scale : float, optional
         Text size, > 0; by default scaled with the image height.
 
@@ -116,7 +118,7 @@ def annotate(
     ValueError
         On mismatched lengths, boxes not ``(N, 4)`` (a flat ``(4,)`` box or a row of 8
         values, as :func:`~camrange.distance.estimate_distances` refuses them), a
-        *thickness* not a whole number from 1 to 1000 or a *font_scale* not > 0.
+        *thickness* not a whole number from 1 to 1000 (or -1) or a *font_scale* not > 0.
     TypeError
         If *thickness* or *font_scale* is not a number (a str, a bool).
 
@@ -127,7 +129,8 @@ def annotate(
     >>> int(img.sum()), tuple(int(c) for c in out[50, 10])  # input untouched; orange band
     (0, (0, 140, 255))
     """
-    thickness = whole_number("thickness", thickness, 1, 1000, " of pixels")
+    if not (is_real_number(thickness) and thickness == -1):  # -1: OpenCV's filled box (cv2.FILLED)
+        thickness = whole_number("thickness", thickness, 1, 1000, " of pixels")
     if font_scale is not None:
         if not is_real_number(font_scale):
             raise TypeError(

@@ -160,7 +160,12 @@ def read_coco_json(path: str | Path) -> dict[str, Detections]:
         seen: dict[str, int] = {}
         for cid, name in categories:
             if name in seen:
-                raise CamrangeError(f"{path}: categories {seen[name]} and {cid} are both named {name!r}")
+                what = (
+                    f"category {cid} is given twice"
+                    if seen[name] == cid
+                    else f"categories {seen[name]} and {cid} are both"
+                )
+                raise CamrangeError(f"{path}: {what} named {name!r}")
             seen[name] = cid
     category_index = {cid: i for i, (cid, _) in enumerate(categories)}
     per_image: dict[int, list[tuple[list[float], float, int]]] = {i: [] for i in images}
