@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from camrange.camera import angle_of_radius, radius_of_angle
+from camrange.camera import Pinhole, angle_of_radius, radius_of_angle
 from camrange.detect.labels import read_coco_json
 from camrange.errors import CamrangeError
 from camrange.omni.cube import cube_face_camera
@@ -37,6 +37,16 @@ def test_zero_d_arrays_are_numbers_again() -> None:
         BoxTracker(iou_threshold=np.array([0.3]))
 
 
+def test_zero_d_arrays_are_stored_as_numbers_and_the_camera_still_refuses_them() -> None:
+    """Sweep S3: stored as arrays they broke saving and hashing, and could change after the check."""
+    lens = Lens("equidistant", np.array(90.0))
+    circle = ImageCircle(np.array(100.0), np.array(100.0), np.array(50.0))
+    assert type(lens.max_zenith_deg) is float and type(circle.radius_px) is float
+    hash(lens), hash(circle)
+    with pytest.raises(TypeError, match="fx must be a number"):  # as at the session's start
+        Pinhole(np.array(500.0), 500.0, 319.5, 239.5, 640, 480)  # type: ignore[arg-type]
+
+
 def test_the_fisheye_helpers_give_a_number_for_a_number() -> None:
     for value in (radius_of_angle("equisolid", 0.5), angle_of_radius("equisolid", 0.5)):
         assert isinstance(value, float) and not isinstance(value, np.ndarray)  # np.float64 is a float
@@ -46,14 +56,16 @@ def test_the_fisheye_helpers_give_a_number_for_a_number() -> None:
 
 def test_a_scalar_style_fill_is_taken_on_bgr_only_and_its_count_said() -> None:
     assert _check_fill((1, 2, 3, 0), np.zeros((2, 2, 3), np.uint8)).tolist() == [1, 2, 3]
+    assert _check_fill((7, 0, 0, 0), np.zeros((2, 2), np.uint8)).tolist() == [7]  # cv2.Scalar(7) on grey
     with pytest.raises(CamrangeError, match="got 4 values"):  # said 'got 3 values' for 4 given
         _check_fill((1, 2, 3, 0), np.zeros((2, 2, 2), np.uint8))
 
 
 def test_annotate_draws_filled_boxes_and_says_the_box_shape() -> None:
     image = np.zeros((40, 40, 3), np.uint8)
-    filled = annotate(image, [[5.0, 5.0, 30.0, 30.0]], ["car"], [3.0], thickness=-1)
-    assert (filled[15, 15] != 0).any()  # cv2.FILLED: inside the box too (it was refused)
+    for thickness in (-1, -1.0, np.array(-1)):  # -1.0: a raw cv2.error (sweep S3)
+        filled = annotate(image, [[5.0, 5.0, 30.0, 30.0]], ["car"], [3.0], thickness=thickness)
+        assert (filled[15, 15] != 0).any()  # cv2.FILLED: inside the box too (it was refused)
     with pytest.raises(ValueError, match="from 1 to 1000, got 0"):
         annotate(image, [[5.0, 5.0, 30.0, 30.0]], ["car"], [3.0], thickness=0)
     with pytest.raises(ValueError, match=r"expected shape \(N, 4\), got \(1, 8\)"):

@@ -24,6 +24,7 @@ __all__ = [
     "class_name_list",
     "is_real_number",
     "parallel_arrays",
+    "plain_number",
     "require",
     "whole_number",
 ]
@@ -96,22 +97,34 @@ def class_name_list(class_names: object, name: str = "class_names") -> list[str]
 
 
 def is_real_number(value: object) -> TypeGuard[float]:
-    """Whether *value* is one real number: an int or float (numpy's too, and a 0-d array of one).
+    """Whether *value* is one real number: an int or float (numpy's too), not a bool, str or array.
 
     ``True`` is an ``int`` to Python, and ``"1.5"`` and ``np.array([1.5])`` are
-    no numbers: each API check that takes a number asks this one question. A 0-d
-    array (``np.array(0.3)``, what ``np.asarray`` makes of a number) is one.
+    no numbers: each API check that takes a number asks this one question.
 
     Examples
     --------
     >>> [is_real_number(v) for v in (1, 2.5, np.float32(3), True, "1.5", np.array([1.5]), None)]
     [True, True, True, False, False, False, False]
-    >>> is_real_number(np.array(0.3)), is_real_number(np.array(True))
-    (True, False)
     """
-    if isinstance(value, np.ndarray):
-        return value.ndim == 0 and value.dtype.kind in "iuf"
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def plain_number(value: object) -> object:
+    """A 0-d numeric array (``np.array(0.3)``) as the Python number it holds; anything else as it is.
+
+    For arguments that took such arrays before they were checked: stored as a
+    number, it saves to JSON, hashes and cannot change under the object (an array
+    kept would). Bool arrays stay arrays, refused as bools are.
+
+    Examples
+    --------
+    >>> plain_number(np.array(0.3)), plain_number(np.array(3)), plain_number("3")
+    (0.3, 3, '3')
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        return value.item()
+    return value
 
 
 def whole_number(name: str, value: object, minimum: int, maximum: int | None = None, unit: str = "") -> int:
@@ -130,12 +143,12 @@ def whole_number(name: str, value: object, minimum: int, maximum: int | None = N
     ...
     ValueError: thickness must be a whole number of pixels from 1 to 1000, got 2.5
     """
+    value = plain_number(value)  # np.array(3): a number, as before the check
     bounds = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
     wanted = f"a whole number{unit} {bounds}"
     if not is_real_number(value):
         raise TypeError(f"{name} must be {wanted}, got {type(value).__name__} {value!r}")
     whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
-    whole = whole or (isinstance(value, np.ndarray) and value.dtype.kind in "iu")
     if not whole or value < minimum or (maximum is not None and value > maximum):
         raise ValueError(f"{name} must be {wanted}, got {value!r}")
     return int(value)

@@ -93,8 +93,11 @@ def write_file(path: Path, data: bytes) -> None:
     two steps leaves it behind, and *path* is still whole or absent. A link
     is written through, its target replaced; a target that is no regular
     file (``/dev/null``, a named pipe) is written in place, as there is no
-    file to replace. Not synced to the disk: whole against a killed process,
-    not against a power cut.
+    file to replace, and so is a file with other names (hard links), which
+    would keep the old content. A replaced file keeps its mode; one that may
+    not be written is refused (``Permission denied``), as writing it in place
+    would be, not replaced through the folder. Not synced to the disk: whole
+    against a killed process, not against a power cut.
 
     Raises
     ------
@@ -104,9 +107,16 @@ def write_file(path: Path, data: bytes) -> None:
     """
     target = Path(os.path.realpath(path)) if os.path.islink(path) else path
     try:
-        in_place = not stat.S_ISREG(os.stat(target).st_mode)
+        before: os.stat_result | None = os.stat(target)
     except OSError:  # absent (or not to be looked at: the open below says why)
-        in_place = False
+        before = None
+    # written in place: no regular file to replace (/dev/null), or one whose other names
+    # (hard links) would keep the old content
+    in_place = before is not None and (not stat.S_ISREG(before.st_mode) or before.st_nlink > 1)
+    if before is not None and not in_place and not os.access(target, os.W_OK):
+        # a file we may not write stays as it is, as writing it in place would leave it (a
+        # rename in a writable folder would replace it, and take our owner and mode)
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
     if in_place:
         with writing(path):
             path.write_bytes(data)
@@ -117,6 +127,8 @@ def write_file(path: Path, data: bytes) -> None:
             # O_EXCL: never another file of that name; 0o666 less the umask, as open() gives
             fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
             with os.fdopen(fd, "wb") as handle:
+                if before is not None:  # the replaced file's mode kept (a private 0600 stays so)
+                    os.fchmod(handle.fileno(), stat.S_IMODE(before.st_mode))
                 handle.write(data)
             os.replace(temp, target)
     except BaseException as exc:

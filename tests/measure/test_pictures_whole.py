@@ -9,8 +9,10 @@ beyond it fails with ``EFBIG``, as ``ENOSPC`` would; ``SIGXFSZ`` ignored).
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import cv2
@@ -91,3 +93,55 @@ def test_a_measure_run_over_a_folder_leaves_no_temporary_files(tmp_path, cli):
     for sub in ("annotated", "birdseye"):
         assert sorted(os.listdir(out / sub)) == ["a.png", "b.png"]
         assert all(cv2.imread(str(out / sub / f)) is not None for f in ("a.png", "b.png"))
+
+
+def test_a_replaced_picture_keeps_its_mode_and_its_hard_links(tmp_path):
+    """Sweep S3: a 0600 picture came back 0644, and a hard link kept the old picture."""
+    image = np.full((8, 8, 3), 50, np.uint8)
+    private = tmp_path / "p.png"
+    write_image(private, image)
+    private.chmod(0o600)
+    write_image(private, image + 1)
+    assert private.stat().st_mode & 0o777 == 0o600
+    linked = tmp_path / "l.png"
+    write_image(linked, image)
+    os.link(linked, tmp_path / "l2.png")
+    write_image(linked, image + 2)
+    assert cv2.imread(str(tmp_path / "l2.png"))[0, 0, 0] == 52  # both names: the new picture
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="changes user: needs root")
+def test_a_picture_the_user_may_not_write_is_refused_not_replaced():
+    """As at the session's start (write_bytes: Permission denied): not replaced through the folder.
+
+    In a folder of /tmp the other user can reach (pytest's tmp_path is root's alone, 0700:
+    every step there would be refused, whatever write_image does).
+    """
+    base = Path(tempfile.mkdtemp(dir="/tmp"))
+    base.chmod(0o755)
+    try:
+        _refused_in(base / "nb")
+    finally:
+        shutil.rmtree(base)
+
+
+def _refused_in(folder: Path) -> None:
+    folder.mkdir()
+    target = folder / "ro.png"
+    target.write_bytes(b"old")
+    target.chmod(0o444)
+    os.chown(folder, 65534, 65534)
+    code = (
+        "import os, sys; from pathlib import Path; import cv2, numpy as np\n"
+        "from camrange.outputs import write_image\n"
+        "os.setgid(65534); os.setuid(65534)\n"
+        "try:\n"
+        "    write_image(Path(sys.argv[1]), np.zeros((4, 4, 3), np.uint8))\n"
+        "except OSError as exc:\n"
+        "    print(exc)\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code, str(target)], capture_output=True, text=True, timeout=60
+    )
+    assert run.stdout.strip() == f"[Errno 13] Permission denied: '{target}'", run
+    assert target.read_bytes() == b"old" and os.listdir(folder) == ["ro.png"]

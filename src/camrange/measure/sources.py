@@ -504,7 +504,10 @@ def _riff_whole(path: Path) -> bool | None:
                 if end > size:
                     return False
                 at = end + (n & 1)  # chunks are padded to an even size (the last one may not be)
-            return True if at >= size else None
+            if at >= size:
+                return True
+            f.seek(at)
+            return False if b"RIFF".startswith(f.read(4)) else None  # cut in the next chunk's header
     except OSError:
         return None
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from camrange.camera._math import as_points
 from camrange.camera.pinhole import Pinhole
-from camrange.errors import CamrangeError, is_real_number
+from camrange.errors import CamrangeError, is_real_number, plain_number
 from camrange.omni.project import (
     Interpolation,
     SamplingMaps,
@@ -97,6 +97,7 @@ def _check_face_w(face_w: object) -> int:
 
     A bool, a str or an array is a ``TypeError``; 2.5, 0 or inf a :class:`CamrangeError`.
     """
+    face_w = plain_number(face_w)
     if not is_real_number(face_w):
         raise TypeError(
             f"face_w must be a positive whole number of pixels, got {type(face_w).__name__} {face_w!r}"
@@ -109,6 +110,7 @@ def _check_face_w(face_w: object) -> int:
 
 def _fov_number(face_fov_deg: object) -> float:
     """*face_fov_deg* as a float; ``TypeError`` naming it if not a number (a str, a bool)."""
+    face_fov_deg = plain_number(face_fov_deg)
     if not is_real_number(face_fov_deg):
         raise TypeError(
             f"face_fov_deg must be a number of degrees, got {type(face_fov_deg).__name__} {face_fov_deg!r}"

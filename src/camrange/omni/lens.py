@@ -32,7 +32,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from camrange.camera.fisheye import angle_of_radius, radius_of_angle
-from camrange.errors import CamrangeError, is_real_number
+from camrange.errors import CamrangeError, is_real_number, plain_number
 
 __all__ = ["LENS_PROJECTIONS", "NAMED_LENSES", "ImageCircle", "Lens", "LensProjection", "parse_lens"]
 
@@ -100,6 +100,7 @@ class Lens:
                 f"lens projection must be one of {', '.join(LENS_PROJECTIONS)}, got {self.projection!r}"
             )
         limit = 90.0 if self.projection == "orthographic" else 180.0
+        object.__setattr__(self, "max_zenith_deg", plain_number(self.max_zenith_deg))  # np.array(90.0) too
         if not is_real_number(self.max_zenith_deg):
             raise TypeError(
                 f"max_zenith_deg must be a number of degrees, got "
@@ -252,7 +253,8 @@ class ImageCircle:
 
     def __post_init__(self) -> None:
         for name in ("x_px", "y_px", "radius_px"):
-            value = getattr(self, name)
+            value = plain_number(getattr(self, name))  # np.array(100.0) too, stored as a number
+            object.__setattr__(self, name, value)
             if not is_real_number(value):
                 raise TypeError(f"{name} must be a number of pixels, got {type(value).__name__} {value!r}")
         values = (self.x_px, self.y_px, self.radius_px)

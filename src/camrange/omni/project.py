@@ -378,6 +378,8 @@ def _check_fill(fill: float | Sequence[float] | np.ndarray, image: np.ndarray) -
         value = np.asarray(fill, dtype=np.float64)
     except (TypeError, ValueError):
         raise CamrangeError(f"fill must be a number or one number per channel, got {fill!r}") from None
+    if value.ndim == 1 and value.size == 4 and channels == 1 and (value[1:] == 0).all():
+        value = value[:1]  # cv2.Scalar(v) on a grey image: OpenCV reads its first slot
     if value.ndim == 1 and value.size == 4 and channels in (1, 3) and value[3] == 0:
         value = value[:3]  # cv2.Scalar(b, g, r): the 4th slot is padding
     if value.ndim == 1 and value.size == 3 and channels == 1:

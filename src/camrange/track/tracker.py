@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camrange.errors import check_shape, is_real_number, whole_number
+from camrange.errors import check_shape, is_real_number, plain_number, whole_number
 
 __all__ = ["BoxTracker", "TrackState", "iou_matrix"]
 
@@ -240,6 +240,7 @@ class BoxTracker:
     """
 
     def __init__(self, iou_threshold: float = 0.3, max_age: int = 5, min_hits: int = 1) -> None:
+        iou_threshold = plain_number(iou_threshold)  # type: ignore[assignment]  # np.array(0.3) too
         if not is_real_number(iou_threshold):
             raise TypeError(
                 "iou_threshold must be a number in [0, 1], "

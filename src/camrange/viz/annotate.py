@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
-from camrange.errors import is_real_number, whole_number
+from camrange.errors import is_real_number, plain_number, whole_number
 
 __all__ = ["BAND_COLORS_BGR", "DISTANCE_BANDS_M", "annotate", "band_color", "distance_label"]
 
@@ -129,7 +129,10 @@ def annotate(
     >>> int(img.sum()), tuple(int(c) for c in out[50, 10])  # input untouched; orange band
     (0, (0, 140, 255))
     """
-    if not (is_real_number(thickness) and thickness == -1):  # -1: OpenCV's filled box (cv2.FILLED)
+    thickness = plain_number(thickness)  # type: ignore[assignment]
+    if is_real_number(thickness) and thickness == -1:  # OpenCV's filled box (cv2.FILLED); -1.0 too
+        thickness = -1
+    else:
         thickness = whole_number("thickness", thickness, 1, 1000, " of pixels")
     if font_scale is not None:
         if not is_real_number(font_scale):
