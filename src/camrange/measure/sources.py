@@ -487,8 +487,10 @@ def _riff_whole(path: Path) -> bool | None:
     ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI " + b"LIST")
     ...     whole = _riff_whole(p)
     ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI ")
-    ...     whole, _riff_whole(p)
-    (True, False)
+    ...     cut = _riff_whole(p)
+    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI LIST" + b"RIF")  # next header cut
+    ...     whole, cut, _riff_whole(p)
+    (True, False, False)
     """
     try:
         size = path.stat().st_size
