@@ -127,9 +127,9 @@ def write_file(path: Path, data: bytes) -> None:
             # O_EXCL: never another file of that name; 0o666 less the umask, as open() gives
             fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
             with os.fdopen(fd, "wb") as handle:
-                if before is not None:  # the replaced file's mode kept (a private 0600 stays so)
-                    os.fchmod(handle.fileno(), stat.S_IMODE(before.st_mode))
                 handle.write(data)
+            if before is not None:  # the replaced file's mode kept (a private 0600 stays so)
+                os.chmod(temp, stat.S_IMODE(before.st_mode))  # not fchmod: POSIX only
             os.replace(temp, target)
     except BaseException as exc:
         with contextlib.suppress(OSError):
