@@ -28,7 +28,8 @@ N_FRAMES = 12
 AT_END_OF_IT = "(corrupt, or the file ends partway into it?)"
 AT_END_OF_11 = "(corrupt, or the file ends partway into frame 11?)"
 SHORT_OF_12 = "and the video ends there, short of a claimed 12 frames (corrupt, or truncated video?)"
-#: An AVI whose RIFF chunks end where the file does is whole: its failed last frames are corrupt.
+#: An AVI whose RIFF chunks, or an MKV whose Segment, end where the file does is whole: its
+#: failed last frames are corrupt.
 WHOLE = "(corrupt?)"
 
 
@@ -244,7 +245,7 @@ def test_a_corrupt_last_frame_is_a_failed_item_and_a_clean_end_is_not(tmp_path, 
     frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", (N_FRAMES - 1,))).frames())
     assert [f.index for f in frames] == list(range(N_FRAMES))
     last = frames[-1]
-    said = WHOLE if suffix == ".avi" else AT_END_OF_IT  # an MKV's size does not tell it whole
+    said = WHOLE if suffix in (".avi", ".mkv") else AT_END_OF_IT  # a MOV's size tells nothing here
     assert last.image is None and last.error == f"frame {N_FRAMES - 1} could not be decoded {said}"
     assert last.source.endswith(f"v{suffix}#{N_FRAMES - 1}") and last.time_s == pytest.approx(1.1)
     assert all(f.image is not None for f in frames[:-1])
@@ -373,7 +374,7 @@ def test_the_last_frames_corrupt_are_said_as_corrupt_in_any_container(tmp_path, 
     for bad in [(10, 11), (9, 10, 11)]:
         frames = list(open_source(_corrupt(clean, tmp_path / f"v{suffix}", bad)).frames())
         assert [f.index for f in frames] == list(range(bad[0] + 1))
-        said = WHOLE if suffix == ".avi" else AT_END_OF_11
+        said = WHOLE if suffix in (".avi", ".mkv") else AT_END_OF_11
         assert frames[-1].error == f"frames {bad[0]} to 11 could not be decoded {said}"
         assert all(f.image is not None for f in frames[:-1])
 
@@ -464,11 +465,9 @@ def _zero_tail(clean: Path, path: Path, frame: int) -> Path:
 def test_a_zeroed_tail_says_every_frame_lost_up_to_the_count(tmp_path, suffix):
     clean = _video(tmp_path / f"clean{suffix}")
     video = _zero_tail(clean, tmp_path / f"z{suffix}", 10)
-    said = (  # the AVI is whole by its RIFF size (zeroed, not cut): corrupt; an MKV's may be either
+    said = (  # whole by its RIFF or Segment size (zeroed, not cut): corrupt
         f"frame 10 could not be decoded, and the video ends there, short of a claimed {N_FRAMES} "
         f"frames {WHOLE}"
-        if suffix == ".avi"
-        else f"frame 10 could not be decoded, {SHORT_OF_12}"
     )
     frames = list(open_source(video).frames())
     assert [(f.index, f.error) for f in frames if f.image is None] == [(10, said)]

@@ -78,15 +78,14 @@ def test_an_avi_cut_partway_into_its_second_last_frame_says_the_last_one_missing
 
 
 @pytest.mark.parametrize("fraction", [0.0, 0.5, 0.99])
-def test_an_mkv_a_frame_short_of_its_estimated_count_is_silent(tmp_path, fraction):
-    """A cut or a count a frame high (an audio track's tail lengthens the duration): not told apart.
-
-    Sweep S2: a warning for it fired on clean MKVs and WebMs with audio; the end says nothing.
-    """
+def test_an_mkv_cut_in_its_last_frame_is_said_as_cut(tmp_path, fraction):
+    """Its Segment runs past the file's end: cut (it was silent, a frame short of an estimated count)."""
     video = _cut(_video(tmp_path / "clean.mkv"), tmp_path / "v.mkv", N - 1, fraction)
     frames = list(open_source(video).frames())
     assert [f.index for f in frames if f.image is not None] == list(range(N - 1))
-    assert [f.error for f in frames if f.error] == []
+    assert [f.error for f in frames if f.error] == [
+        "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there"
+    ]
 
 
 def _claim(clean: Path, path: Path, n_claimed: int) -> Path:
@@ -124,7 +123,7 @@ def test_an_mkv_claiming_a_frame_more_names_no_frame_past_its_own(tmp_path):
         (
             19,
             "frame 19 could not be decoded, and the video ends there, short of a claimed 21 frames "
-            "(corrupt, or truncated video?)",
+            "(corrupt?)",  # whole by its Segment's size
         )
     ]
 
@@ -196,3 +195,37 @@ def test_a_clean_ffmpeg_avi_with_an_empty_frame_is_silent(tmp_path):
     assert source.n_frames == 11
     frames = list(source.frames())
     assert len(frames) == 10 and all(f.image is not None for f in frames)
+
+
+def test_a_whole_mkv_whose_audio_runs_past_its_video_is_silent(tmp_path):
+    """OpenCV counts an MKV's frames from the whole file's duration, audio's included.
+
+    31 frames at 25 fps with 0.5 s more of audio claim 44: `frame 31 of a claimed 44 could not
+    be decoded (truncated video?)`, exit 1, for a clean file (sweep S2; from before this
+    session). Its Segment ends where the file does: whole, and silent.
+    """
+    av = pytest.importorskip("av")
+    path = tmp_path / "a.mkv"
+    with av.open(str(path), "w") as container:
+        video = container.add_stream("mjpeg", rate=25)
+        video.width, video.height, video.pix_fmt = 64, 48, "yuvj420p"
+        audio = container.add_stream("pcm_s16le", rate=8000)
+        for k in range(31):
+            frame = av.VideoFrame.from_ndarray(np.full((48, 64, 3), 8 * k, np.uint8), format="bgr24")
+            frame.pts = k
+            for packet in video.encode(frame):
+                container.mux(packet)
+        for packet in video.encode():
+            container.mux(packet)
+        samples = av.AudioFrame.from_ndarray(
+            np.zeros((1, 8000 * 174 // 100), np.int16), format="s16", layout="mono"
+        )
+        samples.sample_rate, samples.pts = 8000, 0
+        for packet in audio.encode(samples):
+            container.mux(packet)
+        for packet in audio.encode():
+            container.mux(packet)
+    source = open_source(path)
+    assert source.n_frames is not None and source.n_frames > 31 + 2  # the duration's estimate, audio's
+    frames = list(source.frames())
+    assert len(frames) == 31 and all(f.image is not None for f in frames)

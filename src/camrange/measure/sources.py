@@ -311,7 +311,7 @@ class _Video(FrameSource):
     network: bool = False  # a URL, opened through FFmpeg with timeouts
     stride: int = 1  # every stride-th frame is yielded (fps and n_frames are those of the yielded)
     claimed_frames: int | None = None  # the container's frame count (the truncation check)
-    riff_file: bool = False  # an AVI: its RIFF chunks' sizes tell a cut file (_riff_whole)
+    sized: bool = False  # an AVI, MKV or WebM: its own sizes tell a cut file (_file_whole)
     opened: _Opened = field(default_factory=_Opened, compare=False, repr=False)
 
     def frames(self) -> Iterator[Frame]:
@@ -398,7 +398,7 @@ class _Video(FrameSource):
                     held_to = min(held_to, claimed - 1)
                 present = bad_from if held_to is None or held_to < bad_from else held_to + 1
                 n_held = present - bad_from
-                riff = _riff_whole(Path(str(self.target))) if self.riff_file else None
+                riff = _file_whole(Path(str(self.target))) if self.sized else None
                 if claimed is not None and present < claimed:
                     yield from self._end_short(bad_from, present, index, claimed, clock, corrupt_before, riff)
                 elif n_held and _wants_any(bad_from, present, self.stride):
@@ -422,19 +422,21 @@ class _Video(FrameSource):
         """The end of a file that holds *present* of its *claimed* frames, failing from *bad_from*.
 
         *index* is the reads made, *corrupt_before* the frames of earlier corrupt
-        stretches, *riff* :func:`_riff_whole` of an AVI (None elsewhere). A failure,
+        stretches, *riff* :func:`_file_whole` (None where not told). A failure,
         said whatever the stride, as a cut is; nothing where the shortfall may be
         the count's own (an index's empty frames, a duration that an audio track or
         a variable rate lengthens).
         """
         n_held, where = present - bad_from, f"{self.name}#{bad_from}"
-        cut = riff is False  # an AVI that ends inside its RIFF chunk: cut for certain
+        cut = riff is False  # a file that ends inside its RIFF chunk or Segment: cut for certain
+        if riff and not n_held and Path(str(self.target)).suffix.lower() != ".avi":
+            return  # a whole MKV or WebM: its count is estimated from a duration (audio's too)
         # a damaged frame's read may take the next frame's packet with it, or a damaged chunk
         # header hide a frame (MJPEG in AVI): the reads then end short of a whole file's count
         lost = 0 < claimed - present <= corrupt_before
         if (cut and not n_held) or clock.ended_early(present, claimed, n_held):
             cause = "truncated video?"
-            if riff:  # its RIFF chunks end where the file does: not cut
+            if riff:  # its RIFF chunks or Segment end where the file does: not cut
                 cause = "the file is whole: " + (
                     "a frame lost with the corrupt ones before it?" if lost else "frames lost to damage?"
                 )
@@ -470,6 +472,77 @@ class _Video(FrameSource):
                 f"{claimed} frames ({cause})"
             )
             yield Frame(bad_from, clock.next_s(), where, None, why)
+
+
+#: Video files whose own sizes tell a cut file: AVI's RIFF chunks, Matroska's and WebM's Segment.
+SIZED_SUFFIXES = frozenset({".avi", ".mkv", ".webm"})
+
+
+def _file_whole(path: Path) -> bool | None:
+    """Whether the video file *path* ends where its own sizes say: ``False`` if cut, None if not told.
+
+    :func:`_riff_whole` for an AVI, :func:`_ebml_whole` for MKV and WebM. A frame count
+    estimated from a duration that an audio track lengthens, or an index that counts a
+    dropped frame's empty chunk, reads short of a whole file: only a cut file is short.
+    """
+    return _riff_whole(path) if path.suffix.lower() == ".avi" else _ebml_whole(path)
+
+
+def _ebml_whole(path: Path) -> bool | None:
+    """Whether the Matroska/WebM file *path* ends where its Segment's size says (``False``: before it).
+
+    The file is an EBML header and a Segment whose size FFmpeg writes when it finishes
+    the file; a live or unfinished recording leaves it unknown (all ones): None, as for
+    anything else than one whole Segment.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> head = bytes.fromhex("1a45dfa3 80") + bytes.fromhex("18538067 84")  # empty header, 4 bytes
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = Path(d) / "v.mkv"
+    ...     _ = p.write_bytes(head + b"abcd")
+    ...     whole = _ebml_whole(p)
+    ...     _ = p.write_bytes(head + b"ab")
+    ...     whole, _ebml_whole(p)
+    (True, False)
+    """
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as f:
+            head = f.read(4096)
+    except OSError:
+        return None
+    try:
+        if head[:4] != b"\x1a\x45\xdf\xa3":
+            return None
+        n, width = _vint(head, 4)
+        at = 4 + width + (n or 0)
+        if head[at : at + 4] != b"\x18\x53\x80\x67" or n is None:
+            return None
+        n, width = _vint(head, at + 4)
+    except IndexError:  # a header longer than what was read, or cut inside it
+        return None
+    if n is None:  # unknown size: a live or unfinished recording
+        return None
+    end = at + 4 + width + n
+    return True if end == size else (False if end > size else None)
+
+
+def _vint(data: bytes, at: int) -> tuple[int | None, int]:
+    """EBML's variable-length integer at ``data[at]``: its value (None for all ones: unknown) and width."""
+    first = data[at]
+    width = 1
+    while width <= 8 and not first & (0x80 >> (width - 1)):
+        width += 1
+    if width > 8:
+        raise IndexError("not a variable-length integer")
+    value = first & ((0x80 >> (width - 1)) - 1)
+    for byte in data[at + 1 : at + width]:
+        value = (value << 8) | byte
+    if len(data) < at + width:
+        raise IndexError("cut inside a variable-length integer")
+    return (None if value == (1 << (7 * width)) - 1 else value), width
 
 
 def _riff_whole(path: Path) -> bool | None:
@@ -691,7 +764,7 @@ def _open(spec: str | Path) -> FrameSource:
             n if n > 0 else None,
             fps or 30.0,
             str(path),
-            riff_file=suffix == ".avi",
+            sized=suffix in SIZED_SUFFIXES,
             opened=_Opened(cap),
         )
     if not path.is_file():  # /dev/null, /dev/video0, a FIFO: not read
