@@ -7,7 +7,7 @@ import numbers
 
 import numpy as np
 
-from camrange.errors import check_shape, is_real_number
+from camrange.errors import check_shape, is_real_number, plain_number
 
 __all__ = [
     "as_points",
@@ -134,8 +134,7 @@ def whole_pixels(name: str, value: object, minimum: int = 1) -> int:
     ...
     ValueError: width must be a positive whole number of pixels, got nan
     """
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
-        value = value.item()  # np.array(640): what np.asarray makes of a number
+    value = plain_number(value)  # np.array(640): what np.asarray makes of a number
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a whole number of pixels, got {type(value).__name__} {value!r}")
     number = int(value) if isinstance(value, numbers.Integral) else float(value)  # an int: exact, any size

@@ -166,9 +166,7 @@ def angle_of_radius(
     """
     check_projection(projection)
     r = np.asarray(r, dtype=np.float64)
-    if projection == "kannala_brandt":
-        return _kb_inverse(r, k)  # NaN for r < 0: only roots on the rising branch from 0
-    return np.where(r >= 0.0, _angle(projection, r, k), np.nan)[()]
+    return np.where(r >= 0.0, _angle(projection, r, k), np.nan)[()]  # a number in, a number out
 
 
 def _angle(projection: str, r: np.ndarray, k: tuple[float, float, float, float]) -> np.ndarray:

@@ -178,8 +178,6 @@ def _run(args: list[str]) -> int:
         typer.echo(f"camrange: error: {exc}", err=True)
         return EXIT_USER_ERROR
     except typer.Exit as exc:
-        if isinstance(exc.__cause__, KeyboardInterrupt):  # Typer's form of Ctrl-C: said, as measure says it
-            return _signals.say(exc=exc.__cause__)
         return int(exc.exit_code or 0)
     except typer.TyperException as exc:  # usage errors: unknown option, bad value, ...
         # one line, as for every other mistake (click's own form is three: usage, hint, error)

@@ -398,13 +398,15 @@ class _Video(FrameSource):
                     held_to = min(held_to, claimed - 1)
                 present = bad_from if held_to is None or held_to < bad_from else held_to + 1
                 n_held = present - bad_from
-                riff = _file_whole(Path(str(self.target))) if self.sized else None
+                whole = _file_whole(Path(str(self.target))) if self.sized else None
                 if claimed is not None and present < claimed:
-                    yield from self._end_short(bad_from, present, index, claimed, clock, corrupt_before, riff)
+                    yield from self._end_short(
+                        bad_from, present, index, claimed, clock, corrupt_before, whole
+                    )
                 elif n_held and _wants_any(bad_from, present, self.stride):
                     # the last frames were there but would not decode: corrupt, as in the middle (in
                     # a file that is not known whole, a cut through the last frame's header too)
-                    yield _undecodable(self.name, bad_from, present, clock, at_end=not riff)
+                    yield _undecodable(self.name, bad_from, present, clock, at_end=not whole)
                 return
         finally:
             cap.release()
@@ -417,26 +419,26 @@ class _Video(FrameSource):
         claimed: int,
         clock: FrameClock,
         corrupt_before: int,
-        riff: bool | None,
+        whole: bool | None,
     ) -> Iterator[Frame]:
         """The end of a file that holds *present* of its *claimed* frames, failing from *bad_from*.
 
         *index* is the reads made, *corrupt_before* the frames of earlier corrupt
-        stretches, *riff* :func:`_file_whole` (None where not told). A failure,
+        stretches, *whole* :func:`_file_whole` (None where not told). A failure,
         said whatever the stride, as a cut is; nothing where the shortfall may be
         the count's own (an index's empty frames, a duration that an audio track or
         a variable rate lengthens).
         """
         n_held, where = present - bad_from, f"{self.name}#{bad_from}"
-        cut = riff is False  # a file that ends inside its RIFF chunk or Segment: cut for certain
-        if riff and not n_held and Path(str(self.target)).suffix.lower() != ".avi":
+        cut = whole is False  # a file that ends inside its RIFF chunk or Segment: cut for certain
+        if whole and not n_held and Path(str(self.target)).suffix.lower() != ".avi":
             return  # a whole MKV or WebM: its count is estimated from a duration (audio's too)
         # a damaged frame's read may take the next frame's packet with it, or a damaged chunk
         # header hide a frame (MJPEG in AVI): the reads then end short of a whole file's count
         lost = 0 < claimed - present <= corrupt_before
         if (cut and not n_held) or clock.ended_early(present, claimed, n_held):
             cause = "truncated video?"
-            if riff:  # its RIFF chunks or Segment end where the file does: not cut
+            if whole:  # its RIFF chunks or Segment end where the file does: not cut
                 cause = "the file is whole: " + (
                     "a frame lost with the corrupt ones before it?" if lost else "frames lost to damage?"
                 )
@@ -446,7 +448,7 @@ class _Video(FrameSource):
                 many = f"{MAX_UNDECODABLE_FRAMES} corrupt frames in a row"
                 reason = (
                     f"the file is whole: {many}, or a frame count too high?"
-                    if riff
+                    if whole
                     else f"truncated video, or {many}?"
                 )
                 why = (
@@ -466,7 +468,7 @@ class _Video(FrameSource):
             yield Frame(bad_from, clock.next_s(), where, None, why)
         elif n_held:  # a count may be a frame or two high: none named past the file's own
             which = f"frame {bad_from}" if n_held == 1 else f"frames {bad_from} to {present - 1}"
-            cause = "corrupt?" if riff else "corrupt, or truncated video?"
+            cause = "corrupt?" if whole else "corrupt, or truncated video?"
             why = (
                 f"{which} could not be decoded, and the video ends there, short of a claimed "
                 f"{claimed} frames ({cause})"
