@@ -21,6 +21,9 @@ a mask labels it as shown. With orientation 5-8 (sides swapped) the mask's size
 tells: one of the stored size is turned upright with the panorama (said in a
 warning line). With 2-4 (mirrored or upside down) the size cannot tell, and a
 warning line says the mask is taken as labelling the panorama as shown.
+
+A confidence below :data:`LOW_CONFIDENCE` is said in a warning line on stderr
+(the result is still printed), with what to check for its boundary source.
 """
 
 from __future__ import annotations
@@ -46,7 +49,7 @@ from camrange.omni.layout_io import read_boundaries
 from camrange.outputs import check_outputs_spare_inputs
 from camrange.viz.files import check_picture_path, write_picture
 
-__all__ = ["BOUNDARY_SOURCES", "layout"]
+__all__ = ["BOUNDARY_SOURCES", "LOW_CONFIDENCE", "layout"]
 
 
 def _read_panorama(path: Path) -> tuple[np.ndarray, int]:
@@ -113,6 +116,19 @@ def _auto(image: np.ndarray, pano: Path, arg: Path | None, orientation: int) -> 
     except CamrangeError as exc:  # say which file, and what else to give
         raise CamrangeError(f"{pano}: {exc} (give the boundaries with --mask or --corners)") from None
 
+
+#: Below this confidence a warning line says the room may be wrong (a clean mask without a ceiling
+#: scores 0.5; rendered corridors read by ``--auto`` 0.87-0.96; cluttered real rooms 0.1-0.15).
+LOW_CONFIDENCE = 0.5
+
+#: What to try when the confidence is low, by boundary source.
+_LOW_CONFIDENCE_HINT = {
+    "auto": (
+        "the finder may have taken furniture or floor patterns: check --picture, or give --mask or --corners"
+    ),
+    "mask": "check the mask's floor, wall and ceiling labels (--picture draws the points used)",
+    "corners": "check the corners (--picture draws them)",
+}
 
 #: :func:`estimate_layout`'s arguments that are ``camrange layout`` flags.
 _HEIGHT_ARGS = ("camera_height_m", "room_height_m")
@@ -192,6 +208,12 @@ def layout(
         raise CamrangeError(
             f"{arg if arg is not None else pano}: {as_flags(str(exc), _HEIGHT_ARGS)}"
         ) from None
+    if not result.confidence >= LOW_CONFIDENCE:  # said with --json too, on stderr
+        typer.echo(
+            f"camrange: warning: confidence {result.confidence:.2f} is below {LOW_CONFIDENCE}: the fitted "
+            f"room explains few of the boundary points; {_LOW_CONFIDENCE_HINT[source]}",
+            err=True,
+        )
     if picture is not None:
         from camrange.viz.layout_plot import draw_layout
 
