@@ -183,7 +183,9 @@ def read_image_file(
     -------
     image : numpy.ndarray
     orientation : int
-        The EXIF orientation turned (1-8; 1 = none, and always 1 without *upright*).
+        The file's EXIF orientation (1-8; 1 = none): the one turned with
+        *upright*; without it only read (a JPEG's or PNG's, as
+        :func:`stored_orientation`), the image left as stored.
 
     Raises
     ------
@@ -197,7 +199,7 @@ def read_image_file(
             decoded = imdecode_upright(data, flags)
         else:
             img = imdecode(data, flags)
-            decoded = (img, 1) if img is not None and img.size else None
+            decoded = (img, stored_orientation(data)) if img is not None and img.size else None
     if decoded is None:
         raise CamrangeError(f"cannot read {what} {path}: {why_unreadable(path, data, error)}")
     return decoded
@@ -284,6 +286,20 @@ def _exif_orientation(exif: bytes) -> int:
             (value,) = struct.unpack_from(order + "H", tiff, at + 8)
             return value if value in _EXIF_TURNS else 1
     return 1
+
+
+def stored_orientation(data: np.ndarray) -> int:
+    """The EXIF orientation (1-8; 1 = none or unreadable) a JPEG's or PNG's bytes declare, nothing decoded.
+
+    For reads that keep the stored pixels (``camrange svf``), to say that a
+    viewer shows them turned.
+
+    Examples
+    --------
+    >>> stored_orientation(np.frombuffer(b"not an image", np.uint8))
+    1
+    """
+    return _exif_orientation(_exif_block(np.asarray(data, np.uint8).tobytes()))
 
 
 def _exif_block(data: bytes) -> bytes:

@@ -20,6 +20,10 @@ extension OpenCV / matplotlib cannot write are errors before any work. Option
 errors name the flag (``--ring-max-deg``, not the API's ``ring_max_deg``); a
 folder's options are checked once, before the first photo. A mask of only 0
 and 1 read as label ids (``--mask-kind auto``) is said in a warning line.
+
+A photo is measured as stored, in the camera's frame: an EXIF orientation that
+turns it in a viewer is said in a warning line (once per orientation for a
+folder), and a mask of the photo as a viewer shows it is told by its size.
 """
 
 from __future__ import annotations
@@ -61,14 +65,42 @@ OBSERVED_WARN = 0.99  # below: warn that the border cuts the circle (a whole one
 _OPTION_ARGS = ("rings", "sectors", "ring_max_deg", "azimuth_origin_deg")
 
 
-def _read(path: Path, what: str) -> np.ndarray:
-    """The pixels of photo *path* without alpha, 16-bit scaled to 8-bit (masks: :func:`read_mask`)."""
-    img, _ = imagefiles.read_image_file(path, what, cv2.IMREAD_UNCHANGED, upright=False)  # a FIFO too
+def _read(path: Path, what: str) -> tuple[np.ndarray, int]:
+    """The pixels of photo *path* as stored, without alpha, 16-bit scaled to 8-bit, and its EXIF orientation.
+
+    Masks: :func:`read_mask`. The pixels are not turned by the orientation
+    (:func:`_warn_if_turned`).
+    """
+    # read once: a FIFO too
+    img, orientation = imagefiles.read_image_file(path, what, cv2.IMREAD_UNCHANGED, upright=False)
     if img.dtype == np.uint16:
         img = (img / 257.0).round().astype(np.uint8)
     if img.ndim == 3 and img.shape[2] == 4:
         img = img[..., :3]
-    return img
+    return img, orientation
+
+
+def _warn_if_turned(path: Path, orientation: int, said: set[int] | None) -> None:
+    """One warning line for a photo whose EXIF orientation turns it in a viewer (once per value in *said*).
+
+    A hemispherical photo is measured in the camera's frame, its pixels as
+    stored: the camera is aligned (its top to north, say) in that frame, and the
+    orientation sensor of a camera pointed at the zenith records a turn at
+    random. A viewer shows the photo turned, so a circle or mask taken from
+    the shown image would not fit.
+    """
+    if orientation == 1 or (said is not None and orientation in said):
+        return
+    others = ""
+    if said is not None:
+        said.add(orientation)
+        others = " (said once for the folder's photos of this orientation)"
+    typer.echo(
+        f"camrange: warning: photo {path} has EXIF orientation {orientation}: a viewer shows it turned, and "
+        "svf reads its pixels as stored (the camera's frame): --circle, the mask and the azimuths are taken "
+        f"in that frame{others}",
+        err=True,
+    )
 
 
 def _check_sky(sky: list[str]) -> None:
@@ -198,13 +230,16 @@ def svf_report(
     gamma: float = 2.2,
     threshold: str = "otsu",
     geometry_of: Callable[[tuple[int, int], ImageCircle, Lens], HemisphereGeometry] | None = None,
+    orientations_said: set[int] | None = None,
 ) -> tuple[dict[str, Any], SvfResult, np.ndarray, np.ndarray | None]:
     """Compute what ``camrange svf`` prints.
 
     *geometry_of*, :func:`hemisphere_geometry` behind a cache kept across calls
     (a folder's photos), reuses the per-pixel geometry of images that share
     their size, circle and lens: most of the work for a photo. *mask_kind*
-    is how *mask_path* is read (:func:`read_sky_mask`).
+    is how *mask_path* is read (:func:`read_sky_mask`). A photo with an EXIF
+    orientation other than 1 is said in a warning line (:func:`_warn_if_turned`),
+    once per orientation across the calls that share *orientations_said*.
 
     Returns
     -------
@@ -229,15 +264,23 @@ def svf_report(
     given = _given_circle(circle)
     if mask_path is not None:
         _check_sky(list(sky))
-    image = _read(image_path, "image") if image_path is not None else None
+    image, orientation = _read(image_path, "image") if image_path is not None else (None, 1)
+    if image_path is not None:
+        _warn_if_turned(image_path, orientation, orientations_said)
 
     threshold_used: float | None = None
     if mask_path is not None:
         sky_mask, labels = read_sky_mask(mask_path, list(sky), mask_kind)
         if image is not None and image.shape[:2] != sky_mask.shape:
+            shown = (
+                f" (the photo as stored; a viewer shows it {image.shape[0]}x{image.shape[1]}, turned by "
+                "its EXIF orientation: label the stored pixels)"
+                if orientation >= 5 and image.shape[:2] == sky_mask.shape[::-1]
+                else ""
+            )
             raise CamrangeError(
                 f"mask {mask_path} is {sky_mask.shape[1]}x{sky_mask.shape[0]} but the image is "
-                f"{image.shape[1]}x{image.shape[0]}: they must be the same size"
+                f"{image.shape[1]}x{image.shape[0]}{shown}: they must be the same size"
             )
         h, w = sky_mask.shape
         if given is not None:
@@ -478,12 +521,15 @@ def _svf_folder(folder: Path, options: dict[str, Any], json_out: bool) -> int:
     if writer is not None:
         writer.writeheader()
     geometry_of = functools.lru_cache(maxsize=1)(hemisphere_geometry)  # photos of one camera share it
+    orientations_said: set[int] = set()  # a turned photo's warning: once per orientation
     failed = 0
     for path in paths:
         try:
             if not imagefiles.is_regular_file(path):  # a dangling link, a FIFO (never opened)
                 raise CamrangeError(f"cannot read image {path}: {imagefiles.why_unreadable(path)}")
-            doc, result, _, _ = svf_report(path, None, **options, geometry_of=geometry_of)
+            doc, result, _, _ = svf_report(
+                path, None, **options, geometry_of=geometry_of, orientations_said=orientations_said
+            )
         except CamrangeError as exc:
             failed += 1
             typer.echo(f"camrange: skipped {path}: {_without_path(exc, path)}", err=True)  # as measure
