@@ -132,7 +132,9 @@ def whole_number(name: str, value: object, minimum: int, maximum: int | None = N
 
     A bool, a str or an array is a ``TypeError``; a fraction, NaN or a number outside
     ``[minimum, maximum]`` a ``ValueError``; each names *name* and the range (*unit*,
-    such as ``" of pixels"``, follows "a whole number" in the message).
+    such as ``" of pixels"``, follows "a whole number" in the message). The one
+    check of counts and pixel sizes: the tracker's, annotate's, the cameras' image
+    sizes (:func:`camrange.camera._math.whole_pixels`) and the cube faces'.
 
     Examples
     --------
@@ -142,15 +144,21 @@ def whole_number(name: str, value: object, minimum: int, maximum: int | None = N
     Traceback (most recent call last):
     ...
     ValueError: thickness must be a whole number of pixels from 1 to 1000, got 2.5
+    >>> whole_number("width", "640", 1, unit=" of pixels")
+    Traceback (most recent call last):
+    ...
+    TypeError: width must be a positive whole number of pixels, got str '640'
     """
     value = plain_number(value)  # np.array(3): a number, as before the check
-    bounds = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
-    wanted = f"a whole number{unit} {bounds}"
+    if maximum is not None:
+        wanted = f"a whole number{unit} from {minimum} to {maximum}"
+    else:
+        wanted = f"a positive whole number{unit}" if minimum == 1 else f"a whole number{unit} >= {minimum}"
     if not is_real_number(value):
         raise TypeError(f"{name} must be {wanted}, got {type(value).__name__} {value!r}")
     whole = isinstance(value, numbers.Integral) or (math.isfinite(value) and float(value).is_integer())
     if not whole or value < minimum or (maximum is not None and value > maximum):
-        raise ValueError(f"{name} must be {wanted}, got {value!r}")
+        raise ValueError(f"{name} must be {wanted}, got {value}")  # np.float64(2.5) said as 2.5
     return int(value)
 
 

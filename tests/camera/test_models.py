@@ -507,5 +507,5 @@ def test_pinhole_from_matrix_refuses_what_it_would_cut():
     assert Pinhole.from_matrix(k, [0.1, 0, 0, 0], 640, 480).dist == (0.1, 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="4 or more values"):
         Pinhole.from_matrix(k, [0.1, 0, 0], 640, 480)
-    with pytest.raises(ValueError, match=r"width must be a whole number of pixels, got 640\.5"):
+    with pytest.raises(ValueError, match=r"width must be a positive whole number of pixels, got 640\.5"):
         Pinhole.from_matrix(k, [0, 0, 0, 0, 0], 640.5, 480)

@@ -95,7 +95,7 @@ MODELS_NAMED = "Pinhole, FovLinear, Fisheye, Equirectangular"
         (
             lambda: FOV_LINEAR.scaled(NAN, 10),
             ValueError,
-            "width must be a whole number >= 2 of pixels, got nan",
+            "width must be a whole number of pixels >= 2, got nan",
         ),
         (lambda: PANO.scaled(1024, NAN), ValueError, f"height {WHOLE} nan"),
         (lambda: Equirectangular(NAN, 5), ValueError, f"width {WHOLE} nan"),
@@ -155,12 +155,12 @@ MODELS_NAMED = "Pinhole, FovLinear, Fisheye, Equirectangular"
         (
             lambda: Pinhole(500.0, 500.0, 0.0, 0.0, True, 1),
             TypeError,
-            "width must be a whole number of pixels, got bool True",
+            "width must be a positive whole number of pixels, got bool True",
         ),
         (
             lambda: Pinhole(500.0, 500.0, 0.0, 0.0, "640", 480),
             TypeError,
-            "width must be a whole number of pixels, got str '640'",
+            "width must be a positive whole number of pixels, got str '640'",
         ),
         (
             lambda: Pinhole("500", 500.0, 319.5, 239.5, 640, 480),

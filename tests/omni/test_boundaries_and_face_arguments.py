@@ -28,8 +28,8 @@ def test_boundaries_take_whole_float_sizes_as_ints():
 @pytest.mark.parametrize(
     ("width", "height", "error", "match"),
     [
-        (True, 8, TypeError, "width must be a whole number of pixels, got bool True"),
-        ("16", 8, TypeError, "width must be a whole number of pixels, got str '16'"),
+        (True, 8, TypeError, "width must be a positive whole number of pixels, got bool True"),
+        ("16", 8, TypeError, "width must be a positive whole number of pixels, got str '16'"),
         (16.5, 8, ValueError, "width must be a positive whole number of pixels, got 16.5"),
         (16, 8.25, ValueError, "height must be a positive whole number of pixels, got 8.25"),
         (0, 0, ValueError, "width must be a positive whole number of pixels, got 0"),
@@ -61,6 +61,8 @@ def test_a_face_of_any_view_in_0_180_is_a_pinhole(fov):
         (("8",), TypeError, "face_w must be a positive whole number of pixels, got str '8'"),
         ((0,), CamrangeError, "face_w must be a positive whole number of pixels, got 0"),
         ((2.5,), CamrangeError, "face_w must be a positive whole number of pixels, got 2.5"),
+        # an image side's bound, as every camera's (MAX_IMAGE_SIDE_PX): 10**6 asked numpy for 24 TB
+        ((10**6,), CamrangeError, "face_w must be at most 65536 px, got 1000000"),
     ],
 )
 def test_face_arguments_are_named(args, error, match):

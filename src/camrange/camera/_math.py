@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-import numbers
-
 import numpy as np
 
-from camrange.errors import check_shape, is_real_number, plain_number
+from camrange.errors import check_shape, is_real_number, whole_number
 
 __all__ = [
     "as_points",
@@ -134,17 +131,10 @@ def whole_pixels(name: str, value: object, minimum: int = 1) -> int:
     ...
     ValueError: width must be a positive whole number of pixels, got nan
     """
-    value = plain_number(value)  # np.array(640): what np.asarray makes of a number
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a whole number of pixels, got {type(value).__name__} {value!r}")
-    number = int(value) if isinstance(value, numbers.Integral) else float(value)  # an int: exact, any size
-    whole = isinstance(number, int) or (math.isfinite(number) and number.is_integer())
-    if not (whole and number >= minimum):
-        kind = "a positive whole number" if minimum == 1 else f"a whole number >= {minimum}"
-        raise ValueError(f"{name} must be {kind} of pixels, got {value}")
+    number = whole_number(name, value, minimum, unit=" of pixels")  # an int: exact, any size
     if number > MAX_IMAGE_SIDE_PX:
-        raise ValueError(f"{name} must be at most {MAX_IMAGE_SIDE_PX} px, got {int(number)}")
-    return int(number)
+        raise ValueError(f"{name} must be at most {MAX_IMAGE_SIDE_PX} px, got {number}")
+    return number
 
 
 #: Focal lengths (px) a camera may have: beyond them no lens and sensor exist, and the

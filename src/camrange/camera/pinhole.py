@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +19,6 @@ from camrange.camera._math import (
     check_finite,
     check_focal_lengths,
     check_image_size,
-    check_number,
     check_principal_point,
     normalize,
     propagate_nan,
@@ -186,9 +184,7 @@ class Pinhole:
         if d.size < 4:
             raise ValueError(f"dist: expected k1, k2, p1, p2[, k3] (4 or more values), got {d.size}")
         for name, value in (("width", width), ("height", height)):
-            check_number(name, value)
-            if not isinstance(value, numbers.Integral) and not (math.isfinite(value) and int(value) == value):
-                raise ValueError(f"{name} must be a whole number of pixels, got {value}")
+            whole_pixels(name, value)
         k1, k2, p1, p2, k3 = (float(v) for v in np.pad(d, (0, 5 - d.size)))
         fx, fy, cx, cy = float(k[0, 0]), float(k[1, 1]), float(k[0, 2]), float(k[1, 2])
         return cls(fx, fy, cx, cy, int(width), int(height), k1=k1, k2=k2, p1=p1, p2=p2, k3=k3)

@@ -31,7 +31,7 @@ from typing import Any, Literal, get_args
 
 import numpy as np
 
-from camrange.camera._math import as_points
+from camrange.camera._math import as_points, whole_pixels
 from camrange.camera.pinhole import Pinhole
 from camrange.errors import CamrangeError, is_real_number, plain_number
 from camrange.omni.project import (
@@ -93,19 +93,18 @@ _FACE_OF_AXIS = {(2, 1): 0, (0, 1): 1, (2, -1): 2, (0, -1): 3, (1, -1): 4, (1, 1
 
 
 def _check_face_w(face_w: object) -> int:
-    """*face_w* as an int: a positive whole number of pixels (``16.0`` is 16).
+    """*face_w* as an int: a positive whole number of pixels (``16.0`` is 16), an image side's.
 
-    A bool, a str or an array is a ``TypeError``; 2.5, 0 or inf a :class:`CamrangeError`.
+    A bool, a str or an array is a ``TypeError``; 2.5, 0, inf or a side beyond
+    :data:`~camrange.camera._math.MAX_IMAGE_SIDE_PX` a :class:`CamrangeError`
+    (:func:`~camrange.camera._math.whole_pixels`' check and words).
     """
-    face_w = plain_number(face_w)
-    if not is_real_number(face_w):
-        raise TypeError(
-            f"face_w must be a positive whole number of pixels, got {type(face_w).__name__} {face_w!r}"
-        )
-    v = float(face_w)
-    if math.isfinite(v) and v == int(v) and v >= 1:
-        return int(v)
-    raise CamrangeError(f"face_w must be a positive whole number of pixels, got {face_w!r}")
+    try:
+        return whole_pixels("face_w", face_w)
+    except TypeError:
+        raise
+    except ValueError as exc:
+        raise CamrangeError(str(exc)) from None
 
 
 def _fov_number(face_fov_deg: object) -> float:
