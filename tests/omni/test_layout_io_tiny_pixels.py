@@ -38,3 +38,20 @@ def test_a_zero_written_so_is_read(tmp_path):
     b = read_boundary_csv(path, 1024, 512)
     assert b.floor_uv.tolist() == [[0.0, 300.0], [5e-324, 300.0]]  # 5e-324: the smallest float, read
     assert b.ceiling_uv.tolist() == [[0.0, 0.0]]
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        ("1e999,300,floor", "u '1e999' is not a finite number"),  # was "pixel (inf, 300.0) is outside"
+        ("10,-inf,ceiling", "v '-inf' is not a finite number"),
+        ("NaN,300,floor", "u 'NaN' is not a finite number"),
+    ],
+)
+def test_a_pixel_beyond_a_float_or_nan_is_said_as_written(tmp_path, row, message):
+    """As ``eval table`` says a cell (``column 'gt': 'nan' is not a finite number``)."""
+    path = tmp_path / "corners.csv"
+    path.write_text(f"u,v,kind\n{row}\n")
+    with pytest.raises(CamrangeError) as info:
+        read_boundaries(path, 1024, 512)
+    assert str(info.value) == f"{path}:2: {message}"

@@ -213,6 +213,9 @@ def read_boundary_csv(path: str | Path, width: int, height: int) -> Boundaries:
             if value == 0 and underflows(text):  # 1e-400 was 0.0 in silence, as in tables and label files
                 said = shown_cell(text.strip())
                 raise CamrangeError(f"{path}:{line}: {name} {said} is too small to be told from 0")
+            if not math.isfinite(value):  # as written, as tables say it (1e999 was said as the pixel inf)
+                said = shown_cell(text.strip())
+                raise CamrangeError(f"{path}:{line}: {name} {said} is not a finite number")
         if not (math.isfinite(u) and math.isfinite(v) and -0.5 <= v <= height - 0.5):
             raise CamrangeError(f"{path}:{line}: pixel ({u}, {v}) is outside the {width}x{height} panorama")
         pts[kind].append((u, v))
