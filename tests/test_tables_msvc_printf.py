@@ -127,5 +127,6 @@ def test_a_boundary_csv_says_them_as_it_says_nan(tmp_path, cell):
 
     corners = tmp_path / "b.csv"
     corners.write_text(f"u,v,kind\n10,400,floor\n{cell},400,floor\n", encoding="utf-8")
-    with pytest.raises(CamrangeError, match=r"b\.csv:3: pixel \((nan|inf), 400\.0\) is outside the 1024x512"):
+    with pytest.raises(CamrangeError) as info:  # as written (it said the pixel (nan, 400.0) was outside)
         read_boundary_csv(corners, 1024, 512)
+    assert str(info.value) == f"{corners}:3: u '{cell}' is not a finite number"
