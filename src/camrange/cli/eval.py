@@ -26,7 +26,7 @@ from camrange.camera.pose import MAX_HEIGHT_M
 from camrange.cli._output import echo_json
 from camrange.distance import DistanceMethod, Poi, PositionModel, SelfCalRoll
 from camrange.distance.tilt import MAX_TILT_DEG
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, require
 from camrange.evaluate.frames import FrameResult, FrameSkipped, ObjectSet, SelfCal, concat_results, summarize
 from camrange.evaluate.kitti import (
     KittiSetup,
@@ -237,6 +237,7 @@ def kitti(
             raise CamrangeError(said if said.startswith("cannot read ") else f"--calib {said}") from exc
     if report is not None:
         check_out_folder("--report", report)
+        _check_report_figures()
     head: dict[str, Any] = {
         "dataset": "kitti",
         "dirs": dirs,
@@ -284,6 +285,7 @@ def synth(
     dirs = unique_folders(dirs)
     if report is not None:
         check_out_folder("--report", report)
+        _check_report_figures()
     head: dict[str, Any] = {
         "dataset": "synth",
         "dirs": dirs,
@@ -325,6 +327,14 @@ def _warn_rolled(results: Sequence[FrameResult]) -> None:
             "object's top and bottom, so their distances are unreliable (README: A rolled camera's boxes)",
             err=True,
         )
+
+
+def _check_report_figures() -> None:
+    """Refuse ``--report`` before any work when its figures cannot be drawn (no ``plot`` extra).
+
+    Without it the report was half written and the metrics never printed.
+    """
+    require("matplotlib", "plot", "--report (its figures)")
 
 
 def _run(
