@@ -11,7 +11,29 @@ from typing import Any
 import numpy as np
 import typer
 
-__all__ = ["batch_end", "dump_json", "echo_json", "to_jsonable"]
+__all__ = ["batch_end", "dump_json", "echo_json", "print_tables", "to_jsonable"]
+
+
+def print_tables(*tables: Any, console: Any = None) -> Any:
+    """Print rich tables on stdout, each whole in a pipe or a file; return the console used.
+
+    In a terminal they fit it, as rich does. With no terminal to fit (and no
+    ``COLUMNS``) they keep their own width: at rich's default 80 columns
+    ``measure``'s ``distance_m`` read ``distance…`` and the demo's headers
+    wrapped (``positi… m``). *console*, if given, is the one printed on
+    (``rich.console.Console``; stdout otherwise).
+    """
+    import os
+
+    from rich.console import Console
+
+    console = Console() if console is None else console
+    if not console.is_terminal and "COLUMNS" not in os.environ:
+        widest = max(t.__rich_measure__(console, console.options).maximum for t in tables)
+        console = Console(width=max(80, widest), file=console.file)
+    for table in tables:
+        console.print(table)
+    return console
 
 
 def to_jsonable(obj: Any) -> Any:

@@ -21,7 +21,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
-from camrange.cli._output import dump_json, echo_json
+from camrange.cli._output import dump_json, echo_json, print_tables
 from camrange.cli.synth import (
     MAX_PER_FRAME,
     camera_from_spec,
@@ -122,11 +122,9 @@ def _range_title(run: DemoRun) -> str:
 
 
 def _print_report(run: DemoRun, paths: dict[str, Path]) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     doc = run.document
-    console = Console()
     table = Table(title=f"camrange demo: seed {doc['seed']}, {_range_title(run)}")
     for col in (
         "#",
@@ -158,7 +156,6 @@ def _print_report(run: DemoRun, paths: dict[str, Path]) -> None:
             _fmt(row["distance_paper_position_m"]),
             style=style,
         )
-    console.print(table)
     summary = Table(title="MAPE % (exact camera model; the paper's FOV-linear model in brackets)")
     for col in ("method", "all", "within range", "beyond range", "n within / beyond"):
         summary.add_column(col, justify="right" if col != "method" else "left")
@@ -171,11 +168,12 @@ def _print_report(run: DemoRun, paths: dict[str, Path]) -> None:
             f"{_fmt(s['mape_beyond_range_pct'])} [{_fmt(p['mape_beyond_range_pct'])}]",
             f"{s['n_in_range']} / {s['n_beyond_range']}",
         )
-    console.print(summary)
+    console = print_tables(table, summary)  # whole in a pipe or a file, as measure's table
     console.print(
         f"recall {doc['recall']:.0%} ({doc['detections']} detections), "
         f"{doc['timing_s']['total']:.2f} s; wrote {paths['annotated']}, {paths['birdseye']}, "
-        f"{paths['results']}"
+        f"{paths['results']}",
+        soft_wrap=True,  # one line in a pipe or a file, as synth's "wrote" line
     )
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import Annotated, Any
 import typer
 
 from camrange.cli import _signals
-from camrange.cli._output import batch_end, dump_json, echo_json, to_jsonable
+from camrange.cli._output import batch_end, dump_json, echo_json, print_tables, to_jsonable
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder, writing
 
@@ -367,7 +366,6 @@ class _Progress:
 
 
 def _print_table(rows: list[dict[str, Any]]) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     def cell(row: dict[str, Any], key: str, fmt: str = "{:.2f}") -> str:
@@ -386,9 +384,4 @@ def _print_table(rows: list[dict[str, Any]]) -> None:
             cell(row, "bearing_deg", "{:+.1f}"),
             str(row["status"]),
         )
-    console = Console()
-    if not console.is_terminal and "COLUMNS" not in os.environ:
-        # no terminal to fit (a pipe, a file): the table at its own width, every header and
-        # status whole (at rich's 80 columns `distance_m` read `distance…`, `no_estimate` `no_estim…`)
-        console = Console(width=max(80, table.__rich_measure__(console, console.options).maximum))
-    console.print(table)
+    print_tables(table)  # whole in a pipe or a file (`no_estimate` read `no_estim…` at 80 columns)

@@ -11,7 +11,7 @@ from typing import Annotated, cast
 
 import typer
 
-from camrange.cli._output import echo_json
+from camrange.cli._output import echo_json, print_tables
 from camrange.errors import CamrangeError
 from camrange.textfiles import os_reason
 
@@ -97,7 +97,6 @@ def list_cmd(
     if not infos:
         typer.echo(f"no models in {models_dir()}; run 'camrange models install'")
         return
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"models in {models_dir()}")
@@ -112,7 +111,7 @@ def list_cmd(
         )
         size_mb = f"{m.size_bytes / 1e6:.1f} MB" if m.size_bytes is not None else "-"
         table.add_row(m.name, str(m.path), size_mb, size_in, m.input_format or "-", classes)
-    Console().print(table)
+    print_tables(table)  # whole in a pipe or a file: the paths are long
 
 
 @app.command("convert")

@@ -19,7 +19,7 @@ import typer
 
 from camrange.camera import Camera, load_camera
 from camrange.cli._flags import MAX_WHOLE
-from camrange.cli._output import echo_json
+from camrange.cli._output import echo_json, print_tables
 from camrange.cli.camera import _flagged, warn_principal_point
 from camrange.errors import CamrangeError
 from camrange.outputs import check_out_folder
@@ -168,7 +168,6 @@ def _report(kind: str, rows: list[dict], as_json: bool, out: Path) -> None:
     if as_json:
         echo_json({"kind": kind, "frames": rows})
         return
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"camrange synth {kind}")
@@ -183,8 +182,7 @@ def _report(kind: str, rows: list[dict], as_json: bool, out: Path) -> None:
             f"{min(d):.2f}" if d else "-",
             f"{max(d):.2f}" if d else "-",
         )
-    console = Console()
-    console.print(table)
+    console = print_tables(table)  # whole in a pipe or a file
     console.print(f"wrote {len(rows)} frame(s) to {out}", soft_wrap=True)
 
 
