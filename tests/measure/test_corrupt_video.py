@@ -384,11 +384,12 @@ def test_the_last_frames_corrupt_are_said_as_corrupt_in_any_container(tmp_path, 
 def test_a_cut_file_is_still_said_as_truncated(tmp_path, suffix, extra_bytes):
     clean = _video(tmp_path / f"clean{suffix}")
     frames = list(open_source(_cut(clean, tmp_path / f"t{suffix}", 8, extra_bytes)).frames())
-    # the part of frame 8 decodes, grey below what is there, where its data starts (AVI)
-    first_lost = 9 if extra_bytes == 300 and suffix == ".avi" else 8
-    assert [f.index for f in frames] == list(range(first_lost + 1))
+    assert [f.index for f in frames] == list(range(9))
+    # the part of frame 8 decodes, grey below what is there, where its data starts (AVI): its
+    # chunk runs past the file's end, so it is not measured (it was, and frame 9 said as lost)
+    cause = "the file ends before its data does: " if extra_bytes == 300 and suffix == ".avi" else ""
     assert frames[-1].error == (
-        f"frame {first_lost} of a claimed {N_FRAMES} could not be decoded (truncated video?); stopping there"
+        f"frame 8 of a claimed {N_FRAMES} could not be decoded ({cause}truncated video?); stopping there"
     )
 
 

@@ -6,8 +6,9 @@ Measured with OpenCV 5.1: an AVI's count is its header's (exact), an MKV's
 is estimated from its duration (the Segment's ``Duration``, written at the
 start, so a cut MKV still claims all 20); a cut through the last frame's
 JPEG header leaves that part held (it fails as a corrupt frame does), a cut
-further into an AVI's frame decodes what is there (grey below: not told), a
-cut anywhere in an MKV's last frame drops the frame.
+further into an AVI's frame decodes what is there (grey below: the frame is
+named as cut, not measured, by its chunk's size), a cut anywhere in an MKV's
+last frame drops the frame.
 """
 
 from __future__ import annotations
@@ -70,10 +71,15 @@ def test_an_avi_cut_through_the_last_frames_header_is_not_said_as_only_corrupt(t
     ]
 
 
-def test_an_avi_cut_partway_into_its_second_last_frame_says_the_last_one_missing(tmp_path):
+def test_an_avi_cut_partway_into_its_second_last_frame_says_that_one_cut(tmp_path):
+    """FFmpeg decodes frame 18's half, grey below: it was measured, and frame 19 said as missing."""
     video = _cut(_video(tmp_path / "clean.avi"), tmp_path / "v.avi", N - 2, 0.5)
     assert _failures(video) == [
-        (19, "frame 19 of a claimed 20 could not be decoded (truncated video?); stopping there")
+        (
+            18,
+            "frame 18 of a claimed 20 could not be decoded (the file ends before its data does: "
+            "truncated video?); stopping there",
+        )
     ]
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from camrange import imagefiles
 from camrange.errors import CamrangeError
+from camrange.measure.containers import MJPEG_FOURCCS, video_end
 from camrange.paths import look
 
 __all__ = [
@@ -246,12 +247,16 @@ STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp
 TIMESTAMPED_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "udp", "tcp", "srt")
 
 
+def _codec(cap: cv2.VideoCapture) -> str:
+    """The capture's FourCC, upper case (``"MJPG"``)."""
+    fourcc = int(cap.get(cv2.CAP_PROP_FOURCC)) & 0xFFFFFFFF
+    return fourcc.to_bytes(4, "little").decode("latin-1").upper()
+
+
 def _sender_times(url: str, cap: cv2.VideoCapture) -> bool:
     """Whether a live stream's container times are its sender's (see :data:`TIMESTAMPED_SCHEMES`)."""
     scheme = url.partition("://")[0].lower()
-    fourcc = int(cap.get(cv2.CAP_PROP_FOURCC)) & 0xFFFFFFFF
-    codec = fourcc.to_bytes(4, "little").decode("latin-1").upper()
-    return scheme in TIMESTAMPED_SCHEMES and codec not in ("MJPG", "MJPA", "AVRN", "JPGL")
+    return scheme in TIMESTAMPED_SCHEMES and _codec(cap) not in MJPEG_FOURCCS
 
 
 def redact_url(url: str) -> str:
@@ -311,7 +316,10 @@ class _Video(FrameSource):
     network: bool = False  # a URL, opened through FFmpeg with timeouts
     stride: int = 1  # every stride-th frame is yielded (fps and n_frames are those of the yielded)
     claimed_frames: int | None = None  # the container's frame count (the truncation check)
-    sized: bool = False  # an AVI, MKV or WebM: its own sizes tell a cut file (_file_whole)
+    # the end by the file's own sizes and tables, told at open (video_end): whether the file, or
+    # all its frames, end where it does (None: not told), and the first frame its end cuts into
+    whole: bool | None = None
+    cut_frame: int | None = None
     opened: _Opened = field(default_factory=_Opened, compare=False, repr=False)
 
     def frames(self) -> Iterator[Frame]:
@@ -324,6 +332,7 @@ class _Video(FrameSource):
         # a live network stream: its sender's times where its container has them, else arrival
         timestamps = not (live and self.network) or _sender_times(str(self.target), cap)
         clock = FrameClock(fps, live=live, timestamps=timestamps)
+        cut_frame = self.cut_frame
         try:
             index = 0
             bad_from: int | None = None  # first frame of the run that could not be decoded
@@ -344,6 +353,9 @@ class _Video(FrameSource):
                         corrupt_before += index - bad_from
                         bad_from = None
                     time_s = clock(cap.get(cv2.CAP_PROP_POS_MSEC))
+                    if index == cut_frame:  # decoded, but only down to where the file ends: not measured
+                        yield self._cut_short(index, claimed, time_s)
+                        return
                     if wanted:
                         yield Frame(index, time_s, f"{self.name}#{index}", image)
                     index += 1
@@ -398,7 +410,7 @@ class _Video(FrameSource):
                     held_to = min(held_to, claimed - 1)
                 present = bad_from if held_to is None or held_to < bad_from else held_to + 1
                 n_held = present - bad_from
-                whole = _file_whole(Path(str(self.target))) if self.sized else None
+                whole = self.whole
                 if claimed is not None and present < claimed:
                     yield from self._end_short(
                         bad_from, present, index, claimed, clock, corrupt_before, whole
@@ -410,6 +422,20 @@ class _Video(FrameSource):
                 return
         finally:
             cap.release()
+
+    def _cut_short(self, index: int, claimed: int | None, time_s: float) -> Frame:
+        """The failed item for frame *index*, read, but cut short by the file's end (:attr:`cut_frame`).
+
+        Said whatever the stride, as a cut is, in the words of the other cuts
+        (:meth:`_end_short`): FFmpeg decodes what is there of the frame (an MJPEG
+        frame grey below the cut), a picture no detector should measure.
+        """
+        of = f" of a claimed {claimed}" if claimed is not None else ""
+        why = (
+            f"frame {index}{of} could not be decoded (the file ends before its data does: truncated video?); "
+            "stopping there"
+        )
+        return Frame(index, time_s, f"{self.name}#{index}", None, why)
 
     def _end_short(
         self,
@@ -424,7 +450,7 @@ class _Video(FrameSource):
         """The end of a file that holds *present* of its *claimed* frames, failing from *bad_from*.
 
         *index* is the reads made, *corrupt_before* the frames of earlier corrupt
-        stretches, *whole* :func:`_file_whole` (None where not told). A failure,
+        stretches, *whole* :attr:`whole` (None where not told). A failure,
         said whatever the stride, as a cut is; nothing where the shortfall may be
         the count's own (an index's empty frames, a duration that an audio track or
         a variable rate lengthens).
@@ -474,119 +500,6 @@ class _Video(FrameSource):
                 f"{claimed} frames ({cause})"
             )
             yield Frame(bad_from, clock.next_s(), where, None, why)
-
-
-#: Video files whose own sizes tell a cut file: AVI's RIFF chunks, Matroska's and WebM's Segment.
-SIZED_SUFFIXES = frozenset({".avi", ".mkv", ".webm"})
-
-
-def _file_whole(path: Path) -> bool | None:
-    """Whether the video file *path* ends where its own sizes say: ``False`` if cut, None if not told.
-
-    :func:`_riff_whole` for an AVI, :func:`_ebml_whole` for MKV and WebM. A frame count
-    estimated from a duration that an audio track lengthens, or an index that counts a
-    dropped frame's empty chunk, reads short of a whole file: only a cut file is short.
-    """
-    return _riff_whole(path) if path.suffix.lower() == ".avi" else _ebml_whole(path)
-
-
-def _ebml_whole(path: Path) -> bool | None:
-    """Whether the Matroska/WebM file *path* ends where its Segment's size says (``False``: before it).
-
-    The file is an EBML header and a Segment whose size FFmpeg writes when it finishes
-    the file; a live or unfinished recording leaves it unknown (all ones): None, as for
-    anything else than one whole Segment.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> head = bytes.fromhex("1a45dfa3 80") + bytes.fromhex("18538067 84")  # empty header, 4 bytes
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = Path(d) / "v.mkv"
-    ...     _ = p.write_bytes(head + b"abcd")
-    ...     whole = _ebml_whole(p)
-    ...     _ = p.write_bytes(head + b"ab")
-    ...     whole, _ebml_whole(p)
-    (True, False)
-    """
-    try:
-        size = path.stat().st_size
-        with path.open("rb") as f:
-            head = f.read(4096)
-    except OSError:
-        return None
-    try:
-        if head[:4] != b"\x1a\x45\xdf\xa3":
-            return None
-        n, width = _vint(head, 4)
-        at = 4 + width + (n or 0)
-        if head[at : at + 4] != b"\x18\x53\x80\x67" or n is None:
-            return None
-        n, width = _vint(head, at + 4)
-    except IndexError:  # a header longer than what was read, or cut inside it
-        return None
-    if n is None:  # unknown size: a live or unfinished recording
-        return None
-    end = at + 4 + width + n
-    return True if end == size else (False if end > size else None)
-
-
-def _vint(data: bytes, at: int) -> tuple[int | None, int]:
-    """EBML's variable-length integer at ``data[at]``: its value (None for all ones: unknown) and width."""
-    first = data[at]
-    width = 1
-    while width <= 8 and not first & (0x80 >> (width - 1)):
-        width += 1
-    if width > 8:
-        raise IndexError("not a variable-length integer")
-    value = first & ((0x80 >> (width - 1)) - 1)
-    for byte in data[at + 1 : at + width]:
-        value = (value << 8) | byte
-    if len(data) < at + width:
-        raise IndexError("cut inside a variable-length integer")
-    return (None if value == (1 << (7 * width)) - 1 else value), width
-
-
-def _riff_whole(path: Path) -> bool | None:
-    """Whether the RIFF file *path* (an AVI) ends where its chunks say, ``False`` if one runs past it.
-
-    An AVI is one ``RIFF`` chunk (more past 1 GB, OpenDML's ``AVIX``), each with its size:
-    a file cut short ends inside the last one. ``None`` where that cannot be told (not
-    RIFF, a size left unwritten by a crashed recorder, other data after the chunks).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = Path(d) / "v.avi"
-    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI " + b"LIST")
-    ...     whole = _riff_whole(p)
-    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI ")
-    ...     cut = _riff_whole(p)
-    ...     _ = p.write_bytes(b"RIFF" + (8).to_bytes(4, "little") + b"AVI LIST" + b"RIF")  # next header cut
-    ...     whole, cut, _riff_whole(p)
-    (True, False, False)
-    """
-    try:
-        size = path.stat().st_size
-        with path.open("rb") as f:
-            at = 0
-            while at + 8 <= size:
-                f.seek(at)
-                head = f.read(8)
-                n = int.from_bytes(head[4:8], "little")
-                if head[:4] != b"RIFF" or n < 4:
-                    return None  # not RIFF, or a size a crashed recorder left unwritten
-                end = at + 8 + n
-                if end > size:
-                    return False
-                at = end + (n & 1)  # chunks are padded to an even size (the last one may not be)
-            if at >= size:
-                return True
-            f.seek(at)
-            return False if b"RIFF".startswith(f.read(4)) else None  # cut in the next chunk's header
-    except OSError:
-        return None
 
 
 def _wants_any(first: int, end: int, stride: int) -> bool:
@@ -760,13 +673,15 @@ def _open(spec: str | Path) -> FrameSource:
             raise CamrangeError(f"cannot open video {path} (not a video, or a codec this OpenCV lacks)")
         n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         fps = float(cap.get(cv2.CAP_PROP_FPS))
+        whole, cut_frame = video_end(path, n if n > 0 else None, _codec(cap))
         return _Video(
             "video",
             str(path),
             n if n > 0 else None,
             fps or 30.0,
             str(path),
-            sized=suffix in SIZED_SUFFIXES,
+            whole=whole,
+            cut_frame=cut_frame,
             opened=_Opened(cap),
         )
     if not path.is_file():  # /dev/null, /dev/video0, a FIFO: not read
