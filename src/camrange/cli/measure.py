@@ -90,6 +90,14 @@ def measure(
             "--stride", help="Video files and folders: measure every Nth frame or image (its index kept)."
         ),
     ] = 1,
+    fps: Annotated[
+        float | None,
+        typer.Option(
+            "--fps",
+            help="Folders: the rate the images were taken at (images/s; KITTI: 10), for their times, "
+            "closing speeds and times to contact.",
+        ),
+    ] = None,
     every_frame: Annotated[
         bool,
         typer.Option(
@@ -162,7 +170,11 @@ def measure(
     if out is not None:
         check_out_folder("--out", out)
     cam = load_camera(camera)
-    source = open_source(input, stride=stride)
+    try:
+        source = open_source(input, stride=stride, fps=fps)
+    except CamrangeError as exc:  # the API's argument, which starts its messages, said as the flag
+        said = str(exc)
+        raise CamrangeError("--" + said if said.startswith("fps ") else said) from None
     warn_principal_point(cam.model, str(camera))  # as camera show says it: once, the run goes on
     # flags that do nothing here: said once, the run goes on
     rolled = roll_warning(cam.pose.roll_deg)
@@ -174,6 +186,13 @@ def measure(
         typer.echo(
             "camrange: warning: --selfcal-roll has no effect without a roll fit (--selfcal pitch_roll or "
             "pitch_roll_height)",
+            err=True,
+        )
+    tracked = options.track if options.track is not None else source.kind in ("video", "camera")
+    if tracked and source.kind == "folder" and fps is None:
+        typer.echo(
+            f"camrange: warning: the images of {source.name} have no times: closing_speed_m_s and "
+            "time_to_contact_s are left empty; give --fps, the rate they were taken at (KITTI's: 10)",
             err=True,
         )
     if every_frame and source.kind != "camera":
@@ -237,6 +256,7 @@ def measure(
         "confidence": confidence,
         "input_size": input_size,
         "stride": stride,
+        "fps": fps,
         **dataclasses.asdict(options),  # method, poi, classes, track (None: the default), selfcal, ...
     }
     totals = summary.as_dict() | {"run": run}

@@ -221,7 +221,9 @@ def _rows(
     distances: DistanceResult,
     track_ids: np.ndarray | None,
     smoothed: Sequence[Any] | None,
+    timed: bool = True,
 ) -> list[dict[str, Any]]:
+    """One row per box; *timed*: the frames have times, so the tracks' speeds are said (else NaN)."""
     rows = []
     names = detections.class_name
     for i, base in enumerate(distances.rows()):
@@ -236,8 +238,8 @@ def _rows(
             s = smoothed[i]
             row |= {
                 "distance_smoothed_m": s.distance_m,
-                "closing_speed_m_s": s.closing_speed_m_s,
-                "time_to_contact_s": s.time_to_contact_s,
+                "closing_speed_m_s": s.closing_speed_m_s if timed else math.nan,
+                "time_to_contact_s": s.time_to_contact_s if timed else math.nan,
             }
         rows.append(row)
     return rows
@@ -475,6 +477,7 @@ def measure_source(
             # the camera this frame's distances used: the file's, or its fitted pose
             used = calibrate.camera if calibrate is not None and calibrate.camera is not None else cam
             track_ids = smoothed = None
+            timed = True
             kept_rows: list[dict[str, Any]] = []
             if track:
                 tracker = trackers.get((w, h))
@@ -484,7 +487,10 @@ def measure_source(
                     )
                 if used is not cam:  # objects walking into the fitted pose's blind area are kept
                     tracker.keep_within_m = 1.5 * used.blind_area_m()
-                time_s = frame.time_s if math.isfinite(frame.time_s) else frame.index / 30.0
+                # a folder without --fps has no times: the filter steps 1/30 s a frame, and the
+                # speeds, in no unit (3 times too high for KITTI's 10 fps), are not said
+                timed = math.isfinite(frame.time_s)
+                time_s = frame.time_s if timed else frame.index / 30.0
                 track_ids, smoothed, kept = tracker.update(
                     time_s, detections.xyxy, detections.class_id, distances.distance_m, distances.sigma_m
                 )
@@ -502,12 +508,12 @@ def measure_source(
                             "distance_m": k.state.distance_m,
                             "sigma_m": k.state.sigma_m,
                             "distance_smoothed_m": k.state.distance_m,
-                            "closing_speed_m_s": k.state.closing_speed_m_s,
-                            "time_to_contact_s": k.state.time_to_contact_s,
+                            "closing_speed_m_s": k.state.closing_speed_m_s if timed else math.nan,
+                            "time_to_contact_s": k.state.time_to_contact_s if timed else math.nan,
                             "in_range": False,
                         }
                     )
-            rows = _rows(detections, distances, track_ids, smoothed) + kept_rows
+            rows = _rows(detections, distances, track_ids, smoothed, timed) + kept_rows
             pose = used.pose  # the pose the distances used, in every row
             frame_info = {
                 "frame": frame.index,

@@ -113,10 +113,12 @@ class _Images(FrameSource):
     stride: int = 1  # every stride-th image (its index in the folder kept)
 
     def frames(self) -> Iterator[Frame]:
+        rate = self.fps * self.stride  # the folder's own rate (open_source's fps); NaN: no times
         for i in range(0, len(self.paths), self.stride):  # the frame's source names the file
             image, problem = _decode(self.paths[i])
             error = "" if image is not None else f"cannot read image: {problem}"
-            yield Frame(i, math.nan, str(self.paths[i]), image, error)
+            time_s = round(i / rate, TIME_DECIMALS) if rate > 0 else math.nan
+            yield Frame(i, time_s, str(self.paths[i]), image, error)
 
 
 class FrameClock:
@@ -594,7 +596,11 @@ def _open_stream(url: str) -> FrameSource:
     return _Video(kind, name, count, fps or 30.0, url, network=True, opened=_Opened(cap))
 
 
-def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
+#: The highest image rate a folder may be given (images per second): a high-speed camera's.
+MAX_FOLDER_FPS = 100_000.0
+
+
+def open_source(spec: str | Path, stride: int = 1, fps: float | None = None) -> FrameSource:
     """Open an image, a folder of images, a video file, ``camera:N`` or a stream URL.
 
     Parameters
@@ -609,6 +615,12 @@ def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
         keeping its index and time; the source's ``fps`` and ``n_frames`` are
         then those of the frames it yields. The frames between are decoded
         (a video's next frames may depend on them) but not converted.
+    fps : float, optional
+        A folder of images only: the rate they were taken at (images per
+        second, a sequence's; KITTI's are 10), which gives each frame its time
+        ``index / fps`` (s), and so the tracker's closing speeds and times to
+        contact. Without it a folder's frames have no time (NaN). Videos,
+        cameras and streams carry their own times.
 
     Raises
     ------
@@ -616,11 +628,26 @@ def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
         The input does not exist (``cannot read image F: no such file`` for an
         image's name), is not a regular file (``/dev/null``), has an unknown
         type, is an empty folder, or a video/camera/stream that cannot be opened; a *stride* below 1, or
-        above 1 for a live camera (its newest frame is measured anyway).
+        above 1 for a live camera (its newest frame is measured anyway); an *fps*
+        that is not a positive number up to :data:`MAX_FOLDER_FPS`, or given for
+        another input than a folder.
     """
     if stride < 1:
         raise CamrangeError(f"stride must be at least 1, got {stride}")
+    if fps is not None and not (math.isfinite(fps) and 0 < fps <= MAX_FOLDER_FPS):
+        raise CamrangeError(
+            f"fps must be a positive number of images per second, at most {MAX_FOLDER_FPS:g}, got {fps:g}"
+        )
     source = _open(spec)
+    if fps is not None:
+        if source.kind != "folder":
+            what = (
+                "an image, which has no time to give"
+                if source.kind == "image"
+                else f"a {source.kind}, which carries its own times"
+            )
+            raise CamrangeError(f"fps is for a folder of images: {source.name} is {what}")
+        source = replace(source, fps=float(fps))
     if stride == 1 or source.kind == "image":
         return source
     if source.kind == "camera":
@@ -633,7 +660,7 @@ def open_source(spec: str | Path, stride: int = 1) -> FrameSource:
     if isinstance(source, _Video):
         return replace(source, n_frames=n, fps=fps, stride=stride, claimed_frames=source.n_frames)
     assert isinstance(source, _Images)
-    return replace(source, n_frames=n, stride=stride)
+    return replace(source, n_frames=n, fps=fps, stride=stride)
 
 
 def _open(spec: str | Path) -> FrameSource:
