@@ -3,6 +3,7 @@
 Each module has one job; their public names are re-exported here, one block per module.
 """
 
+from camrange.omni._files import MASK_KINDS, read_mask
 from camrange.omni.boundaries import WALL_LIKE, boundaries_from_mask, find_boundaries
 from camrange.omni.classify import (
     CHANNELS,
@@ -106,8 +107,9 @@ __all__ += [
     "steyn_svf",
 ]
 
-# regions, layout, boundaries, layout_io (the paper's formulas stay in camrange.omni.paper_vsvf)
+# regions, layout, boundaries, layout_io, masks (the paper's formulas stay in camrange.omni.paper_vsvf)
 __all__ += [
+    "MASK_KINDS",
     "WALL_LIKE",
     "AnnotatedLayout",
     "Boundaries",
@@ -123,4 +125,5 @@ __all__ += [
     "read_boundaries",
     "read_boundary_csv",
     "read_layout_json",
+    "read_mask",
 ]
