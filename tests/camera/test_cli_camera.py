@@ -285,7 +285,7 @@ def test_show_json_derived_values(cli, tmp_path):
     assert code == 0
     doc = json.loads(out)
     assert doc["model"] == "pinhole" and doc["format"] == "camrange-camera/1"
-    assert doc["horizon_row"] == pytest.approx(239.5)
+    assert doc["horizon_row_px"] == pytest.approx(239.5)
     assert doc["blind_area_m"] == pytest.approx(1.5 * 500 / 239.5)
     # edges at -0.5 and 639.5: 2 * atan(320 / 500)
     assert doc["horizontal_fov_deg"] == pytest.approx(2 * math.degrees(math.atan(320 / 500)))
@@ -293,7 +293,7 @@ def test_show_json_derived_values(cli, tmp_path):
     assert doc["pose"]["height_m"] == 1.5 and doc["intrinsics"]["fx"] == 500.0
     # overriding the pitch moves the horizon up by fy * tan(pitch)
     code, out, _ = cli("camera", "show", path, "--json", "--pitch-deg", "10")
-    assert json.loads(out)["horizon_row"] == pytest.approx(239.5 - 500 * math.tan(math.radians(10)))
+    assert json.loads(out)["horizon_row_px"] == pytest.approx(239.5 - 500 * math.tan(math.radians(10)))
 
 
 def test_show_text(cli, tmp_path):
@@ -314,7 +314,7 @@ def test_show_looking_up_has_no_blind_area(cli, tmp_path):
     doc = json.loads(out)
     assert code == 0 and doc["blind_area_m"] is None
     # the horizon is 60 deg below the axis: row cy + fy * tan(60 deg), below the last row
-    assert doc["horizon_row"] == pytest.approx(239.5 + 500 * math.tan(math.radians(60)))
+    assert doc["horizon_row_px"] == pytest.approx(239.5 + 500 * math.tan(math.radians(60)))
     code, out, _ = cli("camera", "show", path)
     assert "none (no ground straight ahead in view)" in out and "outside the image's 480 rows" in out
 
@@ -328,7 +328,20 @@ def test_show_camera_looking_straight_down_has_no_horizon_row(cli, tmp_path):
     assert "horizon row    none (no horizon in view)" in out
     assert "blind area     0.000 m" in out  # the nadir is the principal point
     code, out, _ = cli("camera", "show", path, "--json")
-    assert code == 0 and json.loads(out)["horizon_row"] is None
+    assert code == 0 and json.loads(out)["horizon_row_px"] is None
+
+
+def test_show_and_range_name_the_horizon_row_alike(cli, tmp_path):
+    """One name per concept: ``camera show --json`` said ``horizon_row``, ``range`` ``horizon_row_px``."""
+    path = save(tmp_path, Camera(Pinhole(500.0, 500.0, 319.5, 239.5, 640, 480), Pose(1.5, pitch_deg=10)))
+    shown = json.loads(cli("camera", "show", path, "--json")[1])
+    ranged = json.loads(cli("range", "--camera", path, "--json")[1])
+    assert "horizon_row" not in shown
+    assert (
+        shown["horizon_row_px"]
+        == ranged["horizon_row_px"]
+        == pytest.approx(239.5 - 500 * math.tan(0.17453292519943295))
+    )
 
 
 def test_show_opencv_yaml(cli):

@@ -537,9 +537,10 @@ def describe(camera: Camera | None, model: Any, source: str, fmt: str) -> dict[s
 
     Keys: ``source``, ``format``, ``model``, ``intrinsics``, ``pose``,
     ``uncertainty``, ``class_heights_m``, ``horizontal_fov_deg``,
-    ``vertical_fov_deg``, ``horizon_row`` (px), ``blind_area_m``; the last two
-    (and ``pose``) are ``null`` without a pose or where not defined (``horizon_row``
-    when no horizon is in view: see :meth:`~camrange.camera.Camera.horizon_row`).
+    ``vertical_fov_deg``, ``horizon_row_px``, ``blind_area_m``; the last two
+    (and ``pose``) are ``null`` without a pose or where not defined (``horizon_row_px``
+    when no horizon is in view: see :meth:`~camrange.camera.Camera.horizon_row`), as
+    in ``camrange range --json``.
     """
     hfov, vfov = Camera(model, Pose(1.0)).field_of_view_deg()
     doc: dict[str, Any] = {
@@ -552,7 +553,7 @@ def describe(camera: Camera | None, model: Any, source: str, fmt: str) -> dict[s
         "class_heights_m": {},
         "horizontal_fov_deg": hfov,
         "vertical_fov_deg": vfov,
-        "horizon_row": None,
+        "horizon_row_px": None,
         "blind_area_m": None,
     }
     if camera is not None:
@@ -560,7 +561,7 @@ def describe(camera: Camera | None, model: Any, source: str, fmt: str) -> dict[s
             pose=dataclasses.asdict(camera.pose),
             uncertainty=dataclasses.asdict(camera.uncertainty),
             class_heights_m={k: list(v) for k, v in camera.class_heights_m.items()},
-            horizon_row=camera.horizon_row(),
+            horizon_row_px=camera.horizon_row(),
             blind_area_m=camera.blind_area_m(),
         )
     return doc
@@ -595,7 +596,7 @@ def format_description(doc: dict[str, Any]) -> str:
         f"vertical {doc['vertical_fov_deg']:.3f} deg"
     )
     if doc["pose"] is not None:
-        row = doc["horizon_row"]
+        row = doc["horizon_row_px"]
         rows = doc["intrinsics"]["height"]
         if not _finite(row):
             lines.append("horizon row    none (no horizon in view)")
