@@ -510,6 +510,7 @@ def test_summary_json_records_the_run_settings(tmp_path, cli):
         "confidence": 0.25,
         "input_size": None,
         "stride": 2,
+        "fps": None,  # a folder's --fps
         "every_frame": False,
         "method": "position",
         "position_model": "exact",
