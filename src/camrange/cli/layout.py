@@ -118,7 +118,7 @@ def _auto(image: np.ndarray, pano: Path, arg: Path | None, orientation: int) -> 
 
 
 #: Below this confidence a warning line says the room may be wrong (a clean mask without a ceiling
-#: scores 0.5; rendered corridors read by ``--auto`` 0.87-0.96; cluttered real rooms 0.1-0.15).
+#: scores 0.5; rendered corridors read by ``--auto`` 0.88-0.96; the two annotated real rooms 0.42).
 LOW_CONFIDENCE = 0.5
 
 #: What to try when the confidence is low, by boundary source.

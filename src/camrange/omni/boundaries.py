@@ -5,17 +5,26 @@
   it is a floor-wall boundary point, at the pixel edge between them; each
   ``ceiling`` pixel with a wall-like pixel directly below is a ceiling-wall
   point. Labels are :data:`camrange.semantic.LABEL_IDS`.
-* :func:`find_boundaries`: for synthetic corridors and clean real interiors.
-  Manhattan-world assumption: walls are vertical planes, so in every column
-  the floor boundary is the first strong horizontal-ish edge below the
-  horizon and the ceiling boundary the first above it (a wall is plain between
-  them). Edges are the vertical grey-level gradient (Sobel), the threshold is
-  relative to the image's own gradient noise (median absolute deviation), the
-  peak is refined to sub-pixel by a parabola; then the walls are fitted
-  (:func:`camrange.omni.layout.estimate_layout`, levelling a tilted camera)
-  and every column is searched again within a few pixels of the fitted
-  boundary. The confidence is the
-  fraction of columns whose edge agrees with the fitted room.
+* :func:`find_boundaries`: two readings of the vertical grey-level gradient
+  (Sobel; threshold relative to the image's own gradient noise, peaks refined
+  to sub-pixel by a parabola), each fitted
+  (:func:`camrange.omni.layout.estimate_layout`, levelling a tilted camera) and
+  searched again within a few pixels of the fitted boundary:
+
+  1. *plain walls*: in every column the first strong edge below the horizon is
+     the floor boundary and the first above it the ceiling boundary (right in
+     clean rooms and corridors);
+  2. *Manhattan room* (:mod:`camrange.omni._manhattan`), for clutter: several
+     edge candidates per column, the room's axes (and a clear camera tilt) from
+     line segments, wall hypotheses from histograms of the candidates' offsets,
+     and per column the wall whose floor *and* ceiling rows are supported,
+     chosen by dynamic programming; where furniture hides the floor boundary,
+     it is placed under the ceiling edge of the same wall.
+
+  The confidence of a reading is the fraction of columns whose floor and
+  ceiling edges agree with its fitted room (the mean of the two); the room
+  reading replaces the plain one only when it explains clearly more columns
+  (0.1 more).
 
 Any other tool's boundaries (a network's per-column output, hand clicks) can
 be given to :func:`camrange.omni.layout.estimate_layout` directly as a
@@ -25,11 +34,22 @@ be given to :func:`camrange.omni.layout.estimate_layout` directly as a
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
+from scipy.ndimage import binary_opening
 
+from camrange.camera import Equirectangular
+from camrange.camera.pose import rotation_ground_from_camera
 from camrange.errors import CamrangeError
+from camrange.omni._manhattan import (
+    floor_below_ceiling,
+    line_yaw,
+    manhattan_rotation,
+    room_boundaries,
+    segment_normals,
+)
 from camrange.omni.layout import Boundaries, estimate_layout, predicted_boundaries
 from camrange.semantic import LABEL_IDS
 
@@ -37,6 +57,10 @@ __all__ = ["WALL_LIKE", "boundaries_from_mask", "find_boundaries"]
 
 #: Labels that belong to a wall plane (a door or window is painted on its wall).
 WALL_LIKE: tuple[str, ...] = ("wall", "door", "window")
+# line directions tilted less than this read as a level camera: a real room's lines are not all
+# square to each other, and estimate_layout levels a small tilt from the boundaries themselves
+_TILTED_RAD = math.radians(1.5)
+_MARGIN = 0.1  # how much more of the panorama a room hypothesis must explain than the first edges
 
 
 def _check_pano(shape: tuple[int, ...], what: str) -> tuple[int, int]:
@@ -173,35 +197,79 @@ def find_boundaries(
     Returns
     -------
     Boundaries
-        ``source="auto"``; ``confidence`` the fraction of columns whose floor
-        edge lies within 1.5 px of the fitted room's boundary (0 if no room fits).
+        ``source="auto"``; ``confidence`` the mean of the fractions of columns
+        whose floor edge and whose ceiling edge lie within 1.5 px of the fitted
+        room's boundaries (0 if no room fits). Floor points hidden behind
+        furniture (a stretch of columns whose ceiling edge agrees but whose floor
+        edge does not) are placed under the ceiling edge, with the fitted
+        room's height ratio; they do not count as agreeing.
 
     Raises
     ------
     CamrangeError
         If the image is not 2:1 or no boundary is found.
     """
-    w, h = _check_pano(np.asarray(image).shape, "the panorama")
-    grad = _vertical_gradient(image)
+    img = np.asarray(image)
+    w, h = _check_pano(img.shape, "the panorama")
+    grad = _vertical_gradient(img)
     thr = float(threshold) if threshold is not None else max(4.0, 8.0 * float(np.median(grad)))
     pole = max(2, h // 20)
-    fv, cv = _scan(grad, thr, None, pole)
     u = np.arange(w, dtype=np.float64)
-
-    def pack(fv: np.ndarray, cv: np.ndarray, conf: float) -> Boundaries:
-        f, c = np.isfinite(fv), np.isfinite(cv)
-        return Boundaries(np.stack([u[f], fv[f]], 1), np.stack([u[c], cv[c]], 1), w, h, "auto", False, conf)
-
-    first = pack(fv, cv, 1.0)
-    if first.floor_uv.shape[0] < 10:
+    fv, cv = _scan(grad, thr, None, pole)
+    f, c = np.isfinite(fv), np.isfinite(cv)
+    first = Boundaries(np.stack([u[f], fv[f]], 1), np.stack([u[c], cv[c]], 1), w, h, "auto")
+    best = _refit(first, grad, thr, pole, camera_height_m) if first.floor_uv.shape[0] >= 10 else None
+    if best is None or best.confidence < 1.0 - _MARGIN:
+        room, tilted = _room_hypothesis(img, grad, thr, pole)
+        if room is not None and room.floor_uv.shape[0] >= 10:
+            b = _refit(room, grad, thr, pole, camera_height_m, tilted)
+            # the first edges (plain walls) stand unless the room hypothesis explains clearly more columns
+            if best is None or b.confidence > best.confidence + _MARGIN:
+                # and once more around the room fitted to the points kept (a wall may have gone)
+                best = _refit(b, grad, thr, pole, camera_height_m, tilted) if b.confidence > 0 else b
+    if best is None:
         raise CamrangeError("no floor-wall boundary found in the panorama")
+    return best
+
+
+def _room_hypothesis(
+    img: np.ndarray, grad: np.ndarray, thr: float, pole: int
+) -> tuple[Boundaries | None, bool]:
+    """Boundaries of the Manhattan room the segments and edge candidates support best, and if tilted."""
+    h, w = grad.shape
+    grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) if img.ndim == 3 else img
+    normals, length = segment_normals(np.ascontiguousarray(grey, dtype=np.uint8), Equirectangular(w, h))
+    pitch, roll, yaw = manhattan_rotation(normals, length)
+    tilted = max(abs(pitch), abs(roll)) >= _TILTED_RAD
+    if not tilted:
+        pitch, roll, yaw = 0.0, 0.0, line_yaw(normals, length, rotation_ground_from_camera(0.0, 0.0))
+    room = room_boundaries(grad, 0.5 * thr, pole, pitch, roll, yaw)
+    return (None if room is None else Boundaries(room[0], room[1], w, h, "auto")), tilted
+
+
+def _refit(
+    first: Boundaries, grad: np.ndarray, thr: float, pole: int, camera_height_m: float, tilt: bool = True
+) -> Boundaries:
+    """Fit a room to *first*, search again near its boundaries; confidence = columns agreeing with it."""
+    w, h = first.width, first.height
+    u = np.arange(w, dtype=np.float64)
     try:
-        lay = estimate_layout(first, camera_height_m, estimate_tilt=True)
+        lay = estimate_layout(first, camera_height_m, estimate_tilt=tilt)
     except CamrangeError:
-        return pack(fv, cv, 0.0)
+        return replace(first, confidence=0.0)
     pf, pc = (_rows_per_column(uv, w) for uv in predicted_boundaries(lay, w, h))
     fv2, cv2_ = _scan(grad, thr * 0.5, (pf, pc), pole)
-    agree = np.isfinite(fv2) & (np.abs(fv2 - pf) <= 1.5)
-    conf = float(agree.mean())
-    cv2_ = np.where(np.abs(cv2_ - pc) <= 1.5, cv2_, np.nan)
-    return pack(np.where(agree, fv2, np.nan), cv2_, conf)
+    f_ok = np.isfinite(fv2) & (np.abs(fv2 - pf) <= 1.5)
+    c_ok = np.isfinite(cv2_) & (np.abs(cv2_ - pc) <= 1.5)
+    conf = float(0.5 * (f_ok.mean() + c_ok.mean()))
+    floor_uv = np.stack([u[f_ok], fv2[f_ok]], 1)
+    ceiling_uv = np.stack([u[c_ok], cv2_[c_ok]], 1)
+    k = lay.camera_ceiling_m / lay.camera_height_m
+    if math.isfinite(k):  # under furniture: the floor corner below the ceiling edge seen
+        rot = rotation_ground_from_camera(math.radians(lay.pitch_deg), math.radians(lay.roll_deg))
+        hidden = c_ok & ~(np.abs(fv2 - pf) <= 3.0)
+        # an object hides a stretch of columns; a lone miss is noise, not an occluded wall
+        hidden = binary_opening(hidden, structure=np.ones(max(3, w // 128), dtype=bool))
+        below = floor_below_ceiling(np.stack([u[hidden], cv2_[hidden]], 1), k, Equirectangular(w, h), rot)
+        floor_uv = np.concatenate([floor_uv, below[np.isfinite(below).all(axis=1)]])
+    return Boundaries(floor_uv, ceiling_uv, w, h, "auto", False, conf)
