@@ -87,13 +87,53 @@ def test_a_stride_keeps_the_frames_times(sequence):
     assert [(f.index, f.time_s) for f in source.frames()] == [(0, 0.0), (3, 0.3), (6, 0.6)]
 
 
-@pytest.mark.parametrize("value", ["0", "-10", "nan", "inf", "1e6"])
+@pytest.mark.parametrize("value", ["0", "-10", "nan", "inf", "1e6", "1e-100"])
 def test_a_rate_that_is_none_is_refused(cli, sequence, value):
-    code, _, err = _measure(cli, sequence, "--fps", value)
+    """1e-100 overflowed the tracker's filter (a traceback, exit 1: sweep S1)."""
+    code, _, err = _measure(cli, sequence, "--track", "--fps", value)
     assert code == 2
     assert err.splitlines()[-1].startswith(
-        "camrange: error: --fps must be a positive number of images per second, at most 100000, got "
+        "camrange: error: --fps must be a number of images per second from 1e-06 to 100000, got "
     )
+
+
+@pytest.mark.parametrize(
+    ("value", "error", "said"),
+    [
+        (True, TypeError, "got bool True"),
+        ("10", TypeError, "got str '10'"),
+        (10**400, CamrangeError, "got inf"),  # an int beyond a float: OverflowError before
+        (1e-7, CamrangeError, "got 1e-07"),
+    ],
+)
+def test_the_api_names_a_bad_rate(sequence, value, error, said):
+    with pytest.raises(error) as info:
+        open_source(sequence[1], fps=value)
+    assert str(info.value) == f"fps must be a number of images per second from 1e-06 to 100000, {said}"
+
+
+def test_a_slow_time_lapse_is_a_rate_too(sequence):
+    frames = list(open_source(sequence[1], fps=1e-6).frames())
+    assert frames[1].time_s == 1e6 and frames[-1].time_s == (N - 1) * 1e6  # one image in 11.6 days
+
+
+def test_missing_images_leave_their_gap_in_time(tmp_path, sequence):
+    """Images named by frame numbers are timed by them: with 000002-3 missing, 000004 is at 0.4 s (it
+    was said at 0.2 s, its place in the folder, and speeds across the gap came out 2x too high)."""
+    gap = tmp_path / "gap"
+    gap.mkdir()
+    for k in (0, 1, 4, 5):
+        (gap / f"{k:06d}.png").symlink_to(sequence[1] / f"{k:06d}.png")
+    frames = list(open_source(gap, fps=10.0).frames())
+    assert [(f.index, f.time_s) for f in frames] == [(0, 0.0), (1, 0.1), (2, 0.4), (3, 0.5)]
+
+
+def test_images_not_named_by_numbers_are_timed_by_their_place(tmp_path, sequence):
+    for folder, names in (("named", ("a", "b", "c")), ("unpadded", ("9", "10", "11"))):  # 10, 11, 9 by name
+        (tmp_path / folder).mkdir()
+        for k, name in enumerate(names):
+            (tmp_path / folder / f"{name}.png").symlink_to(sequence[1] / f"{k:06d}.png")
+        assert [f.time_s for f in open_source(tmp_path / folder, fps=10.0).frames()] == [0.0, 0.1, 0.2]
 
 
 def test_fps_is_for_folders(cli, sequence, tmp_path):

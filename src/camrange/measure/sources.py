@@ -8,6 +8,7 @@ that cannot be opened at all raises :class:`~camrange.errors.CamrangeError`.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 import stat
@@ -23,7 +24,7 @@ import cv2
 import numpy as np
 
 from camrange import imagefiles
-from camrange.errors import CamrangeError
+from camrange.errors import CamrangeError, is_real_number, plain_number
 from camrange.measure.containers import MJPEG_FOURCCS, video_end
 from camrange.paths import look
 
@@ -114,11 +115,34 @@ class _Images(FrameSource):
 
     def frames(self) -> Iterator[Frame]:
         rate = self.fps * self.stride  # the folder's own rate (open_source's fps); NaN: no times
+        taken = _frame_numbers(self.paths) if rate > 0 else None
         for i in range(0, len(self.paths), self.stride):  # the frame's source names the file
             image, problem = _decode(self.paths[i])
             error = "" if image is not None else f"cannot read image: {problem}"
-            time_s = round(i / rate, TIME_DECIMALS) if rate > 0 else math.nan
+            time_s = round((taken[i] - taken[0]) / rate, TIME_DECIMALS) if taken is not None else math.nan
             yield Frame(i, time_s, str(self.paths[i]), image, error)
+
+
+def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
+    """When each image of a sequence was taken, in frames since the first: its name's number, or its place.
+
+    Images named by their frame numbers (KITTI's ``000000.png``, FFmpeg's
+    ``%06d.png``), increasing in the folder's order, are placed by them, so that
+    missing images leave their gap in time; others by their place in the folder.
+
+    Examples
+    --------
+    >>> _frame_numbers((Path("000010.png"), Path("000012.png")))
+    [10, 12]
+    >>> _frame_numbers((Path("a.png"), Path("b.png")))
+    [0, 1]
+    """
+    stems = [p.stem for p in paths]
+    if all(stem.isascii() and stem.isdigit() for stem in stems):
+        numbers = [int(stem) for stem in stems]
+        if all(a < b for a, b in itertools.pairwise(numbers)):
+            return numbers
+    return list(range(len(paths)))
 
 
 class FrameClock:
@@ -596,8 +620,24 @@ def _open_stream(url: str) -> FrameSource:
     return _Video(kind, name, count, fps or 30.0, url, network=True, opened=_Opened(cap))
 
 
-#: The highest image rate a folder may be given (images per second): a high-speed camera's.
-MAX_FOLDER_FPS = 100_000.0
+#: The image rates a folder may be given (images per second): from one image in about 12 days (a
+#: time-lapse; 1e-100 overflowed the tracker's filter) to a high-speed camera's.
+MIN_FOLDER_FPS, MAX_FOLDER_FPS = 1e-6, 100_000.0
+
+
+def _check_fps(fps: object) -> float:
+    """*fps* as a float within [:data:`MIN_FOLDER_FPS`, :data:`MAX_FOLDER_FPS`], or the error naming it."""
+    fps = plain_number(fps)
+    wanted = f"a number of images per second from {MIN_FOLDER_FPS:g} to {MAX_FOLDER_FPS:g}"
+    if not is_real_number(fps):
+        raise TypeError(f"fps must be {wanted}, got {type(fps).__name__} {fps!r}")
+    try:
+        value = float(fps)
+    except OverflowError:  # an int beyond a float
+        value = math.inf
+    if not MIN_FOLDER_FPS <= value <= MAX_FOLDER_FPS:  # NaN fails too
+        raise CamrangeError(f"fps must be {wanted}, got {value:g}")
+    return value
 
 
 def open_source(spec: str | Path, stride: int = 1, fps: float | None = None) -> FrameSource:
@@ -618,9 +658,10 @@ def open_source(spec: str | Path, stride: int = 1, fps: float | None = None) -> 
     fps : float, optional
         A folder of images only: the rate they were taken at (images per
         second, a sequence's; KITTI's are 10), which gives each frame its time
-        ``index / fps`` (s), and so the tracker's closing speeds and times to
-        contact. Without it a folder's frames have no time (NaN). Videos,
-        cameras and streams carry their own times.
+        (s; :func:`_frame_numbers`: by the images' frame numbers where their
+        names are numbers, else by their places), and so the tracker's closing
+        speeds and times to contact. Without it a folder's frames have no time
+        (NaN). Videos, cameras and streams carry their own times.
 
     Raises
     ------
@@ -629,15 +670,13 @@ def open_source(spec: str | Path, stride: int = 1, fps: float | None = None) -> 
         image's name), is not a regular file (``/dev/null``), has an unknown
         type, is an empty folder, or a video/camera/stream that cannot be opened; a *stride* below 1, or
         above 1 for a live camera (its newest frame is measured anyway); an *fps*
-        that is not a positive number up to :data:`MAX_FOLDER_FPS`, or given for
-        another input than a folder.
+        outside [:data:`MIN_FOLDER_FPS`, :data:`MAX_FOLDER_FPS`], or given for
+        another input than a folder (``TypeError`` for one that is no number).
     """
     if stride < 1:
         raise CamrangeError(f"stride must be at least 1, got {stride}")
-    if fps is not None and not (math.isfinite(fps) and 0 < fps <= MAX_FOLDER_FPS):
-        raise CamrangeError(
-            f"fps must be a positive number of images per second, at most {MAX_FOLDER_FPS:g}, got {fps:g}"
-        )
+    if fps is not None:
+        fps = _check_fps(fps)
     source = _open(spec)
     if fps is not None:
         if source.kind != "folder":
