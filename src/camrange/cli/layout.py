@@ -117,7 +117,8 @@ def _auto(image: np.ndarray, pano: Path, arg: Path | None, orientation: int) -> 
         raise CamrangeError(f"{pano}: {exc} (give the boundaries with --mask or --corners)") from None
 
 
-#: Below this confidence a warning line says the room may be wrong (a clean mask without a ceiling
+#: Below this confidence a warning line says the room may be wrong; without ceiling points below
+#: half of it, since the confidence counts a missing ceiling as 0 (a clean mask without a ceiling
 #: scores 0.5; rendered corridors read by ``--auto`` 0.88-0.96; the two annotated real rooms 0.42).
 LOW_CONFIDENCE = 0.5
 
@@ -208,10 +209,17 @@ def layout(
         raise CamrangeError(
             f"{arg if arg is not None else pano}: {as_flags(str(exc), _HEIGHT_ARGS)}"
         ) from None
-    if not result.confidence >= LOW_CONFIDENCE:  # said with --json too, on stderr
+    # without ceiling points the confidence's ceiling half is 0 by its definition: the floor's half is
+    # judged (a clean floor-only mask with 30 of 1024 columns off scored 0.49 and was warned about)
+    no_ceiling = boundaries.ceiling_uv.shape[0] == 0
+    judged = result.confidence * (2.0 if no_ceiling else 1.0)
+    if not judged >= LOW_CONFIDENCE:  # said with --json too, on stderr
+        why = "the fitted room explains few of the boundary points"
+        if no_ceiling:
+            why = "the fitted room explains few of the floor points (and there are no ceiling points)"
         typer.echo(
-            f"camrange: warning: confidence {result.confidence:.2f} is below {LOW_CONFIDENCE}: the fitted "
-            f"room explains few of the boundary points; {_LOW_CONFIDENCE_HINT[source]}",
+            f"camrange: warning: confidence {result.confidence:.2f} is below {LOW_CONFIDENCE}: {why}; "
+            f"{_LOW_CONFIDENCE_HINT[source]}",
             err=True,
         )
     if picture is not None:
