@@ -4,14 +4,21 @@ columns the demo's headers wrapped (``positi… m``, ``fused err %`` on two line
 
 from __future__ import annotations
 
+import pytest
+
 
 def _headers(out: str, first: str) -> list[str]:
     line = next(line for line in out.splitlines() if line.startswith("┃") and first in line)
     return [cell.strip() for cell in line.strip("┃").split("┃")]
 
 
-def test_the_demo_tables_are_whole(cli, tmp_path, monkeypatch):
-    monkeypatch.delenv("COLUMNS", raising=False)
+@pytest.mark.parametrize("columns", [None, "", "abc"])
+def test_the_demo_tables_are_whole(cli, tmp_path, monkeypatch, columns):
+    """A COLUMNS rich ignores (empty, not digits) asks for no width (it cut the tables again: sweep S1)."""
+    if columns is None:
+        monkeypatch.delenv("COLUMNS", raising=False)
+    else:
+        monkeypatch.setenv("COLUMNS", columns)
     code, out, err = cli("demo", "--out", tmp_path / "demo")
     assert code == 0, err
     assert _headers(out, "class") == [

@@ -62,6 +62,17 @@ def test_a_folder_says_each_orientation_once(cli, tmp_path):
     assert all(line.endswith("(said once for the folder's photos of this orientation)") for line in lines)
 
 
+@pytest.mark.parametrize(
+    ("orientation", "shown"), [(2, "mirrored"), (3, "turned"), (5, "turned and mirrored")]
+)
+def test_a_mirrored_photo_is_said_mirrored(cli, tmp_path, orientation, shown):
+    """Orientations 2 and 4 are mirrors, 5 and 7 turns with a mirror: all were said "turned" (sweep S1)."""
+    photo = _photo(tmp_path / "p.jpg", orientation)
+    code, _, err = cli("svf", photo, "--json", "--circle", "80", "60", "58")
+    assert code == 0
+    assert f"has EXIF orientation {orientation}: a viewer shows it {shown}, and svf reads" in err
+
+
 def test_a_mask_of_the_shown_size_is_told(cli, tmp_path):
     turned = _photo(tmp_path / "turned.jpg", 6)
     mask = tmp_path / "mask.png"

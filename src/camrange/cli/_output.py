@@ -20,7 +20,8 @@ def print_tables(*tables: Any, console: Any = None) -> Any:
     In a terminal they fit it, as rich does. With no terminal to fit (and no
     ``COLUMNS``) they keep their own width: at rich's default 80 columns
     ``measure``'s ``distance_m`` read ``distance…`` and the demo's headers
-    wrapped (``positi… m``). *console*, if given, is the one printed on
+    wrapped (``positi… m``). A ``COLUMNS`` that rich ignores (empty, not
+    digits) is no width asked for. *console*, if given, is the one printed on
     (``rich.console.Console``; stdout otherwise).
     """
     import os
@@ -28,7 +29,8 @@ def print_tables(*tables: Any, console: Any = None) -> Any:
     from rich.console import Console
 
     console = Console() if console is None else console
-    if not console.is_terminal and "COLUMNS" not in os.environ:
+    columns = os.environ.get("COLUMNS")  # a width asked for, as rich reads it: digits only
+    if not console.is_terminal and not (columns is not None and columns.isdigit()):
         widest = max(t.__rich_measure__(console, console.options).maximum for t in tables)
         console = Console(width=max(80, widest), file=console.file)
     for table in tables:

@@ -83,10 +83,12 @@ def _read(path: Path, what: str) -> tuple[np.ndarray, int]:
 def _warn_if_turned(path: Path, orientation: int, said: set[int] | None) -> None:
     """One warning line for a photo whose EXIF orientation turns it in a viewer (once per value in *said*).
 
-    A hemispherical photo is measured in the camera's frame, its pixels as
-    stored: the camera is aligned (its top to north, say) in that frame, and the
-    orientation sensor of a camera pointed at the zenith records a turn at
-    random. A viewer shows the photo turned, so a circle or mask taken from
+    The orientation is a JPEG's or a PNG's (:func:`camrange.imagefiles.stored_orientation`;
+    OpenCV turns a TIFF itself, and a WebP's is not read). A hemispherical
+    photo is measured in the camera's frame, its pixels as stored: the camera
+    is aligned (its top to north, say) in that frame, and the orientation
+    sensor of a camera pointed at the zenith records a turn at random. A
+    viewer shows the photo turned or mirrored, so a circle or mask taken from
     the shown image would not fit.
     """
     if orientation == 1 or (said is not None and orientation in said):
@@ -95,12 +97,25 @@ def _warn_if_turned(path: Path, orientation: int, said: set[int] | None) -> None
     if said is not None:
         said.add(orientation)
         others = " (said once for the folder's photos of this orientation)"
+    shown = _SHOWN.get(orientation, "turned")
     typer.echo(
-        f"camrange: warning: photo {path} has EXIF orientation {orientation}: a viewer shows it turned, and "
+        f"camrange: warning: photo {path} has EXIF orientation {orientation}: a viewer shows it {shown}, and "
         "svf reads its pixels as stored (the camera's frame): --circle, the mask and the azimuths are taken "
         f"in that frame{others}",
         err=True,
     )
+
+
+#: How a viewer shows a photo of each EXIF orientation but 1 (2 and 4 are mirrors, 5 and 7 both).
+_SHOWN = {
+    2: "mirrored",
+    3: "turned",
+    4: "mirrored",
+    5: "turned and mirrored",
+    6: "turned",
+    7: "turned and mirrored",
+    8: "turned",
+}
 
 
 def _check_sky(sky: list[str]) -> None:
