@@ -205,7 +205,7 @@ def _samples(path: Path) -> list[tuple[int, int]]:
     ("sample", "fraction", "measured", "said"),
     [
         (11, 0.5, 11, [(11, cut_short(11, N_MP4))]),  # frame 11 read from half its data: measured
-        (11, 0.0, 11, [(11, lost(11, N_MP4))]),  # frame 11 none of it: 11 of 12 frames, silent
+        (11, 0.0, 11, [(11, cut_short(11, N_MP4))]),  # frame 11 none of it: 11 of 12 frames, silent
         (6, 0.5, 6, [(6, cut_short(6, N_MP4))]),  # said at frame 7 once frame 6 was measured
     ],
 )
@@ -265,3 +265,24 @@ def test_an_mp4_is_told_cut_only_when_its_tables_say_so(tmp_path, movflags):
     source = open_source(video)
     told = (False, N_MP4 - 1) if movflags == "faststart" else (None, None)
     assert (source.whole, source.cut_frame) == told
+
+
+@pytest.mark.parametrize("codec", ["libx264", "mpeg4"])
+def test_no_frame_after_a_cut_is_measured_under_another_number(tmp_path, codec):
+    """Every cut of a B-frame MP4: each frame measured is the whole file's frame of the same number.
+
+    When the read of the frame the end cuts into failed (H.264 with B-frames), the reads went
+    on: a frame shown later but stored earlier decoded, one number early (frame 27's picture as
+    frame 26; sweep S1 found it at half of 150 cuts of such a file). The end is that frame.
+    """
+    clean = _mp4(tmp_path / "clean.mp4", codec=codec, b_frames=2)
+    whole = _reads(clean)
+    samples = _samples(clean)
+    for offset, size in samples[len(samples) // 2 :]:
+        for fraction in (0.0, 0.3, 0.7):
+            video = _cut(clean, tmp_path / "v.mp4", offset + int(fraction * size))
+            frames = list(open_source(video).frames())
+            for f in frames:
+                if f.image is not None:
+                    assert np.array_equal(f.image, whole[f.index]), (offset, fraction, f.index)
+            assert frames[-1].image is None and "truncated video" in frames[-1].error

@@ -264,6 +264,9 @@ STREAM_READ_TIMEOUT_MS = 10_000
 #: Counted from the last failed read that held a frame's data within the claimed frames (an
 #: MJPEG frame's, :meth:`_Video.frames`): a longer corrupt stretch of such frames is read through.
 MAX_UNDECODABLE_FRAMES = 100
+#: How many frames before the one a cut file's end falls in a read may fail for the cut (H.264's
+#: largest reorder depth, the frames a decoder may hold back until it has the later packets).
+MAX_REORDER_FRAMES = 16
 #: Schemes of the live network streams ``camrange measure`` reads (through FFmpeg).
 STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "rtmps", "http", "https", "udp", "tcp", "srt")
 #: Live streams whose container carries the sender's own frame times (RTP's, MPEG-TS's,
@@ -346,6 +349,7 @@ class _Video(FrameSource):
     # all its frames, end where it does (None: not told), and the first frame its end cuts into
     whole: bool | None = None
     cut_frame: int | None = None
+    reorders: bool = True  # its codec may hold frames back (not Motion JPEG): see MAX_REORDER_FRAMES
     opened: _Opened = field(default_factory=_Opened, compare=False, repr=False)
 
     def frames(self) -> Iterator[Frame]:
@@ -358,7 +362,7 @@ class _Video(FrameSource):
         # a live network stream: its sender's times where its container has them, else arrival
         timestamps = not (live and self.network) or _sender_times(str(self.target), cap)
         clock = FrameClock(fps, live=live, timestamps=timestamps)
-        cut_frame = self.cut_frame
+        cut_frame, reorders = self.cut_frame, self.reorders
         try:
             index = 0
             bad_from: int | None = None  # first frame of the run that could not be decoded
@@ -400,6 +404,16 @@ class _Video(FrameSource):
                             None,
                             f"the camera stopped sending frames after {index} (disconnected{waited}?)",
                         )
+                    return
+                if reorders and cut_frame is not None and 0 <= cut_frame - index <= MAX_REORDER_FRAMES:
+                    # The file ends in frame cut_frame: a read failing there, or up to a decoder's
+                    # reorder depth before it (H.264 with B-frames: the decoder needs the cut
+                    # packet to give out the frames before it) is the end, said as the cut. The
+                    # reads went on, and a frame decoded after them was numbered one early.
+                    # (Motion JPEG holds nothing back: its failed reads take the paths below.)
+                    if bad_from is not None and _wants_any(bad_from, index, self.stride):
+                        yield _undecodable(self.name, bad_from, index, clock)
+                    yield self._cut_short(index, claimed, clock.next_s(), cut_frame)
                     return
                 # A file: a corrupt frame fails its read and the next read goes on with the
                 # frame after it, while at the end (or a cut) every read fails. So the reads
@@ -449,19 +463,20 @@ class _Video(FrameSource):
         finally:
             cap.release()
 
-    def _cut_short(self, index: int, claimed: int | None, time_s: float) -> Frame:
-        """The failed item for frame *index*, read, but cut short by the file's end (:attr:`cut_frame`).
+    def _cut_short(
+        self, index: int, claimed: int | None, time_s: float, cut_frame: int | None = None
+    ) -> Frame:
+        """The failed item for frame *index*, at or just before the frame the file's end cuts into.
 
-        Said whatever the stride, as a cut is, in the words of the other cuts
-        (:meth:`_end_short`): FFmpeg decodes what is there of the frame (an MJPEG
-        frame grey below the cut), a picture no detector should measure.
+        *cut_frame* (:attr:`cut_frame`), where a read before it failed (a decoder's
+        reorder delay). Said whatever the stride, as a cut is, in the words of the
+        other cuts (:meth:`_end_short`): FFmpeg decodes what is there of the frame
+        (an MJPEG frame grey below the cut), a picture no detector should measure.
         """
         of = f" of a claimed {claimed}" if claimed is not None else ""
-        why = (
-            f"frame {index}{of} could not be decoded (the file ends before its data does: truncated video?); "
-            "stopping there"
-        )
-        return Frame(index, time_s, f"{self.name}#{index}", None, why)
+        data = "its data" if cut_frame is None or cut_frame == index else f"the data of frame {cut_frame}"
+        why = f"frame {index}{of} could not be decoded (the file ends before {data} does: truncated video?)"
+        return Frame(index, time_s, f"{self.name}#{index}", None, f"{why}; stopping there")
 
     def _end_short(
         self,
@@ -739,7 +754,8 @@ def _open(spec: str | Path) -> FrameSource:
             raise CamrangeError(f"cannot open video {path} (not a video, or a codec this OpenCV lacks)")
         n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         fps = float(cap.get(cv2.CAP_PROP_FPS))
-        whole, cut_frame = video_end(path, n if n > 0 else None, _codec(cap))
+        codec = _codec(cap)
+        whole, cut_frame = video_end(path, n if n > 0 else None, codec)
         return _Video(
             "video",
             str(path),
@@ -748,6 +764,7 @@ def _open(spec: str | Path) -> FrameSource:
             str(path),
             whole=whole,
             cut_frame=cut_frame,
+            reorders=codec not in MJPEG_FOURCCS,
             opened=_Opened(cap),
         )
     if not path.is_file():  # /dev/null, /dev/video0, a FIFO: not read
