@@ -7,10 +7,12 @@ errors in %, the mean |error| of the wall distances that can be matched (an auto
 to the annotated wall of the same bearing, within 10 deg, with the nearest distance), the confidence
 and the seconds taken (finder + fit, after one warm-up run).
 
-The column "fit limit" is the annotated room's own boundary, one point per column (dense, as a finder
-would give it), through the same point fit: ``estimate_layout`` takes the room as the convex region
-its walls enclose, so in an L-shaped room one of two parallel walls on the same side is dropped and
-the width or length is that of the convex part. That is the best any point finder can reach.
+The row "fit limit" is the annotated room's own boundary, one point per column (dense, as a finder
+would give it), through the same point fit: the best any point finder can reach. Both rooms are
+L-shaped; the fit keeps both parallel walls of a side when the points outline the room whole (every
+joining wall seen) and measures its bounding box, as ``--corners`` does (before, it kept the convex
+part: example.jpg length -40.2 %, demo.png width -47.6 %). The row "limit rows" is the same boundary
+on whole pixel rows (``floor(v) + 0.5``, between two rows, as a label mask gives it).
 
     .venv/bin/python benchmarks/layout_real.py [--data ../shared/data]
 """
@@ -52,9 +54,12 @@ def wall_error(lay: RoomLayout, truth: RoomLayout) -> tuple[float, int]:
     return (float(np.mean(errors)) if errors else math.nan), len(errors)
 
 
-def dense(truth: RoomLayout, width: int, height: int) -> Boundaries:
+def dense(truth: RoomLayout, width: int, height: int, rows: bool = False) -> Boundaries:
     f, c = predicted_boundaries(truth, width, height)
-    return Boundaries(f[np.isfinite(f).all(axis=1)], c[np.isfinite(c).all(axis=1)], width, height, "dense")
+    f, c = f[np.isfinite(f).all(axis=1)], c[np.isfinite(c).all(axis=1)]
+    if rows:  # between two pixel rows, as a label mask's boundary
+        f[:, 1], c[:, 1] = np.floor(f[:, 1]) + 0.5, np.floor(c[:, 1]) + 0.5
+    return Boundaries(f, c, width, height, "dense")
 
 
 def main() -> None:
@@ -80,7 +85,13 @@ def main() -> None:
         auto = estimate_layout(b, h_c)
         dt = time.perf_counter() - t0
         limit = estimate_layout(dense(truth, b.width, b.height), h_c)
-        rows = (("annotation", truth, math.nan), ("fit limit", limit, math.nan), ("auto", auto, dt))
+        limit_rows = estimate_layout(dense(truth, b.width, b.height, rows=True), h_c)
+        rows = (
+            ("annotation", truth, math.nan),
+            ("fit limit", limit, math.nan),
+            ("limit rows", limit_rows, math.nan),
+            ("auto", auto, dt),
+        )
         for what, lay, sec in rows:
             err, n = wall_error(lay, truth)
             print(

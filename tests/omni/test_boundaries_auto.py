@@ -99,7 +99,8 @@ def test_the_ceiling_ratio_is_among_the_candidates():
 # (camera 1.6 m). Before the room hypotheses the finder said height 6.02 m and 1.65 m.
 REAL = [
     (("layoutmp3d_example", "example.jpg"), {"height_m": 0.03, "width_m": 0.20, "length_m": 0.20}),
-    # L-shaped: the point fit keeps the convex part, width 1.49 m even from the annotation's own boundary
+    # L-shaped: the finder proposes a convex room, width 1.58 m (the fit itself outlines the L from the
+    # annotation's own boundary: tests/omni/test_layout_nonconvex_real.py)
     (("lgt_demo", "demo.png"), {"height_m": 0.03, "length_m": 0.05}),
 ]
 

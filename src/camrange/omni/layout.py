@@ -27,7 +27,14 @@ Manhattan-world assumption (all walls along two perpendicular directions):
 5. visibility: walls are accepted strongest first, and only if a convex room
    could show them - a line behind an accepted wall along its own rays, or in
    front of an accepted wall's points, is an edge of something else (a window
-   sill, a door frame, a floor pattern) and its points are dropped;
+   sill, a door frame, a floor pattern) and its points are dropped; unless the
+   points outline a non-convex rectilinear room seen whole (an L, a recess):
+   in longitude order they run along one wall after another, consecutive
+   walls perpendicular (every joining wall seen), the corners go once around
+   the camera and no wall is shorter than 0.2 camera heights; then all the
+   outline's walls are kept, and the room's width and length are those of
+   its bounding box, as for annotated corners (a sill's line is parallel to
+   the wall on both sides of it, so it outlines nothing);
 6. ceiling: each ceiling point takes its horizontal distance from the wall
    fitted below it (same longitude) and gives ``d * tan(psi)``; their
    weighted robust mean is the camera-ceiling distance.
@@ -62,6 +69,8 @@ __all__ = ["Boundaries", "RoomLayout", "Wall", "estimate_layout", "floor_points_
 
 _MAX_TILT_DEG = 15.0
 _MIN_WALL_POINTS = 8  # fewer points than this do not make a wall (corner artefacts)
+_MIN_RUN_POINTS = 3  # a shorter run of one wall's points between others' is corner noise
+_MIN_STEP = 0.2  # camera heights (0.32 m at 1.6 m): a non-convex room's shortest wall; less is a door reveal
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,8 +177,11 @@ class RoomLayout:
     width_m : float
         Extent across the room between the two walls of the narrower complete
         pair (m); for a corridor, its width. NaN if no pair of opposite walls is seen.
+        With a :attr:`footprint_m` (annotated corners, a non-convex room's fitted
+        outline): the narrower side of the footprint's bounding box in the room's axes.
     length_m : float
-        Extent along the other direction (m), NaN unless both end walls are seen.
+        Extent along the other direction (m), NaN unless both end walls are seen
+        (with a footprint, the longer side of its bounding box).
     walls : tuple of Wall
         Fitted walls, sorted by bearing.
     pitch_deg, roll_deg : float
@@ -185,9 +197,10 @@ class RoomLayout:
     floor_inliers, ceiling_inliers : numpy.ndarray, shape (N,), (M,), bool
         Which boundary points the fit kept.
     footprint_m : numpy.ndarray, shape (K, 2), optional
-        The room polygon ``(x, y)`` (m, ground frame) for corner layouts; None
-        for fitted walls (then the room is taken as the convex region the
-        wall lines enclose).
+        The room polygon ``(x, y)`` (m, ground frame) for corner layouts and for
+        fitted walls that outline a non-convex room (an L, a recess; its corners
+        in longitude order); None for other fitted walls (then the room is taken
+        as the convex region the wall lines enclose).
     """
 
     camera_height_m: float
@@ -317,6 +330,7 @@ class _Fit:
     axis: np.ndarray  # (N,) 0: wall x = c, 1: wall y = c, -1 unassigned
     wall: np.ndarray  # (N,) wall index or -1
     walls: list[tuple[int, float]]  # (axis, offset) in the Manhattan frame
+    outline: list[int] | None = None  # walls in longitude order around a non-convex room seen whole
 
 
 def _assign(q: np.ndarray, sig: np.ndarray, order: np.ndarray, pix: float, visible: bool = True) -> _Fit:
@@ -365,6 +379,8 @@ def _assign(q: np.ndarray, sig: np.ndarray, order: np.ndarray, pix: float, visib
     if visible:
         _visible_walls(q, fit, pix)
     _refit(q, sig, fit, pix)
+    if fit.outline is not None and not all(math.isfinite(fit.walls[k][1]) for k in fit.outline):
+        fit.outline = None
     return fit
 
 
@@ -386,6 +402,8 @@ def _visible_walls(q: np.ndarray, fit: _Fit, pix: float) -> None:
 
     A fake wall (a window sill, a door frame, a floor pattern) either lies behind
     a real wall along its own rays, or in front of the points of a real one.
+    The walls of a non-convex room seen whole (:func:`_outline`) are kept
+    instead when they include the convex room's walls and add some.
     """
     if len(fit.walls) < 2:
         return
@@ -405,11 +423,84 @@ def _visible_walls(q: np.ndarray, fit: _Fit, pix: float) -> None:
         hidden = np.mean(hits[others, k] < d[others] - tol[others]) if others.any() else 0.0
         if own_ok > 0.5 and hidden < 0.05:
             accepted.append(int(k))
-    keep = sorted(accepted)
+    outline = _outline(q, fit, pix)
+    non_convex = outline is not None and set(accepted) < set(outline)
+    keep = sorted(set(outline)) if outline is not None and non_convex else sorted(accepted)
     remap = np.full(len(fit.walls) + 1, -1)
     remap[keep] = np.arange(len(keep))
     fit.wall = remap[fit.wall]
     fit.walls = [fit.walls[k] for k in keep]
+    fit.outline = [int(remap[k]) for k in outline] if outline is not None and non_convex else None
+
+
+def _outline(q: np.ndarray, fit: _Fit, pix: float) -> list[int] | None:
+    """The walls of a rectilinear room seen whole, in longitude order, or None.
+
+    The assigned points, in longitude order, fall into runs of one wall each
+    (runs of fewer than ``_MIN_RUN_POINTS`` points are corner noise and left
+    out). They outline a room when consecutive runs are perpendicular walls
+    (every joining wall seen), their corners (the intersections of
+    consecutive walls) go once around the camera in longitude order with each
+    wall less than 180 deg wide, no wall is shorter than ``_MIN_STEP`` camera
+    heights, and at least 95 % of the points lie on the wall the outline
+    shows at their longitude (within three pixels of a corner, either one).
+    A sill, a door frame or a floor pattern in front of a wall or behind it
+    is parallel to the wall on both sides of it, so it outlines nothing. A
+    wall may show twice (both sides of a recess).
+    """
+    own = np.flatnonzero(fit.wall >= 0)
+    if own.size < 4 * _MIN_RUN_POINTS:
+        return None
+    lon = np.arctan2(q[own, 0], q[own, 1])
+    srt = np.argsort(lon)
+    lon, lab = lon[srt], fit.wall[own][srt]
+    first = np.flatnonzero(lab != np.roll(lab, 1))
+    if first.size == 0:
+        return None
+    lab_c = np.roll(lab, -first[0])  # starts at a change of wall, so no run wraps around
+    start = np.flatnonzero(lab_c != np.roll(lab_c, 1))
+    size = np.diff(np.r_[start, lab_c.size])
+    runs = lab_c[start[size >= _MIN_RUN_POINTS]]
+    runs = runs[runs != np.roll(runs, 1)] if runs.size > 1 else runs  # rejoin runs split by noise
+    m = runs.size
+    if m < 4:
+        return None
+    axis = np.array([fit.walls[k][0] for k in runs])
+    nxt = np.roll(np.arange(m), -1)
+    if np.any(axis == axis[nxt]):
+        return None
+    corner = _outline_corners(fit.walls, runs.tolist())
+    if not np.isfinite(corner).all():
+        return None
+    theta = np.arctan2(corner[:, 0], corner[:, 1])
+    span = np.mod(theta - np.roll(theta, 1), 2 * np.pi)  # run i lies between corners i - 1 and i
+    length = np.hypot(*(corner - np.roll(corner, 1, axis=0)).T)
+    if not (np.all((span > 0) & (span < np.pi)) and abs(span.sum() - 2 * np.pi) < 1e-6):
+        return None
+    if np.any(length < _MIN_STEP):
+        return None
+    # the run each point's longitude falls in, measured from the corner before run 0
+    rel = np.mod(lon - theta[-1], 2 * np.pi)
+    ends = np.cumsum(span)
+    e = np.minimum(np.searchsorted(ends, rel), m - 1)
+    tol = 3.0 * pix
+    before = rel - np.r_[0.0, ends[:-1]][e] < tol
+    after = ends[e] - rel < tol
+    ok = (runs[e] == lab) | (before & (runs[e - 1] == lab)) | (after & (runs[nxt[e]] == lab))
+    if ok.mean() < 0.95:
+        return None
+    return [int(k) for k in runs]
+
+
+def _outline_corners(walls: list[tuple[int, float]], outline: list[int]) -> np.ndarray:
+    """(K, 2) Manhattan-frame corners of an outline of perpendicular walls: corner i joins walls i, i + 1.
+
+    Its ``x`` is the offset of the ``x = c`` wall of the two, its ``y`` that of the ``y = c`` one.
+    """
+    axis = np.array([walls[k][0] for k in outline])
+    off = np.array([walls[k][1] for k in outline])
+    nxt = np.roll(off, -1)
+    return np.where((axis == 0)[:, None], np.stack([off, nxt], 1), np.stack([nxt, off], 1))
 
 
 def _refit(q: np.ndarray, sig: np.ndarray, fit: _Fit, pix: float) -> None:
@@ -789,10 +880,16 @@ def estimate_layout(
         tt, zz = _ceiling_heights(cr, np.arctan2(p[:, 0], p[:, 1]), fit.wall, fit.walls, yaw)
         k, c_in = _robust_height(tt, zz)
         f_in = fit.wall >= 0
-        ex, ey = _extent(fit.walls, 0), _extent(fit.walls, 1)
-        complete = sorted(e for e in (ex, ey) if math.isfinite(e))
-        width1 = complete[0] if complete else math.nan
-        length1 = complete[1] if len(complete) == 2 else math.nan
+        if fit.outline is not None:  # a non-convex room seen whole: its bounding box, as for corners
+            outline = _outline_corners(fit.walls, fit.outline)
+            ext = np.ptp(outline, axis=0)
+            width1, length1 = float(ext.min()), float(ext.max())
+            footprint = outline @ _rot2(yaw).T
+        else:
+            ex, ey = _extent(fit.walls, 0), _extent(fit.walls, 1)
+            complete = sorted(e for e in (ex, ey) if math.isfinite(e))
+            width1 = complete[0] if complete else math.nan
+            length1 = complete[1] if len(complete) == 2 else math.nan
 
     if room_height_m is not None:
         if not math.isfinite(k):
