@@ -151,3 +151,21 @@ def test_fps_is_for_folders(cli, sequence, tmp_path):
 
 def test_nan_time_is_kept_for_a_folder_without_fps(sequence):
     assert all(math.isnan(f.time_s) for f in open_source(sequence[1]).frames())
+
+
+@pytest.mark.parametrize(
+    "names",
+    [
+        [f"{1624538400000 + 33 * k}" for k in range(4)],  # ms timestamps, 33 ms apart: steps of 33
+        [f"{1624538400000000000 + 100_000_000 * k}" for k in range(4)],  # ns timestamps
+        ["0", "1", "2", "1" + "0" * 79],  # a gap of 10^79 frames overflowed the tracker's filter
+    ],
+)
+def test_names_that_are_no_frame_numbers_are_timed_by_their_place(tmp_path, sequence, names):
+    """Numbers are frame numbers where they mostly step by 1 and no gap passes MAX_FRAME_GAP (sweep S2:
+    ns timestamps gave times 10^7 s apart, speeds of 2e-7 m/s)."""
+    folder = tmp_path / "named"
+    folder.mkdir()
+    for k, name in enumerate(names):
+        (folder / f"{name}.png").symlink_to(sequence[1] / f"{k:06d}.png")
+    assert [f.time_s for f in open_source(folder, fps=10.0).frames()] == [0.0, 0.1, 0.2, 0.3]

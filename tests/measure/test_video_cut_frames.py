@@ -286,3 +286,25 @@ def test_no_frame_after_a_cut_is_measured_under_another_number(tmp_path, codec):
                 if f.image is not None:
                     assert np.array_equal(f.image, whole[f.index]), (offset, fraction, f.index)
             assert frames[-1].image is None and "truncated video" in frames[-1].error
+
+
+def test_a_corrupt_frame_just_before_a_cut_is_not_said_lost_to_it(tmp_path):
+    """A read failing within the reorder window before the cut frame: its data is in the file, so the
+    message says corrupt or held back, not that the file ends before it (sweep S2)."""
+    clean = _mp4(tmp_path / "clean.mp4", codec="libx264", b_frames=2)
+    samples = _samples(clean)
+    data = bytearray(clean.read_bytes())
+    offset, size = samples[6]
+    data[offset + size // 4 : offset + 3 * size // 4] = bytes(
+        255 - b for b in data[offset + size // 4 : offset + 3 * size // 4]
+    )
+    cut_at = samples[9][0] + samples[9][1] // 2
+    video = tmp_path / "v.mp4"
+    video.write_bytes(bytes(data[:cut_at]))
+    frames = list(open_source(video).frames())
+    last = frames[-1]
+    assert last.image is None and last.error.endswith("truncated video?); stopping there")
+    assert last.index < open_source(video).cut_frame == 9  # the decoder gave up before the cut frame
+    assert "(corrupt, or held back by its decoder for frame 9, which the file's end cuts into" in last.error
+    whole = _reads(clean)
+    assert all(np.array_equal(f.image, whole[f.index]) for f in frames if f.image is not None and f.index < 6)

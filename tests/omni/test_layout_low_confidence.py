@@ -75,3 +75,29 @@ def test_a_clean_room_says_nothing(cli, zone2, mask):
     code, out, err = cli("layout", zone2 / "pano.png", "--camera-height-m", "1.6", *more)
     assert code == 0 and err == ""
     assert out.startswith("width 2.0")
+
+
+@pytest.mark.parametrize(
+    ("confidence", "no_ceiling", "said"),
+    [
+        (0.49, True, None),  # the floor's half judged: 0.98
+        (0.49, False, "confidence 0.49 is below 0.5: the fitted room explains few of the boundary points"),
+        (
+            0.2,
+            True,
+            "confidence 0.20 is below 0.25 (half of 0.5: there are no ceiling points): the fitted room "
+            "explains few of the floor points",
+        ),
+        (0.25, True, None),
+    ],
+)
+def test_the_warning_says_the_threshold_it_applies(confidence, no_ceiling, said):
+    """Without ceiling points it said "below 0.5" where it applied 0.25 (sweep S2)."""
+    from camrange.cli.layout import low_confidence_warning
+
+    got = low_confidence_warning(confidence, no_ceiling, "mask")
+    assert got == (
+        None
+        if said is None
+        else f"{said}; check the mask's floor, wall and ceiling labels (--picture draws the points used)"
+    )

@@ -49,7 +49,7 @@ from camrange.omni.layout_io import read_boundaries
 from camrange.outputs import check_outputs_spare_inputs
 from camrange.viz.files import check_picture_path, write_picture
 
-__all__ = ["BOUNDARY_SOURCES", "LOW_CONFIDENCE", "layout"]
+__all__ = ["BOUNDARY_SOURCES", "LOW_CONFIDENCE", "layout", "low_confidence_warning"]
 
 
 def _read_panorama(path: Path) -> tuple[np.ndarray, int]:
@@ -131,6 +131,32 @@ _LOW_CONFIDENCE_HINT = {
     "corners": "check the corners (--picture draws them)",
 }
 
+
+def low_confidence_warning(confidence: float, no_ceiling: bool, source: str) -> str | None:
+    """The warning ``camrange layout`` says for a low *confidence*, or None.
+
+    Without ceiling points (*no_ceiling*) the confidence counts the ceiling as 0
+    (:attr:`camrange.omni.layout.RoomLayout.confidence`), so the floor's half is
+    judged: the line comes below half of :data:`LOW_CONFIDENCE` (a clean
+    floor-only mask with 30 of 1024 columns off scored 0.49 and was warned about).
+
+    Examples
+    --------
+    >>> low_confidence_warning(0.49, True, "mask") is None
+    True
+    >>> low_confidence_warning(0.2, True, "mask")[:72]
+    'confidence 0.20 is below 0.25 (half of 0.5: there are no ceiling points)'
+    """
+    judged = confidence * (2.0 if no_ceiling else 1.0)
+    if judged >= LOW_CONFIDENCE:
+        return None
+    below, why = f"{LOW_CONFIDENCE}", "the fitted room explains few of the boundary points"
+    if no_ceiling:
+        below = f"{LOW_CONFIDENCE / 2:g} (half of {LOW_CONFIDENCE}: there are no ceiling points)"
+        why = "the fitted room explains few of the floor points"
+    return f"confidence {confidence:.2f} is below {below}: {why}; {_LOW_CONFIDENCE_HINT[source]}"
+
+
 #: :func:`estimate_layout`'s arguments that are ``camrange layout`` flags.
 _HEIGHT_ARGS = ("camera_height_m", "room_height_m")
 
@@ -209,19 +235,9 @@ def layout(
         raise CamrangeError(
             f"{arg if arg is not None else pano}: {as_flags(str(exc), _HEIGHT_ARGS)}"
         ) from None
-    # without ceiling points the confidence's ceiling half is 0 by its definition: the floor's half is
-    # judged (a clean floor-only mask with 30 of 1024 columns off scored 0.49 and was warned about)
-    no_ceiling = boundaries.ceiling_uv.shape[0] == 0
-    judged = result.confidence * (2.0 if no_ceiling else 1.0)
-    if not judged >= LOW_CONFIDENCE:  # said with --json too, on stderr
-        why = "the fitted room explains few of the boundary points"
-        if no_ceiling:
-            why = "the fitted room explains few of the floor points (and there are no ceiling points)"
-        typer.echo(
-            f"camrange: warning: confidence {result.confidence:.2f} is below {LOW_CONFIDENCE}: {why}; "
-            f"{_LOW_CONFIDENCE_HINT[source]}",
-            err=True,
-        )
+    warning = low_confidence_warning(result.confidence, boundaries.ceiling_uv.shape[0] == 0, source)
+    if warning is not None:  # said with --json too, on stderr
+        typer.echo(f"camrange: warning: {warning}", err=True)
     if picture is not None:
         from camrange.viz.layout_plot import draw_layout
 

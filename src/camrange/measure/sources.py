@@ -129,6 +129,9 @@ def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
     Images named by their frame numbers (KITTI's ``000000.png``, FFmpeg's
     ``%06d.png``), increasing in the folder's order, are placed by them, so that
     missing images leave their gap in time; others by their place in the folder.
+    Numbers are frame numbers when they mostly go up by 1 (the median step) and
+    no gap exceeds :data:`MAX_FRAME_GAP`: names that are timestamps (ms, ns:
+    steps of 33 or 10^8) or dates are not, and were taken as frames, 10^7 s apart.
 
     Examples
     --------
@@ -136,13 +139,23 @@ def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
     [10, 12]
     >>> _frame_numbers((Path("a.png"), Path("b.png")))
     [0, 1]
+    >>> _frame_numbers((Path("1624538400000.png"), Path("1624538400033.png")))  # ms timestamps
+    [0, 1]
     """
     stems = [p.stem for p in paths]
     if all(stem.isascii() and stem.isdigit() for stem in stems):
         numbers = [int(stem) for stem in stems]
-        if all(a < b for a, b in itertools.pairwise(numbers)):
+        steps = [b - a for a, b in itertools.pairwise(numbers)]
+        if all(0 < step <= MAX_FRAME_GAP for step in steps) and (
+            not steps or sorted(steps)[len(steps) // 2] == 1
+        ):
             return numbers
     return list(range(len(paths)))
+
+
+#: The longest run of missing images a numbered sequence may have (its frame numbers' largest step):
+#: past it the numbers are no frame numbers (a name of 80 digits overflowed the tracker's filter).
+MAX_FRAME_GAP = 1000
 
 
 class FrameClock:
@@ -474,8 +487,14 @@ class _Video(FrameSource):
         (an MJPEG frame grey below the cut), a picture no detector should measure.
         """
         of = f" of a claimed {claimed}" if claimed is not None else ""
-        data = "its data" if cut_frame is None or cut_frame == index else f"the data of frame {cut_frame}"
-        why = f"frame {index}{of} could not be decoded (the file ends before {data} does: truncated video?)"
+        if cut_frame is None or cut_frame == index:
+            cause = "the file ends before its data does: truncated video?"
+            why = f"frame {index}{of} could not be decoded ({cause})"
+        else:  # its data is there: corrupt, or held back by a decoder that needed the cut data
+            why = (
+                f"frame {index}{of} could not be decoded (corrupt, or held back by its decoder for frame "
+                f"{cut_frame}, which the file's end cuts into: truncated video?)"
+            )
         return Frame(index, time_s, f"{self.name}#{index}", None, f"{why}; stopping there")
 
     def _end_short(
