@@ -12,7 +12,7 @@ def _headers(out: str, first: str) -> list[str]:
     return [cell.strip() for cell in line.strip("┃").split("┃")]
 
 
-@pytest.mark.parametrize("columns", [None, "", "abc"])
+@pytest.mark.parametrize("columns", [None, "", "abc", "²"])  # "²": rich's traceback (sweep S2)
 def test_the_demo_tables_are_whole(cli, tmp_path, monkeypatch, columns):
     """A COLUMNS rich ignores (empty, not digits) asks for no width (it cut the tables again: sweep S1)."""
     if columns is None:

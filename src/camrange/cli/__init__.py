@@ -157,6 +157,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         SIGHUP, which end a run as Ctrl-C does (:mod:`camrange.cli._signals`).
     """
     args = list(sys.argv[1:] if argv is None else argv)
+    _drop_unreadable_sizes()
     empty = _empty_argument(args)
     if empty:  # Path("") is ".": `svf "$DIR"` with DIR unset measured the working folder
         typer.echo(f"camrange: error: {empty}", err=True)
@@ -166,6 +167,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         if _signals.received():  # Typer returns Ctrl-C as 130, saying nothing: said here, once
             return _signals.say()
         return code
+
+
+def _drop_unreadable_sizes() -> None:
+    """Leave out a ``COLUMNS`` or ``LINES`` that rich cannot read, as the terminal's size is read then.
+
+    rich takes what ``str.isdigit`` takes for a width and then calls ``int()``,
+    which refuses some of it: ``COLUMNS=²`` stopped every command with a
+    traceback. Such a value asks for no size, as an empty one or a word does.
+    """
+    import os
+
+    for name in ("COLUMNS", "LINES"):
+        value = os.environ.get(name)
+        if value is not None and value.isdigit():
+            try:
+                int(value)
+            except ValueError:  # a superscript, a circled digit
+                del os.environ[name]
 
 
 def _run(args: list[str]) -> int:
