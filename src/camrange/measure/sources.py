@@ -135,8 +135,8 @@ def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
 
     Examples
     --------
-    >>> _frame_numbers((Path("000010.png"), Path("000012.png")))
-    [10, 12]
+    >>> _frame_numbers(tuple(Path(f"{n:06d}.png") for n in (10, 11, 12, 14)))  # 000013.png missing
+    [10, 11, 12, 14]
     >>> _frame_numbers((Path("a.png"), Path("b.png")))
     [0, 1]
     >>> _frame_numbers((Path("1624538400000.png"), Path("1624538400033.png")))  # ms timestamps
