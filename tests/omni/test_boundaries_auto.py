@@ -99,8 +99,8 @@ def test_the_ceiling_ratio_is_among_the_candidates():
 # (camera 1.6 m). Before the room hypotheses the finder said height 6.02 m and 1.65 m.
 REAL = [
     (("layoutmp3d_example", "example.jpg"), {"height_m": 0.03, "width_m": 0.20, "length_m": 0.20}),
-    # L-shaped: the finder proposes a convex room, width 1.58 m (the fit itself outlines the L from the
-    # annotation's own boundary: tests/omni/test_layout_nonconvex_real.py)
+    # L-shaped: the room search adds the joining wall of the step and the fit outlines the L, width
+    # 2.876 m (+1.0 %; before, a convex room, 1.578 m): tests/omni/test_boundaries_auto_nonconvex.py
     (("lgt_demo", "demo.png"), {"height_m": 0.03, "length_m": 0.05}),
 ]
 

@@ -31,7 +31,15 @@ and chooses among them with the room's structure:
    edge but no floor edge: neither earns both;
 4. the ratio is refined to the mode of ``tan(psi) / tan(phi)`` over the chosen
    ceiling points and the floor candidates below them, and where no floor edge
-   lies under a ceiling point (furniture) the floor point is placed there.
+   lies under a ceiling point (furniture) the floor point is placed there;
+5. non-convex rooms (:func:`outline_path`): where the chosen walls step from
+   one wall to a parallel one on the same side (an L, a recess) and the
+   joining wall can be seen from the camera, that wall is seen nearly edge-on
+   (its boundary too steep for the vertical gradient): it is added through the
+   near wall's corner, with predicted rows in its columns, and runs seen past
+   an occluding edge are dropped, so that the fit can outline the room (as
+   HorizonNet's post-processing puts an orthogonal wall between two adjacent
+   parallel ones, Sun et al., CVPR 2019). Without a step nothing changes.
 
 The result is a set of boundary pixels for
 :func:`camrange.omni.layout.estimate_layout`; the finder refines them.
@@ -46,6 +54,7 @@ import numpy as np
 
 from camrange.camera import Equirectangular
 from camrange.camera.pose import rotation_ground_from_camera
+from camrange.omni.layout import _dominant_yaw, _sigma
 
 _LOG_BIN = 0.01  # histogram bin of log(offset): 1 %
 _LOG_LO, _LOG_HI = math.log(0.05), math.log(60.0)
@@ -409,6 +418,11 @@ def room_boundaries(
         return None
     _, k, walls, pf, pc, path = best
     u = np.arange(w)
+    path, joins, mids, inferred = outline_path(path, walls, pano, yaw, max(3, w // 64))
+    joining = np.where(inferred, path - len(walls), -1)  # which joining wall, per column
+    path = np.where(inferred | (path < 0), len(walls), path)  # no wall (or a joining wall): NaN rows
+    pf = np.concatenate([pf, np.full((w, 1), np.nan)], axis=1)
+    pc = np.concatenate([pc, np.full((w, 1), np.nan)], axis=1)
 
     def nearest(pred: np.ndarray, rows: np.ndarray, tol: float) -> np.ndarray:
         d = np.nan_to_num(np.abs(rows - pred[:, None]), nan=np.inf)
@@ -424,4 +438,208 @@ def room_boundaries(
     floor_uv = np.stack([u.astype(np.float64), fv], axis=1)
     hidden = ~np.isfinite(fv) & np.isfinite(below).all(axis=1)
     floor_uv = np.concatenate([floor_uv[np.isfinite(fv)], below[hidden]])
-    return floor_uv, ceiling_uv[np.isfinite(cv)], k
+    ceiling_uv = ceiling_uv[np.isfinite(cv)]
+    if joins:
+        floor_uv, ceiling_uv = _with_joining_walls(
+            floor_uv, ceiling_uv, joins, mids, joining, k, pano, rot, yaw
+        )
+    return floor_uv, ceiling_uv, k
+
+
+def _runs(lab: np.ndarray) -> list[tuple[int, int, int]]:
+    """Circular runs ``(start, length, label)`` of a (W,) label array."""
+    w = lab.size
+    change = np.flatnonzero(lab != np.roll(lab, 1))
+    if change.size == 0:
+        return [(0, w, int(lab[0]))]
+    ends = np.roll(change, -1)
+    return [(int(s), int((e - s - 1) % w) + 1, int(lab[s])) for s, e in zip(change, ends, strict=True)]
+
+
+def outline_path(
+    path: np.ndarray, walls: list[tuple[int, float]], pano: Equirectangular, yaw: float, min_run: int
+) -> tuple[np.ndarray, list[tuple[int, float]], list[float], np.ndarray]:
+    """The chosen walls as a rectilinear outline, with a joining wall at each step between parallel walls.
+
+    The dynamic programme may choose two parallel walls on one side next to
+    each other: the two arms of an L (or a recess) whose joining wall it did
+    not see, since a wall seen nearly edge-on has a boundary too steep for a
+    vertical gradient. That joining wall can be seen from the camera only when
+    the near wall lies wholly to one side of the camera's perpendicular to it
+    (its points' coordinate along the wall has one sign, for 90 % of them) and
+    the step is at the near wall's end closer to that perpendicular; its
+    offset is then the near wall's corner there. Otherwise the step is an
+    occluding edge (a door opening, a wall seen past furniture) and the far
+    run is dropped. Runs shorter than *min_run* columns are dropped, and two
+    neighbouring runs on one side less than 10 % apart are one wall. A step
+    gets its joining wall when both its runs are at least ``W / 16`` columns
+    long and the joining wall spans at least 8 columns (fewer make no wall in
+    :func:`camrange.omni.layout.estimate_layout`).
+
+    Parameters
+    ----------
+    path : numpy.ndarray, shape (W,), int
+        The wall chosen per column (:func:`choose_walls`).
+    walls : list of (int, float)
+        ``(axis, offset)`` of each wall, at unit camera height.
+    pano : Equirectangular
+        The panorama's camera.
+    yaw : float
+        Room yaw (rad) of the Manhattan frame.
+    min_run : int
+        Shortest run kept (columns).
+
+    Returns
+    -------
+    path : numpy.ndarray, shape (W,), int
+        With no step joined, *path* unchanged (a convex room, as before);
+        otherwise the cleaned path: -1 for dropped columns, ``len(walls) + i``
+        for the columns of joining wall ``i``.
+    joins : list of (int, float)
+        The joining walls ``(axis, offset)``.
+    mids : list of float
+        Each joining wall's middle along its own line (the mean of the two arms' offsets).
+    inferred : numpy.ndarray, shape (W,), bool
+        The joining walls' columns (between their two corners).
+    """
+    w = pano.width
+    lab = path.astype(np.int64).copy()
+    cols = np.arange(w, dtype=np.float64)
+    lon = pano.lonlat(np.stack([cols, np.full(w, (pano.height - 1) / 2.0)], axis=1))[:, 0]
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    dirm = np.stack([np.sin(lon), np.cos(lon)], axis=1) @ np.array([[cy, -sy], [sy, cy]])
+
+    def perp(j: int, idx: np.ndarray) -> np.ndarray:
+        ax, c = walls[j]
+        return c / dirm[idx, ax] * dirm[idx, 1 - ax]
+
+    def same_side(a: int, b: int) -> bool:
+        return walls[a][0] == walls[b][0] and walls[a][1] * walls[b][1] > 0
+
+    def seg(s: int, n: int) -> np.ndarray:
+        return (s + np.arange(n)) % w
+
+    def visible_step(near: tuple[int, int, int], at_start: bool) -> float | None:
+        idx = seg(near[0], near[1])
+        p = perp(near[2], idx)
+        sgn = np.sign(np.median(p))
+        if np.mean(np.sign(p) == sgn) < 0.9:
+            return None
+        end, other = (p[0], p[-1]) if at_start else (p[-1], p[0])
+        return float(end) if abs(end) < abs(other) else None
+
+    for _ in range(50):
+        changed = False
+        for s, n, j in _runs(lab):
+            if j >= 0 and n < min_run:
+                lab[seg(s, n)] = -1
+                changed = True
+        runs = [r for r in _runs(lab) if r[2] >= 0]
+        m = len(runs)
+        if m < 2:
+            break
+        for i in range(m):
+            a, b = runs[i], runs[(i + 1) % m]
+            if a[2] != b[2] and same_side(a[2], b[2]):
+                ca, cb = abs(walls[a[2]][1]), abs(walls[b[2]][1])
+                if abs(math.log(ca / cb)) < 0.1:  # one wall
+                    keep, drop = (a, b) if a[1] >= b[1] else (b, a)
+                    lab[seg(drop[0], drop[1])] = keep[2]
+                    changed = True
+                    break
+                near, far, at_start = (a, b, False) if ca < cb else (b, a, True)
+                if visible_step(near, at_start) is None:  # seen past an occluding edge
+                    lab[seg(far[0], far[1])] = -1
+                    changed = True
+                    break
+        if not changed:
+            break
+    inferred = np.zeros(w, dtype=bool)
+    joins: list[tuple[int, float]] = []
+    mids: list[float] = []
+    runs = [r for r in _runs(lab) if r[2] >= 0]
+    m = len(runs)
+    for i in range(m if m > 1 else 0):
+        a, b = runs[i], runs[(i + 1) % m]
+        if a[2] == b[2] or not same_side(a[2], b[2]):
+            continue
+        ca, cb = abs(walls[a[2]][1]), abs(walls[b[2]][1])
+        near, far, at_start = (a, b, False) if ca < cb else (b, a, True)
+        x0 = visible_step(near, at_start)
+        if x0 is None or min(near[1], far[1]) < w // 16:
+            continue
+        ax = walls[near[2]][0]
+        corners = np.zeros((2, 2))
+        corners[:, 1 - ax] = x0
+        corners[:, ax] = [walls[near[2]][1], walls[far[2]][1]]
+        g = corners @ np.array([[cy, -sy], [sy, cy]]).T
+        uc = pano.pixels_of_lonlat(np.stack([np.arctan2(g[:, 0], g[:, 1]), np.zeros(2)], axis=1))[:, 0]
+        lo, hi = np.sort(uc)
+        if hi - lo > w / 2:
+            lo, hi = hi, lo + w
+        span = np.arange(math.ceil(lo), math.floor(hi) + 1) % w
+        if span.size < 8:
+            continue
+        joins.append((1 - ax, x0))
+        mids.append(0.5 * (walls[near[2]][1] + walls[far[2]][1]))
+        lab[span] = len(walls) + len(joins) - 1
+        inferred[span] = True
+    if not joins:
+        return path, joins, mids, inferred
+    return lab, joins, mids, inferred
+
+
+def _floor_yaw(floor_uv: np.ndarray, pano: Equirectangular, rot: np.ndarray) -> float:
+    """The Manhattan yaw the room fit reads from floor pixels (its own estimator, same weights)."""
+    r = pano.unproject(floor_uv) @ rot.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = r[:, :2] / -r[:, 2:3]
+    ok = np.isfinite(p).all(axis=1) & (r[:, 2] < -1e-9)
+    p = p[ok][np.argsort(np.arctan2(p[ok, 0], p[ok, 1]))]
+    if p.shape[0] < 3:
+        return 0.0
+    return _dominant_yaw(p, 1.0 / _sigma(np.hypot(p[:-1, 0], p[:-1, 1]), 1.0) ** 2)
+
+
+def _with_joining_walls(
+    floor_uv: np.ndarray,
+    ceiling_uv: np.ndarray,
+    joins: list[tuple[int, float]],
+    mids: list[float],
+    joining: np.ndarray,
+    k: float,
+    pano: Equirectangular,
+    rot: np.ndarray,
+    yaw: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The boundary pixels with the predicted rows of the joining walls added (columns *joining*).
+
+    A joining wall seen nearly edge-on has a boundary that runs nearly vertically
+    in the panorama, where a vertical gradient finds no edge, so its rows are
+    predicted. The room fit takes its axes from the directions between the floor
+    points, which may differ from the segments' by a fraction of a degree; a wall
+    drawn in the segments' axes would then be a slanted line of points, which the
+    fit drops. So the wall is redrawn in the axes the fit reads from the points
+    (twice: its own points count).
+    """
+    u = np.arange(pano.width, dtype=np.float64)
+    cols = np.arange(pano.width)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    fit_yaw = yaw
+    f_out, c_out = floor_uv, ceiling_uv
+    for _ in range(2):
+        c2, s2 = math.cos(-fit_yaw), math.sin(-fit_yaw)
+        moved = []
+        for (ax, x0), mid in zip(joins, mids, strict=True):
+            q = np.zeros(2)
+            q[ax], q[1 - ax] = x0, mid
+            g = q @ np.array([[cy, -sy], [sy, cy]]).T  # segments' Manhattan frame -> ground
+            moved.append((ax, float((g @ np.array([[c2, -s2], [s2, c2]]).T)[ax])))
+        j = np.maximum(joining, 0)
+        fj = predicted_rows(moved, -1.0, pano, rot, fit_yaw)[cols, j]
+        cj = predicted_rows(moved, k, pano, rot, fit_yaw)[cols, j]
+        fs, cs = (joining >= 0) & np.isfinite(fj), (joining >= 0) & np.isfinite(cj)
+        f_out = np.concatenate([floor_uv, np.stack([u[fs], fj[fs]], 1)])
+        c_out = np.concatenate([ceiling_uv, np.stack([u[cs], cj[cs]], 1)])
+        fit_yaw = _floor_yaw(f_out, pano, rot)
+    return f_out, c_out

@@ -19,7 +19,11 @@
      line segments, wall hypotheses from histograms of the candidates' offsets,
      and per column the wall whose floor *and* ceiling rows are supported,
      chosen by dynamic programming; where furniture hides the floor boundary,
-     it is placed under the ceiling edge of the same wall.
+     it is placed under the ceiling edge of the same wall. Where the walls
+     chosen step between two parallel walls of one side (an L, a recess), the
+     joining wall, seen nearly edge-on, is added, so that the fit can outline
+     the non-convex room; the refits keep such a wall's fitted boundary where
+     it is too steep for the gradient (more than 2 rows a column).
 
   The confidence of a reading is the fraction of columns whose floor and
   ceiling edges agree with its fitted room (the mean of the two); the room
@@ -272,4 +276,18 @@ def _refit(
         hidden = binary_opening(hidden, structure=np.ones(max(3, w // 128), dtype=bool))
         below = floor_below_ceiling(np.stack([u[hidden], cv2_[hidden]], 1), k, Equirectangular(w, h), rot)
         floor_uv = np.concatenate([floor_uv, below[np.isfinite(below).all(axis=1)]])
+    if lay.footprint_m is not None:  # a non-convex outline: keep its joining walls seen edge-on
+        floor_uv = np.concatenate([floor_uv, _edge_on(pf, f_ok)])
+        ceiling_uv = np.concatenate([ceiling_uv, _edge_on(pc, c_ok)])
     return Boundaries(floor_uv, ceiling_uv, w, h, "auto", False, conf)
+
+
+def _edge_on(pred: np.ndarray, found: np.ndarray) -> np.ndarray:
+    """(N, 2) fitted boundary pixels too steep for the vertical gradient (> 2 rows a column), not found.
+
+    A joining wall of an L seen nearly edge-on runs almost vertically in the
+    panorama; without its points the next fit loses the wall and the outline.
+    """
+    u = np.arange(pred.size, dtype=np.float64)
+    steep = np.isfinite(pred) & ~found & (np.abs(np.gradient(pred)) > 2.0)
+    return np.stack([u[steep], pred[steep]], 1)
