@@ -159,13 +159,30 @@ def test_nan_time_is_kept_for_a_folder_without_fps(sequence):
         [f"{1624538400000 + 33 * k}" for k in range(4)],  # ms timestamps, 33 ms apart: steps of 33
         [f"{1624538400000000000 + 100_000_000 * k}" for k in range(4)],  # ns timestamps
         ["0", "1", "2", "1" + "0" * 79],  # a gap of 10^79 frames overflowed the tracker's filter
+        ["000000", "000033", "000066", "000099"],  # steps of 33: ms at 30 fps, not every 33rd frame
     ],
 )
 def test_names_that_are_no_frame_numbers_are_timed_by_their_place(tmp_path, sequence, names):
-    """Numbers are frame numbers where they mostly step by 1 and no gap passes MAX_FRAME_GAP (sweep S2:
-    ns timestamps gave times 10^7 s apart, speeds of 2e-7 m/s)."""
+    """Numbers are frame numbers where their usual step is at most MAX_FRAME_STEP and no gap passes
+    MAX_FRAME_GAP (sweep S2: ns timestamps gave times 10^7 s apart, speeds of 2e-7 m/s)."""
     folder = tmp_path / "named"
     folder.mkdir()
     for k, name in enumerate(names):
         (folder / f"{name}.png").symlink_to(sequence[1] / f"{k:06d}.png")
     assert [f.time_s for f in open_source(folder, fps=10.0).frames()] == [0.0, 0.1, 0.2, 0.3]
+
+
+@pytest.mark.parametrize(
+    ("numbers", "times"),
+    [
+        ((0, 2, 4, 6), [0.0, 0.2, 0.4, 0.6]),  # every 2nd frame kept: timed by place it was 0.1 apart (S3)
+        ((1, 4, 7, 10), [0.0, 0.3, 0.6, 0.9]),
+        ((0, 1, 2, 3, 1503, 1504), [0.0, 0.1, 0.2, 0.3, 150.3, 150.4]),  # a drop-out of 1,500 frames kept
+    ],
+)
+def test_thinned_sequences_and_drop_outs_keep_their_times(tmp_path, sequence, numbers, times):
+    folder = tmp_path / "thinned"
+    folder.mkdir()
+    for k, n in enumerate(numbers):
+        (folder / f"{n:06d}.png").symlink_to(sequence[1] / f"{k % N:06d}.png")
+    assert [f.time_s for f in open_source(folder, fps=10.0).frames()] == pytest.approx(times)

@@ -89,6 +89,13 @@ def test_a_clean_room_says_nothing(cli, zone2, mask):
             "explains few of the floor points",
         ),
         (0.25, True, None),
+        (0.498, False, "confidence 0.498 is below 0.5: the fitted room explains few of the boundary points"),
+        (
+            0.2496,
+            True,
+            "confidence 0.2496 is below 0.25 (half of 0.5: there are no ceiling points): the fitted room "
+            "explains few of the floor points",
+        ),  # said as "0.50 is below 0.5" and "0.25 is below 0.25" (sweep S3)
     ],
 )
 def test_the_warning_says_the_threshold_it_applies(confidence, no_ceiling, said):

@@ -150,11 +150,16 @@ def low_confidence_warning(confidence: float, no_ceiling: bool, source: str) -> 
     judged = confidence * (2.0 if no_ceiling else 1.0)
     if judged >= LOW_CONFIDENCE:
         return None
+    threshold = LOW_CONFIDENCE / 2 if no_ceiling else LOW_CONFIDENCE
     below, why = f"{LOW_CONFIDENCE}", "the fitted room explains few of the boundary points"
     if no_ceiling:
-        below = f"{LOW_CONFIDENCE / 2:g} (half of {LOW_CONFIDENCE}: there are no ceiling points)"
+        below = f"{threshold:g} (half of {LOW_CONFIDENCE}: there are no ceiling points)"
         why = "the fitted room explains few of the floor points"
-    return f"confidence {confidence:.2f} is below {below}: {why}; {_LOW_CONFIDENCE_HINT[source]}"
+    # 0.498 said as "0.50 is below 0.5": as many decimals as tell it from the threshold
+    said = next(
+        (f"{confidence:.{d}f}" for d in range(2, 18) if round(confidence, d) < threshold), f"{confidence!r}"
+    )
+    return f"confidence {said} is below {below}: {why}; {_LOW_CONFIDENCE_HINT[source]}"
 
 
 #: :func:`estimate_layout`'s arguments that are ``camrange layout`` flags.

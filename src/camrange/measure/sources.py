@@ -129,14 +129,15 @@ def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
     Images named by their frame numbers (KITTI's ``000000.png``, FFmpeg's
     ``%06d.png``), increasing in the folder's order, are placed by them, so that
     missing images leave their gap in time; others by their place in the folder.
-    Numbers are frame numbers when they mostly go up by 1 (the median step) and
-    no gap exceeds :data:`MAX_FRAME_GAP`: names that are timestamps (ms, ns:
-    steps of 33 or 10^8) or dates are not, and were taken as frames, 10^7 s apart.
+    Numbers are frame numbers when their usual step (the median) is at most
+    :data:`MAX_FRAME_STEP` (a folder that keeps every 2nd or 10th frame) and no
+    gap exceeds :data:`MAX_FRAME_GAP`: names that are timestamps (ms at 30 fps,
+    ns: steps of 33 or 10^8) or dates are not, and were taken as frames 10^7 s apart.
 
     Examples
     --------
-    >>> _frame_numbers(tuple(Path(f"{n:06d}.png") for n in (10, 11, 12, 14)))  # 000013.png missing
-    [10, 11, 12, 14]
+    >>> _frame_numbers((Path("000010.png"), Path("000012.png"), Path("000016.png")))  # every 2nd, 14 missing
+    [10, 12, 16]
     >>> _frame_numbers((Path("a.png"), Path("b.png")))
     [0, 1]
     >>> _frame_numbers((Path("1624538400000.png"), Path("1624538400033.png")))  # ms timestamps
@@ -147,15 +148,16 @@ def _frame_numbers(paths: tuple[Path, ...]) -> list[int]:
         numbers = [int(stem) for stem in stems]
         steps = [b - a for a, b in itertools.pairwise(numbers)]
         if all(0 < step <= MAX_FRAME_GAP for step in steps) and (
-            not steps or sorted(steps)[len(steps) // 2] == 1
+            not steps or sorted(steps)[len(steps) // 2] <= MAX_FRAME_STEP
         ):
             return numbers
     return list(range(len(paths)))
 
 
-#: The longest run of missing images a numbered sequence may have (its frame numbers' largest step):
-#: past it the numbers are no frame numbers (a name of 80 digits overflowed the tracker's filter).
-MAX_FRAME_GAP = 1000
+#: A numbered sequence's usual step (the median) and its largest gap, in frames, beyond which its
+#: numbers are no frame numbers: timestamps step by 33 (ms at 30 fps) or more, and a name of 80
+#: digits overflowed the tracker's filter (10^7 frames: 3.8 days at 30 fps, a drop-out kept).
+MAX_FRAME_STEP, MAX_FRAME_GAP = 10, 10**7
 
 
 class FrameClock:
