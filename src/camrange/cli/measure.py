@@ -141,7 +141,7 @@ def measure(
     from camrange.detect.detections import class_ids_for
     from camrange.distance import SELFCAL_CHOICES, SELFCAL_ROLLS
     from camrange.distance.tilt import roll_warning
-    from camrange.measure.run import MeasureOptions, measure_source
+    from camrange.measure.run import MeasureOptions, measure_source, tracks
     from camrange.measure.selfcal import selfcal_warnings
     from camrange.measure.sources import open_source
     from camrange.measure.writers import FanoutWriter, RowWriter, open_writer
@@ -188,8 +188,7 @@ def measure(
             "pitch_roll_height)",
             err=True,
         )
-    tracked = options.track if options.track is not None else source.kind in ("video", "camera")
-    if tracked and source.kind == "folder" and fps is None:
+    if tracks(source, options) and source.kind == "folder" and fps is None:
         typer.echo(
             f"camrange: warning: the images of {source.name} have no times: closing_speed_m_s and "
             "time_to_contact_s are left empty; give --fps, the rate they were taken at (KITTI's: 10)",

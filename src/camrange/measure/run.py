@@ -73,6 +73,11 @@ class MeasureOptions:
     selfcal_roll: SelfCalRoll = "ground"  # a fitted roll: the ground's tilt, or the camera's (turns boxes)
 
 
+def tracks(source: FrameSource, options: MeasureOptions) -> bool:
+    """Whether a run of *options* on *source* tracks: ``options.track``, by default videos and cameras."""
+    return source.kind in ("video", "camera") if options.track is None else options.track
+
+
 @dataclass(frozen=True)
 class FrameResult:
     """What one frame produced."""
@@ -411,7 +416,7 @@ def measure_source(
     from camrange.viz.birdseye import birdseye
 
     is_stream = source.kind in ("video", "camera")
-    track = is_stream if options.track is None else options.track
+    track = tracks(source, options)
     out = Path(out_dir) if out_dir is not None else None
     videos: dict[str, VideoOut] = {}
     if out is not None and is_stream:

@@ -54,7 +54,7 @@ import numpy as np
 
 from camrange.camera import Equirectangular
 from camrange.camera.pose import rotation_ground_from_camera
-from camrange.omni.layout import _dominant_yaw, _sigma
+from camrange.omni.layout import _dominant_yaw, _ground_rays, _rot2, _sigma
 
 _LOG_BIN = 0.01  # histogram bin of log(offset): 1 %
 _LOG_LO, _LOG_HI = math.log(0.05), math.log(60.0)
@@ -175,13 +175,12 @@ def _points(rows: np.ndarray, pano: Equirectangular, rot: np.ndarray, yaw: float
     w, k = rows.shape
     u = np.broadcast_to(np.arange(w, dtype=np.float64)[:, None], rows.shape)
     uv = np.stack([u, np.nan_to_num(rows, nan=(pano.height - 1) / 2.0)], axis=-1).reshape(-1, 2)
-    r = pano.unproject(uv) @ rot.T
+    r = _ground_rays(uv, pano, rot)
     z = r[:, 2] if up else -r[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(z > 1e-6, 1.0 / z, np.nan)
     p = r[:, :2] * t[:, None]
-    c, s = math.cos(-yaw), math.sin(-yaw)
-    q = p @ np.array([[c, -s], [s, c]]).T
+    q = p @ _rot2(-yaw).T
     q[~np.isfinite(rows.reshape(-1))] = np.nan
     return q.reshape(w, k, 2)
 
@@ -267,6 +266,13 @@ def wall_hypotheses(
     return walls
 
 
+def _column_directions(pano: Equirectangular, yaw: float) -> np.ndarray:
+    """(W, 2) each column's horizontal direction ``(sin lon, cos lon)`` turned into the Manhattan frame."""
+    cols = np.arange(pano.width, dtype=np.float64)
+    lon = pano.lonlat(np.stack([cols, np.full(pano.width, (pano.height - 1) / 2.0)], axis=1))[:, 0]
+    return np.stack([np.sin(lon), np.cos(lon)], axis=1) @ _rot2(yaw)
+
+
 def predicted_rows(
     walls: list[tuple[int, float]], z: float, pano: Equirectangular, rot: np.ndarray, yaw: float
 ) -> np.ndarray:
@@ -274,13 +280,16 @@ def predicted_rows(
     w = pano.width
     out = np.full((w, len(walls)), np.nan)
     theta = np.linspace(-1.55, 1.55, 721)
-    cy, sy = math.cos(yaw), math.sin(yaw)
+    to_ground = _rot2(yaw).T  # Manhattan -> ground, for row vectors
+    cols = np.arange(w, dtype=np.float64)
+    # each column's horizontal direction in the Manhattan frame: a wall is seen where it faces it
+    dirm = _column_directions(pano, yaw)
     for j, (ax, c) in enumerate(walls):
         t = abs(c) * np.tan(theta)
         qm = np.zeros((theta.size, 2))
         qm[:, ax] = c
         qm[:, 1 - ax] = t
-        p = qm @ np.array([[cy, -sy], [sy, cy]]).T  # Manhattan -> ground
+        p = qm @ to_ground
         g = np.stack([p[:, 0], p[:, 1], np.full(theta.size, z)], axis=1)
         uv = pano.project(g @ rot)  # ground -> camera is the transpose
         ok = np.isfinite(uv).all(axis=1)
@@ -288,11 +297,8 @@ def predicted_rows(
             continue
         uu, vv = uv[ok, 0], uv[ok, 1]
         srt = np.argsort(uu)
-        cols = np.arange(w, dtype=np.float64)
         interp = np.interp(cols, uu[srt], vv[srt], period=w)
         # columns of the visible half: the ray direction must point towards the wall
-        lon = pano.lonlat(np.stack([cols, np.full(w, (pano.height - 1) / 2.0)], axis=1))[:, 0]
-        dirm = np.stack([np.sin(lon), np.cos(lon)], axis=1) @ np.array([[cy, -sy], [sy, cy]])
         facing = np.sign(dirm[:, ax]) == np.sign(c)
         facing &= np.abs(dirm[:, ax]) > 0.05
         out[:, j] = np.where(facing, interp, np.nan)
@@ -337,7 +343,7 @@ def choose_walls(
 
 def _tan_elevation(uv: np.ndarray, pano: Equirectangular, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ground rays of pixels (N, 3) and tan of their elevation (N,)."""
-    r = pano.unproject(np.nan_to_num(uv, nan=0.0)) @ rot.T
+    r = _ground_rays(np.nan_to_num(uv, nan=0.0), pano, rot)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = r[:, 2] / np.hypot(r[:, 0], r[:, 1])
     return r, np.where(np.isfinite(uv).all(axis=1), t, np.nan)
@@ -504,10 +510,7 @@ def outline_path(
     """
     w = pano.width
     lab = path.astype(np.int64).copy()
-    cols = np.arange(w, dtype=np.float64)
-    lon = pano.lonlat(np.stack([cols, np.full(w, (pano.height - 1) / 2.0)], axis=1))[:, 0]
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    dirm = np.stack([np.sin(lon), np.cos(lon)], axis=1) @ np.array([[cy, -sy], [sy, cy]])
+    dirm = _column_directions(pano, yaw)
 
     def perp(j: int, idx: np.ndarray) -> np.ndarray:
         ax, c = walls[j]
@@ -572,7 +575,7 @@ def outline_path(
         corners = np.zeros((2, 2))
         corners[:, 1 - ax] = x0
         corners[:, ax] = [walls[near[2]][1], walls[far[2]][1]]
-        g = corners @ np.array([[cy, -sy], [sy, cy]]).T
+        g = corners @ _rot2(yaw).T
         uc = pano.pixels_of_lonlat(np.stack([np.arctan2(g[:, 0], g[:, 1]), np.zeros(2)], axis=1))[:, 0]
         lo, hi = np.sort(uc)
         if hi - lo > w / 2:
@@ -591,7 +594,7 @@ def outline_path(
 
 def _floor_yaw(floor_uv: np.ndarray, pano: Equirectangular, rot: np.ndarray) -> float:
     """The Manhattan yaw the room fit reads from floor pixels (its own estimator, same weights)."""
-    r = pano.unproject(floor_uv) @ rot.T
+    r = _ground_rays(floor_uv, pano, rot)
     with np.errstate(divide="ignore", invalid="ignore"):
         p = r[:, :2] / -r[:, 2:3]
     ok = np.isfinite(p).all(axis=1) & (r[:, 2] < -1e-9)
@@ -624,17 +627,15 @@ def _with_joining_walls(
     """
     u = np.arange(pano.width, dtype=np.float64)
     cols = np.arange(pano.width)
-    cy, sy = math.cos(yaw), math.sin(yaw)
     fit_yaw = yaw
     f_out, c_out = floor_uv, ceiling_uv
     for _ in range(2):
-        c2, s2 = math.cos(-fit_yaw), math.sin(-fit_yaw)
         moved = []
         for (ax, x0), mid in zip(joins, mids, strict=True):
             q = np.zeros(2)
             q[ax], q[1 - ax] = x0, mid
-            g = q @ np.array([[cy, -sy], [sy, cy]]).T  # segments' Manhattan frame -> ground
-            moved.append((ax, float((g @ np.array([[c2, -s2], [s2, c2]]).T)[ax])))
+            g = q @ _rot2(yaw).T  # segments' Manhattan frame -> ground
+            moved.append((ax, float((g @ _rot2(-fit_yaw).T)[ax])))
         j = np.maximum(joining, 0)
         fj = predicted_rows(moved, -1.0, pano, rot, fit_yaw)[cols, j]
         cj = predicted_rows(moved, k, pano, rot, fit_yaw)[cols, j]
